@@ -1,0 +1,56 @@
+"""ringc: a declarative compiler for spiking ring attractors that estimate a joint angle.
+
+    import ringc
+    model = ringc.compile("specs/paper_ring120.yaml", target="brian2")
+    result = model.run(2.0, velocity=1.0)      # seconds, rad/s
+    trace = ringc.decode(result)               # PVA angle trace
+
+Heavy dependencies (Brian2) are imported only when a target needs them."""
+from __future__ import annotations
+
+from pathlib import Path
+
+__version__ = "0.1.0"
+
+
+def _as_spec(spec_or_path):
+    from .spec import Spec, load_spec
+
+    if isinstance(spec_or_path, Spec):
+        return spec_or_path, None
+    return load_spec(spec_or_path), Path(spec_or_path)
+
+
+def build_ir(spec):
+    """Lower a Spec and run the passes (verify() after each)."""
+    from .ir import lower
+    from .passes import run_passes
+
+    return run_passes(lower(spec))
+
+
+def compile(spec_or_path, target: str = "brian2", **options):  # noqa: A001  (the verb users expect)
+    """Compile a spec (a Spec or a path to YAML) for a target.
+
+    target="brian2" returns a Brian2Model: `.network` (brian2.Network), `.handles`,
+    `.run(duration_s, velocity=None|float|array)`. Options override the spec's
+    `targets.brian2` section (device=..., codegen=...)."""
+    from .backends import target_module
+    from .trajectories.signals import velocity_signal
+
+    spec, spec_path = _as_spec(spec_or_path)
+    backend = target_module(target)
+    ir = build_ir(spec)
+    velocity = velocity_signal(spec, spec_path)
+    settings = spec.targets.brian2.model_copy(update=options)
+    return backend.Brian2Model(ir, velocity, device=settings.device, codegen=settings.codegen)
+
+
+def decode(result):
+    """PVA angle trace of a RunResult (see ringc.analysis.pva)."""
+    from .analysis.pva import decode_result
+
+    return decode_result(result)
+
+
+__all__ = ["compile", "decode", "build_ir", "__version__"]

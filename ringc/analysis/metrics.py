@@ -1,0 +1,86 @@
+"""Tracking errors, bump velocity and bump health (ring-models section 6)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..ir.lower import wrap_angle
+
+
+def angular_error(decoded_rad, truth_rad) -> np.ndarray:
+    """e(t) = wrap(theta_hat - theta) into (-pi, pi]; NaN where nothing was decoded."""
+    return wrap_angle(np.asarray(decoded_rad) - np.asarray(truth_rad))
+
+
+@dataclass(frozen=True)
+class ErrorSummary:
+    mae_rad: float
+    rmse_rad: float
+    max_rad: float
+    decoded_fraction: float  # share of samples with a decoded angle (bump alive)
+
+    def as_degrees(self) -> dict:
+        return {"mae_deg": float(np.degrees(self.mae_rad)), "rmse_deg": float(np.degrees(self.rmse_rad)),
+                "max_deg": float(np.degrees(self.max_rad)), "decoded_fraction": self.decoded_fraction}
+
+
+def error_summary(decoded_rad, truth_rad) -> ErrorSummary:
+    """MAE, RMSE and max |e| over samples where the bump was decoded."""
+    err = np.abs(angular_error(decoded_rad, truth_rad))
+    ok = np.isfinite(err)
+    if not ok.any():
+        return ErrorSummary(np.nan, np.nan, np.nan, 0.0)
+    e = err[ok]
+    return ErrorSummary(float(e.mean()), float(np.sqrt((e ** 2).mean())), float(e.max()), float(ok.mean()))
+
+
+@dataclass(frozen=True)
+class LineFit:
+    slope: float
+    intercept: float
+    r_squared: float
+
+
+def line_fit(x, y, weights=None) -> LineFit:
+    """(Weighted) least-squares line y = slope x + intercept with its (weighted) R^2."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    w = np.ones_like(x) if weights is None else np.asarray(weights, float)
+    W = w.sum()
+    mx, my = (w * x).sum() / W, (w * y).sum() / W
+    sxx = (w * (x - mx) ** 2).sum()
+    slope = (w * (x - mx) * (y - my)).sum() / sxx
+    intercept = my - slope * mx
+    residual = (w * (y - slope * x - intercept) ** 2).sum()
+    total = (w * (y - my) ** 2).sum()
+    return LineFit(float(slope), float(intercept), float(1.0 - residual / total) if total > 0 else 1.0)
+
+
+def bump_velocity(time_s, angle_rad, t_start_s: float, t_stop_s: float) -> LineFit:
+    """Bump angular velocity (rad/s) from a line fit to the unwrapped decoded angle."""
+    t, a = np.asarray(time_s), np.asarray(angle_rad)
+    keep = (t >= t_start_s) & (t <= t_stop_s) & np.isfinite(a)
+    if keep.sum() < 3:
+        raise ValueError(f"fewer than 3 decoded samples in [{t_start_s}, {t_stop_s}] s: the bump died")
+    return line_fit(t[keep], np.unwrap(a[keep]))
+
+
+def firing_rates_hz(spike_times_s, spike_indices, n: int, t_start_s: float, t_stop_s: float) -> np.ndarray:
+    t = np.asarray(spike_times_s)
+    keep = (t >= t_start_s) & (t < t_stop_s)
+    return np.bincount(np.asarray(spike_indices)[keep], minlength=n) / (t_stop_s - t_start_s)
+
+
+@dataclass(frozen=True)
+class BumpHealth:
+    peak_rate_hz: float
+    mean_rate_in_bump_hz: float  # mean over neurons above half the peak rate
+    width_neurons: int           # neurons above half the peak rate
+
+
+def bump_health(rates_hz: np.ndarray) -> BumpHealth:
+    peak = float(rates_hz.max()) if rates_hz.size else 0.0
+    if peak <= 0:
+        return BumpHealth(0.0, 0.0, 0)
+    inside = rates_hz >= peak / 2
+    return BumpHealth(peak, float(rates_hz[inside].mean()), int(inside.sum()))

@@ -1,0 +1,67 @@
+"""Exception hierarchy. Every error carries a stable code (RINGC-Exxx) so users,
+tests and documentation can refer to it; the CLI turns them into exit codes
+(2 for bad input) without a traceback."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One located problem in a user's input: `FILE:LINE:COL: path: message`."""
+
+    file: str
+    line: int | None
+    column: int | None
+    path: str
+    message: str
+
+    def __str__(self) -> str:
+        where = self.file
+        if self.line is not None:
+            where += f":{self.line}"
+            if self.column is not None:
+                where += f":{self.column}"
+        return f"{where}: {self.path}: {self.message}" if self.path else f"{where}: {self.message}"
+
+
+class RingcError(Exception):
+    """Base class; `code` is stable across releases."""
+
+    code = "RINGC-E000"
+
+
+class InputError(RingcError):
+    """Bad user input (spec, CSV, command line). The CLI exits 2."""
+
+    code = "RINGC-E100"
+
+    def __init__(self, problems: list[Problem] | str):
+        if isinstance(problems, str):
+            problems = [Problem(file="ringc", line=None, column=None, path="", message=problems)]
+        self.problems = list(problems)
+        super().__init__("\n".join(str(p) for p in self.problems))
+
+
+class SpecError(InputError):
+    """The spec file is not valid YAML or does not match the schema."""
+
+    code = "RINGC-E101"
+
+
+class DataFileError(InputError):
+    """A data file the spec or the command line refers to (velocity, truth CSV) is bad."""
+
+    code = "RINGC-E102"
+
+
+class IRError(RingcError):
+    """The IR violates an invariant: a bug in a pass, not in the user's input."""
+
+    code = "RINGC-E200"
+
+
+class BackendError(RingcError):
+    """A target could not build or run the network."""
+
+    code = "RINGC-E300"

@@ -1,0 +1,200 @@
+"""Load a spec from YAML with every error located as FILE:LINE:COL.
+
+PyYAML's composer gives nodes with marks; we build plain Python data from the
+node tree while recording where each value sits, validate with pydantic, and
+map every pydantic error location back to a line and column. All errors are
+collected; unknown keys get a did-you-mean from the JSON Schema."""
+from __future__ import annotations
+
+import difflib
+import functools
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import ValidationError
+
+from ..errors import Problem, SpecError
+from .models import Spec
+
+Location = tuple[int, int]  # 1-based line, column
+PathKey = tuple[Any, ...]
+
+
+class _Positions:
+    """Where each value (and each mapping key) of the document sits."""
+
+    def __init__(self) -> None:
+        self.value: dict[PathKey, Location] = {}
+        self.key: dict[PathKey, Location] = {}
+
+
+def _mark(node: yaml.Node) -> Location:
+    return node.start_mark.line + 1, node.start_mark.column + 1
+
+
+def _build(node: yaml.Node, path: PathKey, pos: _Positions, problems: list[Problem], file: str) -> Any:
+    pos.value[path] = _mark(node)
+    if isinstance(node, yaml.MappingNode):
+        out: dict[Any, Any] = {}
+        for key_node, value_node in node.value:
+            key = yaml.SafeLoader(" ").construct_object(key_node) if not isinstance(key_node, yaml.ScalarNode) \
+                else _scalar(key_node)
+            if key in out:
+                line, col = _mark(key_node)
+                problems.append(Problem(file, line, col, _dotted(path + (key,)),
+                                        f"duplicate key {key!r} (first at line {pos.key[path + (key,)][0]})"))
+                continue
+            pos.key[path + (key,)] = _mark(key_node)
+            out[key] = _build(value_node, path + (key,), pos, problems, file)
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return [_build(item, path + (i,), pos, problems, file) for i, item in enumerate(node.value)]
+    return _scalar(node)
+
+
+def _scalar(node: yaml.ScalarNode) -> Any:
+    loader = yaml.SafeLoader("")
+    return loader.construct_object(node)
+
+
+def _dotted(path: PathKey) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+@functools.cache
+def _schema() -> dict:
+    return Spec.model_json_schema()
+
+
+def _resolve(schema: dict, node: dict) -> dict:
+    while "$ref" in node:
+        node = schema["$defs"][node["$ref"].split("/")[-1]]
+    return node
+
+
+def _known_keys(loc: PathKey) -> list[str]:
+    """Keys allowed by the schema at the mapping `loc` points into (tags of
+    discriminated unions in `loc` select the variant)."""
+    schema = _schema()
+    node = _resolve(schema, schema)
+    for part in loc:
+        variants = [_resolve(schema, v) for v in node.get("anyOf", node.get("oneOf", []))]
+        if variants:
+            mapping = node.get("discriminator", {}).get("mapping", {})
+            if part in mapping:
+                node = _resolve(schema, {"$ref": mapping[part]})
+                continue
+            node = next((v for v in variants if "properties" in v), node)
+        props = node.get("properties", {})
+        if part not in props:
+            return []
+        node = _resolve(schema, props[part])
+    variants = [_resolve(schema, v) for v in node.get("anyOf", [])]
+    node = next((v for v in variants if "properties" in v), node)
+    return list(node.get("properties", {}))
+
+
+def _data_path(loc: PathKey, data: Any) -> PathKey:
+    """Drop pydantic's union tags from `loc`, keeping only steps present in `data`."""
+    out: list[Any] = []
+    for part in loc:
+        if isinstance(data, dict) and part in data:
+            data = data[part]
+            out.append(part)
+        elif isinstance(data, list) and isinstance(part, int) and 0 <= part < len(data):
+            data = data[part]
+            out.append(part)
+    return tuple(out)
+
+
+def _problem(err: dict, data: Any, pos: _Positions, file: str) -> Problem:
+    loc = tuple(err["loc"])
+    path = _data_path(loc, data)
+    kind = err["type"]
+    if kind == "extra_forbidden":
+        key = loc[-1]
+        parent = _data_path(loc[:-1], data)
+        known = _known_keys(tuple(p for p in loc[:-1]))
+        close = difflib.get_close_matches(str(key), known, n=1, cutoff=0.6)
+        hint = f"; did you mean {close[0]!r}?" if close else (f"; allowed: {', '.join(known)}" if known else "")
+        line, col = pos.key.get(parent + (key,), pos.value.get(parent, (None, None)))
+        return Problem(file, line, col, _dotted(parent + (key,)), f"unknown key {key!r}{hint}")
+    line, col = pos.value.get(path, (None, None))
+    message = err["msg"]
+    if kind == "missing":
+        line, col = pos.value.get(path, (None, None))
+        field = loc[-1]
+        return Problem(file, line, col, _dotted(path + (field,)), "expected a value (missing required key)")
+    if message.startswith("Value error, "):
+        message = message[len("Value error, "):]
+    if not message.startswith("expected"):
+        message = f"expected {message[0].lower() + message[1:]}".replace("expected input should be", "expected")
+    if "(got" not in message and "input" in err and not isinstance(err["input"], (dict, list)):
+        message += f" (got {err['input']!r})"
+    return Problem(file, line, col, _dotted(path), message)
+
+
+def parse_spec_text(text: str, file: str = "<string>") -> Spec:
+    """Validate YAML text; raise SpecError with every problem found."""
+    return _parse(text, file)[0]
+
+
+def _parse(text: str, file: str) -> tuple[Spec, _Positions]:
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
+        raise SpecError([Problem(file, line, col, "", f"invalid YAML: {exc.problem or exc}")]) from None
+    except yaml.YAMLError as exc:
+        raise SpecError([Problem(file, None, None, "", f"invalid YAML: {exc}")]) from None
+    if root is None:
+        raise SpecError([Problem(file, 1, 1, "", "expected a YAML mapping with at least 'name' (got an empty file)")])
+    problems: list[Problem] = []
+    pos = _Positions()
+    data = _build(root, (), pos, problems, file)
+    if not isinstance(data, dict):
+        line, col = _mark(root)
+        raise SpecError([Problem(file, line, col, "", f"expected a YAML mapping at the top (got {type(data).__name__})")])
+    try:
+        spec = Spec.model_validate(data)
+    except ValidationError as exc:
+        problems += [_problem(e, data, pos, file) for e in exc.errors(include_url=False)]
+        spec = None
+    if problems:
+        problems.sort(key=lambda p: (p.line or 0, p.column or 0))
+        raise SpecError(problems)
+    return spec, pos
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read and validate a spec file (and any CSV it names; see velocity.py)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SpecError([Problem(str(path), None, None, "", "expected a spec file (no such file)")]) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError([Problem(str(path), None, None, "", f"cannot read spec: {exc}")]) from None
+    spec, pos = _parse(text, file=str(path))
+    _check_velocity_file(spec, path, pos)
+    return spec
+
+
+def _check_velocity_file(spec: Spec, spec_path: Path, pos: _Positions) -> None:
+    """A CSV velocity input must exist and parse; report it at the spec's line."""
+    from ..trajectories.signals import read_velocity_csv
+
+    v = spec.velocity
+    if getattr(v, "kind", None) != "csv":
+        return
+    csv_path = spec_path.parent / v.file
+    line, col = pos.value.get(("velocity", "file"), (None, None))
+    if not csv_path.is_file():
+        raise SpecError([Problem(str(spec_path), line, col, "velocity.file",
+                                 f"expected an existing CSV file (got {v.file!r}, looked for {csv_path})")])
+    read_velocity_csv(csv_path, v.time_column, v.velocity_column)

@@ -1,0 +1,180 @@
+"""The spec: pydantic models of a ring attractor for one joint.
+
+Quantities are stored in SI (s, rad, rad/s) after parsing unit strings; the
+names of fields say what they hold. Defaults are the paper's values or the
+verified LIF set of `shared/reference/ring-models.md` section 4.1."""
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from .units import Angle, AngularVelocity, Time
+
+SPEC_FORMAT = "ringc.spec"
+SPEC_VERSION = 1
+
+
+class Strict(BaseModel):
+    """Base: unknown keys are errors (reported with a did-you-mean)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Neuron(Strict):
+    """Current-based LIF in threshold units: tau_m dV/dt = -V + drive + I_syn + I_cue."""
+
+    tau_m: Time = Field(0.010, description="membrane time constant (ring-models 4.1: 10 ms)")
+    tau_syn: Time = Field(0.010, description="synaptic current decay (10 ms gives bump speed ~ v)")
+    refractory: Time = Field(0.002, ge=0.0, description="absolute refractory period")
+    threshold: float = Field(1.0, description="spike threshold (threshold units)")
+    reset: float = Field(0.0, description="reset and resting potential (threshold units)")
+    drive: float = Field(2.5, description="constant input; must reach threshold since every recurrent weight inhibits")
+    noise_sigma: float = Field(0.0, ge=0.0, description="std of membrane noise (OU, threshold units); 0 = deterministic")
+    initial_v: Literal["reset", "uniform"] = Field(
+        "reset", description="'reset': all membranes at reset (ring-models 4.1); 'uniform': seeded uniform in [reset, threshold)")
+
+    @model_validator(mode="after")
+    def _check(self) -> "Neuron":
+        if self.tau_m <= 0 or self.tau_syn <= 0:
+            raise ValueError("expected tau_m and tau_syn > 0")
+        if not self.threshold > self.reset:
+            raise ValueError(f"expected threshold > reset (got threshold {self.threshold}, reset {self.reset})")
+        return self
+
+
+class Ring(Strict):
+    neurons: int = Field(120, gt=2, le=100_000, description="number of neurons; preferred angles 2*pi*i/N")
+    neuron: Neuron = Neuron()
+
+
+class Kernel(Strict):
+    """W_sym = g_inh + g_cos cos(dtheta), W_asym = g_sin sin(dtheta), dtheta = theta_post - theta_pre."""
+
+    g_inh: float = Field(-16.46, description="global inhibition (paper)")
+    g_cos: float = Field(15.86, description="cosine gain, sets bump width (paper)")
+    g_sin: float = Field(0.13, description="velocity gain (paper, after calibration)")
+    normalisation: Literal["1/N", "none"] = Field("1/N", description="weights divided by N as in Noorman et al. 2024")
+    charge_per_spike: Time = Field(
+        0.020, gt=0.0, description="kappa: each spike adds (kappa / tau_syn) * W / N to I_syn (ring-models 4.1)")
+
+
+class Attenuation(Strict):
+    """Piecewise-linear a+ (used for v > 0) and a- (v < 0) of the presynaptic angle.
+
+    a+ is 1 below `upper - zero_inside - ramp_width`, falls linearly to 0 at
+    `upper - zero_inside` and stays 0 above; a- mirrors it at the lower limit.
+    The zero sits inside the range because the bump is ~100 deg wide
+    (ring-models 4.1: a ramp ending at the limit overshoots by 15-38 deg)."""
+
+    ramp_width: Angle = Field(math.radians(20.0), gt=0.0)
+    zero_inside: Angle = Field(math.radians(25.0), ge=0.0)
+
+
+class OutOfRange(Strict):
+    """Neurons whose preferred angle lies outside the limits get less drive, so
+    no bump can hold there (ring-models 4.1: -0.3 re-forms a bump in range)."""
+
+    drive_offset: float = Field(-0.3, lt=0.0, description="added to the drive of out-of-range neurons")
+
+
+class JointLimits(Strict):
+    lower: Angle
+    upper: Angle
+    attenuation: Attenuation = Attenuation()
+    out_of_range: OutOfRange = OutOfRange()
+
+    @model_validator(mode="after")
+    def _check(self) -> "JointLimits":
+        lo, hi = math.degrees(self.lower), math.degrees(self.upper)
+        if not self.lower < self.upper:
+            raise ValueError(f"expected lower < upper (got lower {lo:g} deg, upper {hi:g} deg); swap them")
+        if self.upper - self.lower >= 2 * math.pi:
+            raise ValueError(f"expected a range shorter than 360 deg (got {hi - lo:g} deg); drop joint_limits for a full ring")
+        half = (self.upper - self.lower) / 2
+        a = self.attenuation
+        if a.zero_inside + a.ramp_width > half:
+            raise ValueError(
+                f"expected attenuation.zero_inside + ramp_width <= half the range ({math.degrees(half):g} deg) "
+                f"(got {math.degrees(a.zero_inside + a.ramp_width):g} deg)")
+        return self
+
+
+class Cue(Strict):
+    """Gaussian current at the true angle that starts the bump (paper: 100 ms)."""
+
+    angle: Angle = Field(math.pi / 2)
+    start: Time = Field(0.0, ge=0.0)
+    duration: Time = Field(0.100, gt=0.0)
+    amplitude: float = Field(3.0, gt=0.0, description="peak extra current (threshold units)")
+    width: Angle = Field(math.radians(3.0), gt=0.0, description="Gaussian standard deviation")
+
+
+class NoVelocity(Strict):
+    kind: Literal["none"]
+
+
+class ConstantVelocity(Strict):
+    kind: Literal["constant"]
+    value: AngularVelocity
+    start: Time | None = Field(None, ge=0.0, description="default: when the cue ends")
+
+
+class ListVelocity(Strict):
+    """Samples held constant for `step` each, starting at t = 0."""
+
+    kind: Literal["list"]
+    step: Time = Field(gt=0.0)
+    values: list[AngularVelocity] = Field(min_length=1)
+
+
+class CsvVelocity(Strict):
+    """CSV with a header naming columns and units, e.g. `time [s],velocity [deg/s]`.
+
+    The path is relative to the spec file. Samples are held until the next one."""
+
+    kind: Literal["csv"]
+    file: str = Field(min_length=1)
+    time_column: str = "time"
+    velocity_column: str = "velocity"
+
+
+Velocity = Annotated[Union[NoVelocity, ConstantVelocity, ListVelocity, CsvVelocity], Field(discriminator="kind")]
+
+
+class Readout(Strict):
+    pva_window: Time = Field(0.050, gt=0.0, description="spikes in (t - window, t] enter the PVA")
+    step: Time = Field(0.010, gt=0.0, description="spacing of the decoded angle trace")
+
+
+class Simulation(Strict):
+    dt: Time = Field(0.0001, gt=0.0, le=0.001)
+    duration: Time = Field(5.0, gt=0.0)
+    seed: int = Field(1, ge=0)
+
+
+class Brian2Options(Strict):
+    device: Literal["runtime", "cpp_standalone"] = "runtime"
+    codegen: Literal["numpy", "cython"] = Field("numpy", description="runtime code generation target")
+
+
+class Targets(Strict):
+    """One optional section per target; a new target adds a field here and nothing else."""
+
+    brian2: Brian2Options = Brian2Options()
+
+
+class Spec(Strict):
+    format: Literal["ringc.spec"] = SPEC_FORMAT
+    version: Literal[1] = SPEC_VERSION
+    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", description="identifier; names generated files")
+    description: str = ""
+    ring: Ring = Ring()
+    kernel: Kernel = Kernel()
+    joint_limits: JointLimits | None = None
+    cue: Cue = Cue()
+    velocity: Velocity = NoVelocity(kind="none")
+    readout: Readout = Readout()
+    simulation: Simulation = Simulation()
+    targets: Targets = Targets()

@@ -1,0 +1,90 @@
+"""Quantities written as strings with units (`10 ms`, `-50 deg`, `1.2 rad/s`).
+
+A small explicit table instead of a units library: the spec needs five
+dimensions, parsing must not import Brian2 (so that `ringc --help` and spec
+checks stay fast), and error messages must list exactly the units accepted.
+Values are converted to SI (seconds, radians, rad/s, Hz)."""
+from __future__ import annotations
+
+import math
+import re
+from typing import Annotated, Any
+
+from pydantic import BeforeValidator, PlainSerializer, WithJsonSchema
+from pydantic_core import PydanticCustomError
+
+# dimension -> {unit symbol: factor to the SI unit of that dimension}
+UNITS: dict[str, dict[str, float]] = {
+    "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "min": 60.0},
+    "angle": {"rad": 1.0, "mrad": 1e-3, "deg": math.pi / 180.0},
+    "angular velocity": {"rad/s": 1.0, "deg/s": math.pi / 180.0, "rad/ms": 1e3},
+    "frequency": {"Hz": 1.0, "kHz": 1e3},
+}
+EXAMPLES = {"time": "10 ms", "angle": "-50 deg", "angular velocity": "1.2 rad/s", "frequency": "100 Hz"}
+SI_UNIT = {"time": "s", "angle": "rad", "angular velocity": "rad/s", "frequency": "Hz"}
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*([A-Za-z/]+)\s*$")
+
+
+def dimension_of(unit: str) -> str | None:
+    """The dimension a unit symbol belongs to, or None if unknown."""
+    for dimension, table in UNITS.items():
+        if unit in table:
+            return dimension
+    return None
+
+
+def parse_quantity(text: Any, dimension: str) -> float:
+    """Parse `"<number> <unit>"` of the given dimension into its SI value.
+
+    Raises PydanticCustomError (so it becomes a located spec error) naming the
+    expected dimension, the accepted units and what was found."""
+    accepted = ", ".join(UNITS[dimension])
+    expected = f"a {dimension} with a unit, such as '{EXAMPLES[dimension]}' (units: {accepted})"
+    if isinstance(text, bool) or not isinstance(text, (str, int, float)):
+        raise PydanticCustomError("quantity", "expected {expected} (got {got})",
+                                  {"expected": expected, "got": repr(text)})
+    if isinstance(text, (int, float)):
+        raise PydanticCustomError(
+            "quantity_no_unit", "expected {expected} (got the bare number {got}; add a unit)",
+            {"expected": expected, "got": repr(text)})
+    match = _QUANTITY.match(text)
+    if not match:
+        raise PydanticCustomError("quantity", "expected {expected} (got {got})",
+                                  {"expected": expected, "got": repr(text)})
+    number, unit = float(match.group(1)), match.group(2)
+    if unit in UNITS[dimension]:
+        return number * UNITS[dimension][unit]
+    found = dimension_of(unit)
+    if found is None:
+        raise PydanticCustomError("quantity_unit", "expected {expected} (got unknown unit {got})",
+                                  {"expected": expected, "got": repr(unit)})
+    raise PydanticCustomError(
+        "quantity_dimension", "expected {expected} (got {got}, which is a {found})",
+        {"expected": expected, "got": repr(text), "found": found})
+
+
+def format_quantity(value_si: float, dimension: str, unit: str | None = None) -> str:
+    """Inverse of parse_quantity, for writing specs back (exact for SI units)."""
+    unit = unit or SI_UNIT[dimension]
+    return f"{value_si / UNITS[dimension][unit]!r} {unit}"
+
+
+def _quantity_type(dimension: str):
+    return Annotated[
+        float,
+        BeforeValidator(lambda v, _d=dimension: parse_quantity(v, _d)),
+        PlainSerializer(lambda v, _d=dimension: format_quantity(v, _d), return_type=str),
+        WithJsonSchema({
+            "type": "string",
+            "pattern": rf"^\s*{_NUMBER}\s*({'|'.join(re.escape(u) for u in UNITS[dimension])})\s*$",
+            "description": f"{dimension}, e.g. '{EXAMPLES[dimension]}'; stored in {SI_UNIT[dimension]}",
+        }),
+    ]
+
+
+Time = _quantity_type("time")                        # seconds
+Angle = _quantity_type("angle")                      # radians
+AngularVelocity = _quantity_type("angular velocity")  # rad/s
+Frequency = _quantity_type("frequency")              # Hz
