@@ -35,10 +35,15 @@ def compile(spec_or_path, target: str = "brian2", **options):  # noqa: A001  (th
     target="brian2" returns a Brian2Model: `.network` (brian2.Network), `.handles`,
     `.run(duration_s, velocity=None|float|array)`. Options override the spec's
     `targets.brian2` section (device=..., codegen=...)."""
+    spec, spec_path = _as_spec(spec_or_path)
+    return compile_loaded(spec, spec_path, target, **options)
+
+
+def compile_loaded(spec, spec_path, target: str = "brian2", **options):
+    """compile() for a Spec already loaded from spec_path (CSV inputs resolve beside it)."""
     from .backends import target_module
     from .trajectories.signals import velocity_signal
 
-    spec, spec_path = _as_spec(spec_or_path)
     backend = target_module(target)
     ir = build_ir(spec)
     velocity = velocity_signal(spec, spec_path)

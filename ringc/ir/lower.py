@@ -64,6 +64,7 @@ def lower(spec: Spec) -> nx.DiGraph:
             "ramp_width_rad": limits.attenuation.ramp_width,
             "zero_inside_rad": limits.attenuation.zero_inside,
             "out_of_range_drive_offset": limits.out_of_range.drive_offset,
+            "out_of_range_margin_rad": limits.out_of_range.margin,
         }
     ir.add_node(f"{ring}.readout", kind="readout", method="pva",
                 window_s=spec.readout.pva_window, step_s=spec.readout.step)

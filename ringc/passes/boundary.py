@@ -8,7 +8,8 @@
   neuron's angle: W_asym_pos[post, pre] *= a+(theta_pre) (paper, bounded ring:
   a±(theta_j) multiplies the asymmetric term).
 - Out-of-range neurons (outside [theta_0, theta_l], an arc centred at
-  theta_m* = centre + pi) get their drive lowered, so no bump holds there."""
+  theta_m* = centre + pi) more than `margin` past a limit form the unstable
+  region: their drive is lowered, so no bump holds there."""
 from __future__ import annotations
 
 import networkx as nx
@@ -40,11 +41,13 @@ def boundary(ir: nx.DiGraph) -> nx.DiGraph:
         in_range = (joint >= lower) & (joint <= upper)
         a_plus = attenuation_plus(joint, upper, params["zero_inside_rad"], params["ramp_width_rad"])
         a_minus = attenuation_minus(joint, lower, params["zero_inside_rad"], params["ramp_width_rad"])
-        out.nodes[node].update(in_range=in_range, a_plus=a_plus, a_minus=a_minus)
+        margin = params["out_of_range_margin_rad"]
+        unstable = (joint < lower - margin) | (joint > upper + margin)
+        out.nodes[node].update(in_range=in_range, unstable=unstable, a_plus=a_plus, a_minus=a_minus)
         for src in out.predecessors(node):
             if out.nodes[src]["kind"] == "drive":
                 drive = out.nodes[src]["current"].copy()
-                drive[~in_range] += params["out_of_range_drive_offset"]
+                drive[unstable] += params["out_of_range_drive_offset"]
                 out.nodes[src]["current"] = drive
         edge = out.edges[node, node]
         edge["W_asym_pos"] = edge["W_asym_pos"] * a_plus[None, :]

@@ -65,18 +65,25 @@ class Attenuation(Strict):
 
     a+ is 1 below `upper - zero_inside - ramp_width`, falls linearly to 0 at
     `upper - zero_inside` and stays 0 above; a- mirrors it at the lower limit.
-    The zero sits inside the range because the bump is ~100 deg wide
-    (ring-models 4.1: a ramp ending at the limit overshoots by 15-38 deg)."""
+    Alone, a ramp ending at the limit overshoots by 15-38 deg because the bump
+    is ~100 deg wide (ring-models 4.1); with the out-of-range region's drive
+    offset beginning `margin` past the limit the bump stops 1-5 deg inside it
+    for 0.3-3 rad/s (tests/test_bounded.py). A zero further inside stops slow
+    bumps early: the approach slows as the flank enters the ramp."""
 
-    ramp_width: Angle = Field(math.radians(20.0), gt=0.0)
-    zero_inside: Angle = Field(math.radians(25.0), ge=0.0)
+    ramp_width: Angle = Field(math.radians(5.0), gt=0.0)
+    zero_inside: Angle = Field(0.0, ge=0.0)
 
 
 class OutOfRange(Strict):
-    """Neurons whose preferred angle lies outside the limits get less drive, so
-    no bump can hold there (ring-models 4.1: -0.3 re-forms a bump in range)."""
+    """Neurons more than `margin` outside the limits get less drive, so no bump
+    can hold there. -1.6 takes the default drive 2.5 to 0.9, below threshold:
+    -0.3 (ring-models 4.1) left a bump cued at 180 deg in place. The margin
+    keeps this "unstable region" from pushing a bump that rests at a limit back
+    into the range: the bump's flank reaches ~50 deg past its centre."""
 
-    drive_offset: float = Field(-0.3, lt=0.0, description="added to the drive of out-of-range neurons")
+    drive_offset: float = Field(-1.6, lt=0.0, description="added to the drive of neurons in the unstable region")
+    margin: Angle = Field(math.radians(32.0), ge=0.0, description="distance beyond a limit where the region starts")
 
 
 class JointLimits(Strict):
@@ -93,6 +100,10 @@ class JointLimits(Strict):
         if self.upper - self.lower >= 2 * math.pi:
             raise ValueError(f"expected a range shorter than 360 deg (got {hi - lo:g} deg); drop joint_limits for a full ring")
         half = (self.upper - self.lower) / 2
+        outside = math.pi - half
+        if self.out_of_range.margin >= outside:
+            raise ValueError(f"expected out_of_range.margin < {math.degrees(outside):g} deg, the half-width of the "
+                             f"out-of-range arc (got {math.degrees(self.out_of_range.margin):g} deg)")
         a = self.attenuation
         if a.zero_inside + a.ramp_width > half:
             raise ValueError(

@@ -5,13 +5,14 @@ ringc can convert it (to s, rad, rad/s) or refuse it with a located message."""
 from __future__ import annotations
 
 import csv
-import os
+import io
 import re
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import DataFileError, Problem
+from ..fileio import write_text
 from ..spec.units import UNITS, dimension_of
 
 _HEADER = re.compile(r"^\s*([^\[\]]+?)\s*\[\s*([^\]]+?)\s*\]\s*$")
@@ -85,12 +86,10 @@ def read_signal(path: str | Path, time_column: str, value_column: str, dimension
 
 def write_columns(path: str | Path, columns: dict[str, tuple[str, np.ndarray]]) -> None:
     """Write `{name: (unit, values)}` atomically (temporary name, then rename)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
     names = list(columns)
-    with open(tmp, "w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        writer.writerow([f"{n} [{columns[n][0]}]" for n in names])
-        for row in zip(*(columns[n][1] for n in names)):
-            writer.writerow([repr(float(x)) for x in row])
-    os.replace(tmp, path)
+    writer.writerow([f"{n} [{columns[n][0]}]" for n in names])
+    for row in zip(*(columns[n][1] for n in names)):
+        writer.writerow([repr(float(x)) for x in row])
+    write_text(path, buffer.getvalue())

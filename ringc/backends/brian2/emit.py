@@ -5,15 +5,13 @@ parameter and a `build()` that loads the weights, so the generated network is
 the one ringc simulates in memory."""
 from __future__ import annotations
 
-import io
-import os
 import pprint
 from pathlib import Path
 
 import networkx as nx
-import numpy as np
 
 from ... import __version__
+from ...fileio import write_npz, write_text
 from ...trajectories.signals import VELOCITY_STEP_S, Signal
 from .inputs import network_inputs
 
@@ -93,22 +91,12 @@ if __name__ == "__main__":
     return "\n".join(lines) + "\n" + body + footer
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-
-
 def emit_module(ir: nx.DiGraph, velocity: Signal, out_dir: str | Path, spec_origin: str) -> list[Path]:
     """Write `<name>.py` and `<name>_weights.npz` into out_dir; returns the paths."""
     name = ir.graph["name"]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     params, arrays = network_inputs(ir)
-    buffer = io.BytesIO()
-    np.savez(buffer, default_velocity_rad_per_s=velocity.values, **arrays)
-    weights_path = out_dir / f"{name}_weights.npz"
-    module_path = out_dir / f"{name}.py"
-    _atomic_write(weights_path, buffer.getvalue())
-    _atomic_write(module_path, module_source(name, params, spec_origin, ir).encode("utf-8"))
-    return [module_path, weights_path]
+    weights = write_npz(out_dir / f"{name}_weights.npz", default_velocity_rad_per_s=velocity.values, **arrays)
+    module = write_text(out_dir / f"{name}.py", module_source(name, params, spec_origin, ir))
+    return [module, weights]

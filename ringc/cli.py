@@ -1,0 +1,143 @@
+"""`ringc` command line: argument parsing and exit codes only.
+
+Exit codes: 0 success, 1 a model that does not fit / a run that failed,
+2 bad input (every problem printed as FILE:LINE:COL: path: message)."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def _default_spec() -> Path:
+    return Path(__file__).parent / "data" / "specs" / "paper_ring120.yaml"
+
+
+def cmd_schema(args) -> int:
+    import json
+
+    from .spec.models import Spec
+
+    print(json.dumps(Spec.model_json_schema(), indent=2))
+    return EXIT_OK
+
+
+def cmd_check(args) -> int:
+    from .spec import load_spec
+
+    spec = load_spec(args.spec)
+    limits = "unbounded" if spec.joint_limits is None else "bounded"
+    print(f"{args.spec}: ok ({spec.name}: {spec.ring.neurons} neurons, {limits})")
+    return EXIT_OK
+
+
+def cmd_ir(args) -> int:
+    from . import build_ir
+    from .ir import to_json
+    from .ir.summary import summary_lines
+    from .spec import load_spec
+
+    ir = build_ir(load_spec(args.spec))
+    print(to_json(ir, indent=1) if args.json else "\n".join(summary_lines(ir)))
+    return EXIT_OK
+
+
+def cmd_compile(args) -> int:
+    from . import build_ir
+    from .backends import target_module
+    from .spec import load_spec
+    from .trajectories.signals import velocity_signal
+
+    spec = load_spec(args.spec)
+    backend = target_module(args.target)
+    paths = backend.emit_module(build_ir(spec), velocity_signal(spec, args.spec), args.output, spec_origin=str(args.spec))
+    for path in paths:
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_run(args) -> int:
+    from .experiments.tracking import run_tracking, summary_lines, write_outputs
+
+    tracking = run_tracking(args.spec, velocity=args.velocity, truth=args.truth, duration_s=args.duration,
+                            progress=sys.stderr.isatty())
+    print("\n".join(summary_lines(tracking)))
+    if args.output:
+        for path in write_outputs(tracking, args.output, plot=args.plot):
+            print(f"wrote {path}")
+    elif args.plot:
+        print("note: --plot needs -o DIR to write the figure", file=sys.stderr)
+    return EXIT_OK
+
+
+def cmd_demo(args) -> int:
+    from .experiments.demo import run_demo
+
+    return run_demo(args.output)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="ringc", description="Compile spiking ring attractors for joint-angle "
+                                     "estimation from a YAML spec (Brian2 target).")
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"ringc {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("demo", help="compile the default spec, track a known velocity profile, print MAE, save a plot")
+    p.add_argument("-o", "--output", type=Path, default=Path("ringc-demo"), help="output folder (default ringc-demo)")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("check", help="validate a spec")
+    p.add_argument("spec", type=Path)
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("schema", help="print the spec's JSON Schema (for editor completion)")
+    p.set_defaults(func=cmd_schema)
+
+    p = sub.add_parser("ir", help="print the IR after all passes: summary or exact JSON")
+    p.add_argument("spec", type=Path)
+    p.add_argument("--json", action="store_true", help="print the IR as JSON (round-trips exactly)")
+    p.set_defaults(func=cmd_ir)
+
+    p = sub.add_parser("compile", help="emit a stand-alone network for a target")
+    p.add_argument("spec", type=Path)
+    p.add_argument("--target", default="brian2", help="target name (brian2)")
+    p.add_argument("-o", "--output", type=Path, required=True, help="output folder")
+    p.set_defaults(func=cmd_compile)
+
+    p = sub.add_parser("run", help="simulate a spec, decode by PVA, write spikes and the decoded angle")
+    p.add_argument("spec", type=Path)
+    p.add_argument("--velocity", type=Path, help="CSV 'time [s],velocity [deg/s]' replacing the spec's velocity")
+    p.add_argument("--truth", type=Path, help="CSV 'time [s],angle [deg]' with the true joint angle")
+    p.add_argument("--duration", type=float, help="simulated seconds (default: the spec's)")
+    p.add_argument("-o", "--output", type=Path, help="output folder for NPZ/CSV/JSON (and the plot)")
+    p.add_argument("--plot", action="store_true", help="write run.png like the paper's Fig. 2a")
+    p.set_defaults(func=cmd_run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .errors import BackendError, InputError, RingcError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except InputError as exc:
+        for problem in exc.problems:
+            print(f"error: {problem}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BackendError as exc:
+        print(f"error [{exc.code}]: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except RingcError as exc:
+        print(f"internal error [{exc.code}]: {exc} (please report this)", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Protocols run on a compiled network: tracking, (later) drift, translation, sweeps."""

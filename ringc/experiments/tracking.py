@@ -1,0 +1,107 @@
+"""Tracking protocol behind `ringc run` and `ringc demo`: simulate a spec with a
+velocity input, decode by PVA, compare with a ground truth, write the results."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import _as_spec, compile_loaded
+from ..analysis.metrics import bump_health, error_summary, firing_rates_hz
+from ..analysis.pva import AngleTrace, decode_result
+from ..fileio import write_json, write_npz
+from ..trajectories.csv import read_signal, write_columns
+from ..trajectories.signals import Signal, hold_on_grid, read_velocity_csv
+
+
+@dataclass(frozen=True)
+class Truth:
+    time_s: np.ndarray
+    angle_rad: np.ndarray
+
+    def at(self, time_s: np.ndarray) -> np.ndarray:
+        return np.interp(time_s, self.time_s, np.unwrap(self.angle_rad))
+
+
+@dataclass(frozen=True)
+class Tracking:
+    name: str
+    result: object  # backend RunResult
+    trace: AngleTrace
+    truth: Truth | None
+    summary: dict
+
+
+def read_truth(path: str | Path) -> Truth:
+    time_s, angle = read_signal(path, "time", "angle", "angle")
+    return Truth(time_s, angle)
+
+
+def summarise(result, trace: AngleTrace, truth: Truth | None, settle_s: float) -> dict:
+    """Duration, bump rates after the cue, and errors against the truth (after settle_s)."""
+    n = len(result.preferred_angle_rad)
+    rates = firing_rates_hz(result.spike_times_s, result.spike_indices, n, settle_s, result.duration_s) \
+        if result.duration_s > settle_s else np.zeros(n)
+    health = bump_health(rates)
+    summary = {
+        "duration_s": result.duration_s, "spikes": int(len(result.spike_times_s)),
+        "peak_rate_hz": health.peak_rate_hz, "mean_rate_in_bump_hz": health.mean_rate_in_bump_hz,
+        "bump_width_neurons": health.width_neurons,
+    }
+    if truth is not None:
+        keep = trace.time_s >= settle_s
+        summary["errors"] = error_summary(trace.angle_rad[keep], truth.at(trace.time_s[keep])).as_degrees()
+    return summary
+
+
+def run_tracking(spec_or_path, velocity: Signal | str | Path | None = None, truth: Truth | str | Path | None = None,
+                 duration_s: float | None = None, progress: bool = False) -> Tracking:
+    spec, spec_path = _as_spec(spec_or_path)
+    duration_s = spec.simulation.duration if duration_s is None else duration_s
+    if isinstance(velocity, (str, Path)):
+        time_s, values = read_velocity_csv(velocity)
+        velocity = hold_on_grid(time_s, values, duration_s)
+    if isinstance(truth, (str, Path)):
+        truth = read_truth(truth)
+    model = compile_loaded(spec, spec_path)
+    result = model.run(duration_s, velocity=None if velocity is None else velocity.values, progress=progress)
+    trace = decode_result(result)
+    settle = spec.cue.start + spec.cue.duration
+    return Tracking(spec.name, result, trace, truth, summarise(result, trace, truth, settle))
+
+
+def write_outputs(tracking: Tracking, out_dir: str | Path, plot: bool = False) -> list[Path]:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    r, tr = tracking.result, tracking.trace
+    paths = [
+        write_npz(out / "spikes.npz", time_s=r.spike_times_s, neuron=r.spike_indices,
+                  preferred_angle_rad=r.preferred_angle_rad),
+        write_npz(out / "decoded.npz", time_s=tr.time_s, angle_rad=tr.angle_rad, strength=tr.strength),
+    ]
+    write_columns(out / "spikes.csv", {"time": ("s", r.spike_times_s), "neuron": ("index", r.spike_indices)})
+    columns = {"time": ("s", tr.time_s), "angle": ("deg", np.degrees(tr.angle_rad))}
+    if tracking.truth is not None:
+        columns["true_angle"] = ("deg", np.degrees(tracking.truth.at(tr.time_s)))
+    write_columns(out / "decoded.csv", columns)
+    paths += [out / "spikes.csv", out / "decoded.csv", write_json(out / "summary.json", tracking.summary)]
+    if plot:
+        from ..analysis.plot import plot_run
+
+        truth = tracking.truth
+        paths.append(plot_run(out / "run.png", r, tr, None if truth is None else tr.time_s,
+                              None if truth is None else truth.at(tr.time_s), title=tracking.name))
+    return paths
+
+
+def summary_lines(tracking: Tracking) -> list[str]:
+    s = tracking.summary
+    lines = [f"{tracking.name}: {s['duration_s']:g} s simulated, {s['spikes']} spikes",
+             f"  bump after the cue: peak {s['peak_rate_hz']:.1f} Hz, mean {s['mean_rate_in_bump_hz']:.1f} Hz "
+             f"over {s['bump_width_neurons']} neurons above half-peak"]
+    if "errors" in s:
+        e = s["errors"]
+        lines.append(f"  error vs truth: MAE {e['mae_deg']:.2f} deg, RMSE {e['rmse_deg']:.2f} deg, "
+                     f"max {e['max_deg']:.2f} deg, decoded {100 * e['decoded_fraction']:.0f}% of samples")
+    return lines

@@ -1,0 +1,46 @@
+"""Readable summary of an IR for `ringc ir`: nodes, edges, matrix statistics."""
+from __future__ import annotations
+
+import math
+
+import networkx as nx
+import numpy as np
+
+
+def _fmt(value) -> str:
+    if isinstance(value, np.ndarray):
+        if value.dtype == bool:
+            return f"bool[{value.size}] ({int(value.sum())} true)"
+        return f"array{list(value.shape)} min {value.min():.4g} max {value.max():.4g}"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def _matrix_stats(w: np.ndarray) -> str:
+    return (f"[{w.shape[0]} post x {w.shape[1]} pre] min {w.min():+.4f} max {w.max():+.4f} "
+            f"mean {w.mean():+.4f}, {100 * (w < 0).mean():.1f}% negative, {100 * (w > 0).mean():.1f}% positive")
+
+
+def summary_lines(ir: nx.DiGraph) -> list[str]:
+    g = ir.graph
+    lines = [f"IR {g['name']} ({g['format']} v{g['version']}): dt {g['dt_s'] * 1e3:g} ms, "
+             f"duration {g['duration_s']:g} s, seed {g['seed']}",
+             f"nodes ({ir.number_of_nodes()}):"]
+    for node, data in ir.nodes(data=True):
+        lines.append(f"  {node} [{data['kind']}]")
+        for key, value in data.items():
+            if key == "kind":
+                continue
+            if key.endswith("_rad") and isinstance(value, float):
+                value = f"{math.degrees(value):.4g} deg"
+            lines.append(f"      {key}: {_fmt(value)}")
+    lines.append(f"edges ({ir.number_of_edges()}):")
+    for src, dst, data in ir.edges(data=True):
+        lines.append(f"  {src} -> {dst} [{data['kind']}]")
+        for key, value in data.items():
+            if key == "kind":
+                continue
+            text = _matrix_stats(value) if isinstance(value, np.ndarray) and value.ndim == 2 else _fmt(value)
+            lines.append(f"      {key}: {text}")
+    return lines
