@@ -125,6 +125,12 @@ def _problem(err: dict, data: Any, pos: _Positions, file: str) -> Problem:
         return Problem(file, line, col, _dotted(parent + (key,)), f"unknown key {key!r}{hint}")
     line, col = pos.value.get(path, (None, None))
     message = err["msg"]
+    if kind == "union_tag_invalid":
+        ctx = err["ctx"]
+        key = ctx["discriminator"].strip("'")
+        line, col = pos.value.get(path + (key,), (line, col))
+        return Problem(file, line, col, _dotted(path + (key,)),
+                       f"expected one of {ctx['expected_tags']} (got {ctx['tag']!r})")
     if kind == "missing":
         line, col = pos.value.get(path, (None, None))
         field = loc[-1]

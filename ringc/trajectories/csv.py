@@ -71,10 +71,10 @@ def read_columns(path: str | Path, wanted: dict[str, str]) -> dict[str, np.ndarr
 def check_time(file: str, time_s: np.ndarray) -> None:
     bad = np.nonzero(np.diff(time_s) <= 0)[0]
     if bad.size:
-        raise _fail(file, int(bad[0]) + 3, f"expected strictly increasing time (got {time_s[bad[0] + 1]!r} s "
-                                           f"after {time_s[bad[0]]!r} s)")
+        raise _fail(file, int(bad[0]) + 3, f"expected strictly increasing time (got {float(time_s[bad[0] + 1])!r} s "
+                                           f"after {float(time_s[bad[0]])!r} s)")
     if time_s[0] < 0:
-        raise _fail(file, 2, f"expected time >= 0 (got {time_s[0]!r} s)")
+        raise _fail(file, 2, f"expected time >= 0 (got {float(time_s[0])!r} s)")
 
 
 def read_signal(path: str | Path, time_column: str, value_column: str, dimension: str) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,20 @@
+"""Fixtures: the bundled specs, loaded once."""
+from __future__ import annotations
+
+import pytest
+
+from helpers import NECK_SPEC, PAPER_SPEC
+
+
+@pytest.fixture(scope="session")
+def paper_spec():
+    from ringc.spec import load_spec
+
+    return load_spec(PAPER_SPEC)
+
+
+@pytest.fixture(scope="session")
+def neck_spec():
+    from ringc.spec import load_spec
+
+    return load_spec(NECK_SPEC)

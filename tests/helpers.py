@@ -1,0 +1,24 @@
+"""Test helpers: bundled spec paths and spec variants built in code."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+SPECS = ROOT / "specs"
+PAPER_SPEC = SPECS / "paper_ring120.yaml"
+NECK_SPEC = SPECS / "icub_neck_yaw.yaml"
+
+
+def with_cue(spec, angle_deg: float):
+    return spec.model_copy(update={"cue": spec.cue.model_copy(update={"angle": math.radians(angle_deg)})})
+
+
+def decoded_deg(spec, duration_s: float, velocity=0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(time_s, decoded angle in deg) of a Brian2 run of spec."""
+    import ringc
+
+    trace = ringc.decode(ringc.compile(spec).run(duration_s, velocity=velocity))
+    return trace.time_s, np.degrees(trace.angle_rad)

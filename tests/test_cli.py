@@ -1,0 +1,90 @@
+"""The `ringc` commands end to end (real simulations, files on disk)."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from helpers import NECK_SPEC, PAPER_SPEC
+from ringc.cli import main
+from ringc.trajectories.csv import read_columns, write_columns
+
+
+def test_help_does_not_import_brian2():
+    code = "import sys, ringc.cli; ringc.cli.build_parser(); print('brian2' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
+
+
+def test_schema_is_json_schema(capsys):
+    assert main(["schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert schema["title"] == "Spec" and "ring" in schema["properties"]
+    assert schema["additionalProperties"] is False
+
+
+def test_ir_summary_and_json(capsys):
+    assert main(["ir", str(NECK_SPEC)]) == 0
+    out = capsys.readouterr().out
+    assert "icub_neck_yaw -> icub_neck_yaw [recurrent]" in out
+    assert "W_sym: [120 post x 120 pre] min -32.3200 max -0.6000" in out
+    assert main(["ir", str(PAPER_SPEC), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert {n["id"] for n in data["nodes"]} >= {"paper_ring120", "paper_ring120.readout"}
+
+
+def test_compile_writes_importable_module(tmp_path, capsys):
+    assert main(["compile", str(PAPER_SPEC), "--target", "brian2", "-o", str(tmp_path)]) == 0
+    module = (tmp_path / "paper_ring120.py").read_text()
+    assert "import ringc" not in module and "from ringc" not in module
+    assert (tmp_path / "paper_ring120_weights.npz").is_file()
+    compile(module, "paper_ring120.py", "exec")
+
+
+def test_unknown_target_exits_2(tmp_path, capsys):
+    assert main(["compile", str(PAPER_SPEC), "--target", "loihi", "-o", str(tmp_path)]) == 2
+    assert "unknown target 'loihi'; expected one of: brian2" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
+
+
+def test_run_with_velocity_and_truth_files(tmp_path, capsys):
+    t = np.arange(0, 1.2, 0.1)
+    v_deg = np.where(t < 0.15, 0.0, 60.0)
+    write_columns(tmp_path / "v.csv", {"time": ("s", t), "velocity": ("deg/s", v_deg)})
+    tt = np.arange(0, 1.21, 0.01)
+    truth = 90.0 + np.degrees(np.cumsum(np.where(tt < 0.2, 0, np.radians(60))) * 0.01)
+    write_columns(tmp_path / "truth.csv", {"time": ("s", tt), "angle": ("deg", truth)})
+    out = tmp_path / "out"
+    code = main(["run", str(PAPER_SPEC), "--velocity", str(tmp_path / "v.csv"), "--truth", str(tmp_path / "truth.csv"),
+                 "--duration", "1.2", "-o", str(out), "--plot"])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "paper_ring120: 1.2 s simulated" in printed and "MAE" in printed
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["errors"]["mae_deg"] < 10
+    decoded = read_columns(out / "decoded.csv", {"time": "time", "angle": "angle"})
+    assert len(decoded["time"]) == 120
+    assert (out / "run.png").stat().st_size > 10_000
+    with np.load(out / "spikes.npz") as spikes:
+        assert len(spikes["time_s"]) == summary["spikes"]
+
+
+def test_run_with_bad_velocity_file_exits_2_and_writes_nothing(tmp_path, capsys):
+    (tmp_path / "v.csv").write_text("time [s],velocity [m/s]\n0,1\n")
+    out = tmp_path / "out"
+    assert main(["run", str(PAPER_SPEC), "--velocity", str(tmp_path / "v.csv"), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path / 'v.csv'}:1: column 'velocity': expected a angular velocity unit" in err
+    assert not out.exists()
+
+
+def test_demo_runs_and_tracks(tmp_path, capsys):
+    assert main(["demo", "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["errors"]["decoded_fraction"] == 1.0
+    assert summary["errors"]["mae_deg"] < 15
+    assert "MAE" in out and (tmp_path / "run.png").is_file()
