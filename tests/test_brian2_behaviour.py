@@ -97,3 +97,17 @@ def test_run_continues_with_new_velocity(paper_spec):
     before = trace.angle_rad[(trace.time_s > 0.2) & (trace.time_s <= 0.5)]
     assert np.ptp(np.degrees(before)) < 1.0
     assert bump_velocity(trace.time_s, trace.angle_rad, 0.6, 1.0).slope > 1.0
+
+
+def test_cpp_standalone_matches_runtime(paper_spec, tmp_path, monkeypatch):
+    monkeypatch.setenv("RINGC_CACHE_DIR", str(tmp_path / "cache"))
+    velocity = np.concatenate([np.zeros(200), np.full(300, -1.0)])
+    runtime = ringc.compile(paper_spec).run(0.5, velocity=velocity)
+    model = ringc.compile(paper_spec, device="cpp_standalone")
+    standalone = model.run(0.5, velocity=velocity)
+    build_dirs = list((tmp_path / "cache" / "brian2-standalone").iterdir())
+    assert len(build_dirs) == 1 and len(build_dirs[0].name) == 16  # content-addressed
+    assert np.array_equal(standalone.spike_indices, runtime.spike_indices)
+    assert np.allclose(standalone.spike_times_s, runtime.spike_times_s)
+    with pytest.raises(ringc.errors.BackendError, match="runs once"):
+        model.run(0.1)

@@ -88,3 +88,13 @@ def test_demo_runs_and_tracks(tmp_path, capsys):
     assert summary["errors"]["decoded_fraction"] == 1.0
     assert summary["errors"]["mae_deg"] < 15
     assert "MAE" in out and (tmp_path / "run.png").is_file()
+
+
+def test_example_script_compiles_imports_and_decodes(tmp_path):
+    from helpers import ROOT
+
+    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "generated_module.py"), str(tmp_path)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "bump speed" in proc.stdout
+    assert (tmp_path / "paper_ring120.py").is_file()

@@ -17,20 +17,21 @@ import numpy as np
 import brian2 as b2
 
 NEURON_EQUATIONS = """
-dv/dt = (-v + drive + I_syn + I_cue)/tau_m + noise_sigma*sqrt(2/tau_m)*xi : 1 (unless refractory)
+dv/dt = (-v + drive + I_syn + I_cue)/tau_m{noise} : 1 (unless refractory)
 dI_syn/dt = -I_syn/tau_syn : 1
 I_cue = cue_current*int(t >= cue_start)*int(t < cue_stop) : 1
 drive : 1 (constant)
 cue_current : 1 (constant)
 preferred_angle : 1 (constant)
 """
+NOISE_TERM = " + noise_sigma*sqrt(2/tau_m)*xi"  # left out when noise_sigma = 0: no random draws
 SYNAPSE_MODEL = """
 w_sym : 1 (constant)
 w_asym_pos : 1 (constant)
 w_asym_neg : 1 (constant)
 """
-ON_PRE = ("I_syn_post += spike_scale*(w_sym + clip(joint_velocity(t), 0, inf)*w_asym_pos"
-          " + clip(joint_velocity(t), -inf, 0)*w_asym_neg)")
+# v+ and v- are two TimedArrays (split once in set_velocity, not per spike)
+ON_PRE = "I_syn_post += spike_scale*(w_sym + velocity_pos(t)*w_asym_pos + velocity_neg(t)*w_asym_neg)"
 
 
 class RingHandles:
@@ -51,7 +52,8 @@ class RingHandles:
         values = np.asarray(velocity_rad_per_s, dtype=float)
         if values.ndim != 1 or values.size == 0:
             raise ValueError("velocity must be a non-empty 1-D array of rad/s samples")
-        self.namespace["joint_velocity"] = b2.TimedArray(values, dt=step_s * b2.second)
+        self.namespace["velocity_pos"] = b2.TimedArray(np.maximum(values, 0.0), dt=step_s * b2.second)
+        self.namespace["velocity_neg"] = b2.TimedArray(np.minimum(values, 0.0), dt=step_s * b2.second)
         self.velocity_step_s = step_s
 
 
@@ -74,7 +76,8 @@ def build_network(params, arrays, velocity_rad_per_s, velocity_step_s, name="rin
         "reset_v": float(params["reset"]),
     }
     clock = b2.Clock(dt=params["dt_s"] * b2.second, name=f"{name}_clock")
-    neurons = b2.NeuronGroup(n, NEURON_EQUATIONS, threshold="v >= threshold_v", reset="v = reset_v",
+    equations = NEURON_EQUATIONS.format(noise=NOISE_TERM if params["noise_sigma"] > 0 else "")
+    neurons = b2.NeuronGroup(n, equations, threshold="v >= threshold_v", reset="v = reset_v",
                              refractory=params["refractory_s"] * b2.second, method="euler",
                              namespace=namespace, clock=clock, name=f"{name}_neurons")
     neurons.drive = arrays["drive"]
@@ -87,8 +90,11 @@ def build_network(params, arrays, velocity_rad_per_s, velocity_step_s, name="rin
         neurons.v = params["reset"]
     synapses = b2.Synapses(neurons, neurons, SYNAPSE_MODEL, on_pre=ON_PRE, namespace=namespace,
                            clock=clock, name=f"{name}_synapses")
-    synapses.connect()  # all-to-all, self-connections included (W_sym[i, i] = g_inh + g_cos)
-    pre, post = synapses.i[:], synapses.j[:]
+    # all-to-all, self-connections included (W_sym[i, i] = g_inh + g_cos); explicit index
+    # arrays fix the synapse order, so weights can be set without reading i, j back
+    # (cpp_standalone cannot read them before the run)
+    post, pre = np.divmod(np.arange(n * n), n)
+    synapses.connect(i=pre, j=post)
     synapses.w_sym = np.asarray(arrays["W_sym"])[post, pre]
     synapses.w_asym_pos = np.asarray(arrays["W_asym_pos"])[post, pre]
     synapses.w_asym_neg = np.asarray(arrays["W_asym_neg"])[post, pre]
