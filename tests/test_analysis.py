@@ -49,3 +49,24 @@ def test_weighted_line_fit():
     assert (fit.slope, fit.intercept, fit.r_squared) == pytest.approx((2, 1, 1))
     fit = line_fit([0, 1, 2], [0, 1, 10], weights=[1, 1, 1e-9])
     assert fit.slope == pytest.approx(1, rel=1e-6)
+
+
+def test_bump_profile_keeps_peak_rate_of_a_moving_bump():
+    from ringc.analysis import bump_profile_hz, firing_rates_hz
+
+    n = 120
+    angles = 2 * np.pi * np.arange(n) / n
+    times, neurons = [], []
+    for step in range(1000):  # sweeps 2 rad/s; centre neuron 100 Hz, its neighbours 50 Hz
+        t = step * 0.001
+        centre = int(round(2.0 * t / (2 * np.pi) * n)) % n
+        if step % 10 == 0:
+            times.append(t)
+            neurons.append(centre)
+        if step % 20 == 5:
+            times += [t, t]
+            neurons += [(centre - 1) % n, (centre + 1) % n]
+    trace = pva(times, neurons, angles, 1.0, window_s=0.02, step_s=0.001)
+    profile = bump_profile_hz(times, neurons, angles, trace.time_s, trace.angle_rad, 0.0, 1.0, 0.02)
+    assert profile.max() == pytest.approx(100, rel=0.1)
+    assert firing_rates_hz(times, neurons, n, 0.0, 1.0).max() < 40  # what per-neuron averaging would say

@@ -71,6 +71,25 @@ def firing_rates_hz(spike_times_s, spike_indices, n: int, t_start_s: float, t_st
     return np.bincount(np.asarray(spike_indices)[keep], minlength=n) / (t_stop_s - t_start_s)
 
 
+def bump_profile_hz(spike_times_s, spike_indices, preferred_angle_rad, trace_time_s, trace_angle_rad,
+                    t_start_s: float, t_stop_s: float, window_s: float) -> np.ndarray:
+    """Rate (Hz) of the neuron at each offset k = 0..N-1 positions from the decoded bump centre.
+
+    Each spike is placed by its neuron's offset from the PVA angle of the window it
+    is centred on (the PVA sample window_s/2 later), so a moving bump keeps its true peak rate (time-averaged per-neuron
+    rates would smear it along its path). Windows with no decoded angle are skipped."""
+    n = len(preferred_angle_rad)
+    t = np.asarray(spike_times_s)
+    keep = (t >= t_start_s) & (t < t_stop_s)
+    k = np.clip(np.searchsorted(trace_time_s, t[keep] + window_s / 2, side="left"), 0, len(trace_time_s) - 1)
+    centre = np.asarray(trace_angle_rad)[k]
+    ok = np.isfinite(centre)
+    spacing = 2 * np.pi / n
+    offset = np.round((np.asarray(preferred_angle_rad)[np.asarray(spike_indices)[keep][ok]] - centre[ok]) / spacing)
+    counts = np.bincount(np.mod(offset.astype(int), n), minlength=n)
+    return counts / (t_stop_s - t_start_s)
+
+
 @dataclass(frozen=True)
 class BumpHealth:
     peak_rate_hz: float

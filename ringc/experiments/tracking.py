@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _as_spec, compile_loaded
-from ..analysis.metrics import bump_health, error_summary, firing_rates_hz
+from ..analysis.metrics import bump_health, bump_profile_hz, error_summary
 from ..analysis.pva import AngleTrace, decode_result
 from ..fileio import write_json, write_npz
 from ..trajectories.csv import read_signal, write_columns
@@ -39,9 +39,11 @@ def read_truth(path: str | Path) -> Truth:
 
 
 def summarise(result, trace: AngleTrace, truth: Truth | None, settle_s: float) -> dict:
-    """Duration, bump rates after the cue, and errors against the truth (after settle_s)."""
+    """Duration, bump rates after the cue (bump-centred), and errors against the truth (after settle_s)."""
     n = len(result.preferred_angle_rad)
-    rates = firing_rates_hz(result.spike_times_s, result.spike_indices, n, settle_s, result.duration_s) \
+    rates = bump_profile_hz(result.spike_times_s, result.spike_indices, result.preferred_angle_rad,
+                            trace.time_s, trace.angle_rad, settle_s, result.duration_s,
+                            result.pva_window_s) \
         if result.duration_s > settle_s else np.zeros(n)
     health = bump_health(rates)
     summary = {

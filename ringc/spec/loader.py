@@ -38,8 +38,11 @@ def _build(node: yaml.Node, path: PathKey, pos: _Positions, problems: list[Probl
     if isinstance(node, yaml.MappingNode):
         out: dict[Any, Any] = {}
         for key_node, value_node in node.value:
-            key = yaml.SafeLoader(" ").construct_object(key_node) if not isinstance(key_node, yaml.ScalarNode) \
-                else _scalar(key_node)
+            if not isinstance(key_node, yaml.ScalarNode):
+                line, col = _mark(key_node)
+                problems.append(Problem(file, line, col, _dotted(path), "expected a plain key (got a mapping or list)"))
+                continue
+            key = _scalar(key_node)
             if key in out:
                 line, col = _mark(key_node)
                 problems.append(Problem(file, line, col, _dotted(path + (key,)),
