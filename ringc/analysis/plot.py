@@ -27,6 +27,8 @@ def plot_run(path: str | Path, result, trace, truth_time_s=None, truth_rad=None,
     ax_r.plot(trace.time_s, np.degrees(trace.angle_rad), color="tab:blue", lw=1.5, label="decoded (PVA)")
     if truth_rad is not None:
         ax_r.plot(truth_time_s, np.degrees(truth_rad), color="tab:red", lw=1.2, ls="--", label="true angle")
+    for limit in result.joint_limits_rad or ():
+        ax_r.axhline(np.degrees(limit), color="k", lw=0.8, ls=":")
     ax_r.set_ylabel("angle (deg)")
     ax_r.set_xlabel("time (s)")
     ax_r.set_ylim(np.degrees(centre) - 180, np.degrees(centre) + 180)

@@ -42,6 +42,7 @@ class RunResult:
     velocity: Signal
     pva_window_s: float
     readout_step_s: float
+    joint_limits_rad: tuple[float, float] | None = None
 
 
 def _progress_reporter(total_s: float):
@@ -137,6 +138,7 @@ class Brian2Model:
         b2 = self._b2
         duration = float(handles.network.t / b2.second)
         readout = self.ir.nodes[f"{self.ring}.readout"]
+        limits = self.ir.nodes[self.ring]["joint_limits_rad"]
         return RunResult(
             spike_times_s=np.asarray(handles.spikes.t / b2.second, dtype=float),
             spike_indices=np.asarray(handles.spikes.i[:], dtype=int),
@@ -146,4 +148,5 @@ class Brian2Model:
             velocity=Signal(VELOCITY_STEP_S, self._velocity[: int(round(duration / VELOCITY_STEP_S))].copy()),
             pva_window_s=float(readout["window_s"]),
             readout_step_s=float(readout["step_s"]),
+            joint_limits_rad=None if limits is None else (float(limits[0]), float(limits[1])),
         )
