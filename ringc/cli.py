@@ -11,10 +11,6 @@ from pathlib import Path
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 
-def _default_spec() -> Path:
-    return Path(__file__).parent / "data" / "specs" / "paper_ring120.yaml"
-
-
 def cmd_schema(args) -> int:
     import json
 

@@ -6,7 +6,6 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
 
 from helpers import NECK_SPEC, PAPER_SPEC
 from ringc.cli import main

@@ -4,8 +4,6 @@ One ring per joint; node ids are prefixed with the ring's name so several
 rings (joints) can share one graph. Weight matrices are left to the passes."""
 from __future__ import annotations
 
-import math
-
 import networkx as nx
 import numpy as np
 
@@ -74,8 +72,3 @@ def lower(spec: Spec) -> nx.DiGraph:
 
 def populations(ir: nx.DiGraph) -> list[str]:
     return [n for n, d in ir.nodes(data=True) if d["kind"] == "population"]
-
-
-def out_of_range_centre_rad(lower_rad: float, upper_rad: float) -> float:
-    """theta_m* = (theta_0 + theta_l)/2 + pi (paper, bounded ring)."""
-    return (lower_rad + upper_rad) / 2 + math.pi
