@@ -82,12 +82,14 @@ def write_outputs(tracking: Tracking, out_dir: str | Path, plot: bool = False) -
                   preferred_angle_rad=r.preferred_angle_rad),
         write_npz(out / "decoded.npz", time_s=tr.time_s, angle_rad=tr.angle_rad, strength=tr.strength),
     ]
-    write_columns(out / "spikes.csv", {"time": ("s", r.spike_times_s), "neuron": ("index", r.spike_indices)})
     columns = {"time": ("s", tr.time_s), "angle": ("deg", np.degrees(tr.angle_rad))}
     if tracking.truth is not None:
         columns["true_angle"] = ("deg", np.degrees(tracking.truth.at(tr.time_s)))
-    write_columns(out / "decoded.csv", columns)
-    paths += [out / "spikes.csv", out / "decoded.csv", write_json(out / "summary.json", tracking.summary)]
+    paths += [
+        write_columns(out / "spikes.csv", {"time": ("s", r.spike_times_s), "neuron": ("index", r.spike_indices)}),
+        write_columns(out / "decoded.csv", columns),
+        write_json(out / "summary.json", tracking.summary),
+    ]
     if plot:
         from ..analysis.plot import plot_run
 

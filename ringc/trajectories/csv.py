@@ -84,7 +84,7 @@ def read_signal(path: str | Path, time_column: str, value_column: str, dimension
     return cols[time_column], cols[value_column]
 
 
-def write_columns(path: str | Path, columns: dict[str, tuple[str, np.ndarray]]) -> None:
+def write_columns(path: str | Path, columns: dict[str, tuple[str, np.ndarray]]) -> Path:
     """Write `{name: (unit, values)}` atomically (temporary name, then rename)."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
@@ -92,4 +92,4 @@ def write_columns(path: str | Path, columns: dict[str, tuple[str, np.ndarray]]) 
     writer.writerow([f"{n} [{columns[n][0]}]" for n in names])
     for row in zip(*(columns[n][1] for n in names)):
         writer.writerow([repr(float(x)) for x in row])
-    write_text(path, buffer.getvalue())
+    return write_text(path, buffer.getvalue())
