@@ -34,17 +34,23 @@ def compile(spec_or_path, target: str = "brian2", **options):  # noqa: A001  (th
 
     target="brian2" returns a Brian2Model: `.network` (brian2.Network), `.handles`,
     `.run(duration_s, velocity=None|float|array)`. Options override the spec's
-    `targets.brian2` section (device=..., codegen=...)."""
+    `targets.brian2` section (device=..., codegen=...).
+    target="dynapse1" (or a board .yaml path) returns a Compiled placement:
+    `.placement` (the placement.json dict), `.violations`, `.fits`."""
     spec, spec_path = _as_spec(spec_or_path)
     return compile_loaded(spec, spec_path, target, **options)
 
 
 def compile_loaded(spec, spec_path, target: str = "brian2", **options):
     """compile() for a Spec already loaded from spec_path (CSV inputs resolve beside it)."""
-    from .backends import target_module
-    from .trajectories.signals import velocity_signal
+    from .backends import target_kind, target_module
 
     backend = target_module(target)
+    if target_kind(target) == "dynapse1":
+        board = backend.load_board(target)
+        return backend.compile_placement(spec, board, [str(spec_path) if spec_path else f"<spec {spec.name}>"])
+    from .trajectories.signals import velocity_signal
+
     ir = build_ir(spec)
     velocity = velocity_signal(spec, spec_path)
     settings = spec.targets.brian2.model_copy(update=options)

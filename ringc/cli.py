@@ -20,13 +20,34 @@ def cmd_schema(args) -> int:
     return EXIT_OK
 
 
+def _print_report(placement: dict, board, violations, fmt: str) -> int:
+    from .backends.dynapse1.report import build_report, report_json, report_text
+
+    report = build_report(placement, board, violations)
+    print(report_json(report) if fmt == "json" else report_text(report), end="")
+    return EXIT_OK if report["fits"] else EXIT_FAILED
+
+
 def cmd_check(args) -> int:
+    from .backends import target_kind
+
+    if args.spec.suffix == ".json":
+        from .backends.dynapse1 import check_placement
+        from .backends.dynapse1.placement_file import load_placement
+
+        placement, board = load_placement(args.spec)
+        return _print_report(placement, board, check_placement(placement, board), args.format)
     from .spec import load_spec
 
     spec = load_spec(args.spec)
-    limits = "unbounded" if spec.joint_limits is None else "bounded"
-    print(f"{args.spec}: ok ({spec.name}: {spec.ring.neurons} neurons, {limits})")
-    return EXIT_OK
+    if args.target is None or target_kind(args.target) == "brian2":
+        limits = "unbounded" if spec.joint_limits is None else "bounded"
+        print(f"{args.spec}: ok ({spec.name}: {spec.ring.neurons} neurons, {limits})")
+        return EXIT_OK
+    from . import compile_loaded
+
+    compiled = compile_loaded(spec, args.spec, args.target)
+    return _print_report(compiled.placement, compiled.board, compiled.violations, args.format)
 
 
 def cmd_ir(args) -> int:
@@ -42,16 +63,26 @@ def cmd_ir(args) -> int:
 
 def cmd_compile(args) -> int:
     from . import build_ir
-    from .backends import target_module
+    from .backends import target_kind, target_module
     from .spec import load_spec
     from .trajectories.signals import velocity_signal
 
     spec = load_spec(args.spec)
     backend = target_module(args.target)
-    paths = backend.emit_module(build_ir(spec), velocity_signal(spec, args.spec), args.output, spec_origin=str(args.spec))
+    if target_kind(args.target) == "dynapse1":
+        from . import compile_loaded
+        from .backends.dynapse1.emit import emit_placement
+
+        compiled = compile_loaded(spec, args.spec, args.target)
+        paths = emit_placement(compiled, args.output)
+        status = _print_report(compiled.placement, compiled.board, compiled.violations, "text")
+    else:
+        paths = backend.emit_module(build_ir(spec), velocity_signal(spec, args.spec), args.output,
+                                    spec_origin=str(args.spec))
+        status = EXIT_OK
     for path in paths:
         print(f"wrote {path}")
-    return EXIT_OK
+    return status
 
 
 def cmd_run(args) -> int:
@@ -76,7 +107,7 @@ def cmd_demo(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ringc", description="Compile spiking ring attractors for joint-angle "
-                                     "estimation from a YAML spec (Brian2 target).")
+                                     "estimation from a YAML spec (targets: Brian2, DYNAP-SE1).")
     from . import __version__
 
     parser.add_argument("--version", action="version", version=f"ringc {__version__}")
@@ -86,8 +117,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-demo"), help="output folder (default ringc-demo)")
     p.set_defaults(func=cmd_demo)
 
-    p = sub.add_parser("check", help="validate a spec")
-    p.add_argument("spec", type=Path)
+    p = sub.add_parser("check", help="validate a spec; with --target dynapse1, place it and print the resource "
+                       "report (exit 1 if it does not fit); a placement.json is re-checked")
+    p.add_argument("spec", type=Path, help="spec YAML, or a placement.json to re-run the design-rule check on")
+    p.add_argument("--target", help="brian2 (default: schema check only), dynapse1, or a board .yaml file")
+    p.add_argument("--format", choices=("text", "json"), default="text", help="report format (default text)")
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("schema", help="print the spec's JSON Schema (for editor completion)")
@@ -100,7 +134,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("compile", help="emit a stand-alone network for a target")
     p.add_argument("spec", type=Path)
-    p.add_argument("--target", default="brian2", help="target name (brian2)")
+    p.add_argument("--target", default="brian2", help="brian2 (a Python module), dynapse1 (placement.json, report, "
+                   "cAER files) or a DYNAP-SE1 board .yaml file")
     p.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     p.set_defaults(func=cmd_compile)
 

@@ -56,7 +56,7 @@ def lower(spec: Spec) -> nx.DiGraph:
     scale = spec.kernel.charge_per_spike / neuron.tau_syn * (1.0 / n if spec.kernel.normalisation == "1/N" else 1.0)
     ir.add_edge(ring, ring, kind="recurrent", modulator=f"{ring}.velocity",
                 g_inh=spec.kernel.g_inh, g_cos=spec.kernel.g_cos, g_sin=spec.kernel.g_sin,
-                spike_scale=scale)
+                spike_scale=scale, normalisation=spec.kernel.normalisation)
     if limits is not None:
         ir.nodes[ring]["boundary"] = {
             "ramp_width_rad": limits.attenuation.ramp_width,

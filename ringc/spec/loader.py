@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from ..errors import Problem, SpecError
 from .models import Spec
@@ -69,8 +69,8 @@ def _dotted(path: PathKey) -> str:
 
 
 @functools.cache
-def _schema() -> dict:
-    return Spec.model_json_schema()
+def _schema(model: type[BaseModel]) -> dict:
+    return model.model_json_schema()
 
 
 def _resolve(schema: dict, node: dict) -> dict:
@@ -79,10 +79,10 @@ def _resolve(schema: dict, node: dict) -> dict:
     return node
 
 
-def _known_keys(loc: PathKey) -> list[str]:
+def _known_keys(model: type[BaseModel], loc: PathKey) -> list[str]:
     """Keys allowed by the schema at the mapping `loc` points into (tags of
     discriminated unions in `loc` select the variant)."""
-    schema = _schema()
+    schema = _schema(model)
     node = _resolve(schema, schema)
     for part in loc:
         variants = [_resolve(schema, v) for v in node.get("anyOf", node.get("oneOf", []))]
@@ -114,14 +114,14 @@ def _data_path(loc: PathKey, data: Any) -> PathKey:
     return tuple(out)
 
 
-def _problem(err: dict, data: Any, pos: _Positions, file: str) -> Problem:
+def _problem(err: dict, data: Any, pos: _Positions, file: str, model: type[BaseModel]) -> Problem:
     loc = tuple(err["loc"])
     path = _data_path(loc, data)
     kind = err["type"]
     if kind == "extra_forbidden":
         key = loc[-1]
         parent = _data_path(loc[:-1], data)
-        known = _known_keys(tuple(p for p in loc[:-1]))
+        known = _known_keys(model, tuple(loc[:-1]))
         close = difflib.get_close_matches(str(key), known, n=1, cutoff=0.6)
         hint = f"; did you mean {close[0]!r}?" if close else (f"; allowed: {', '.join(known)}" if known else "")
         line, col = pos.key.get(parent + (key,), pos.value.get(parent, (None, None)))
@@ -149,35 +149,38 @@ def _problem(err: dict, data: Any, pos: _Positions, file: str) -> Problem:
 
 def parse_spec_text(text: str, file: str = "<string>") -> Spec:
     """Validate YAML text; raise SpecError with every problem found."""
-    return _parse(text, file)[0]
+    return parse_model_text(text, file, Spec)[0]
 
 
-def _parse(text: str, file: str) -> tuple[Spec, _Positions]:
+def parse_model_text(text: str, file: str, model: type[BaseModel], error=SpecError,
+                     what: str = "at least 'name'") -> tuple[Any, _Positions]:
+    """Validate YAML text against any strict pydantic model (specs, board files);
+    raise `error` with every problem located as FILE:LINE:COL."""
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
-        raise SpecError([Problem(file, line, col, "", f"invalid YAML: {exc.problem or exc}")]) from None
+        raise error([Problem(file, line, col, "", f"invalid YAML: {exc.problem or exc}")]) from None
     except yaml.YAMLError as exc:
-        raise SpecError([Problem(file, None, None, "", f"invalid YAML: {exc}")]) from None
+        raise error([Problem(file, None, None, "", f"invalid YAML: {exc}")]) from None
     if root is None:
-        raise SpecError([Problem(file, 1, 1, "", "expected a YAML mapping with at least 'name' (got an empty file)")])
+        raise error([Problem(file, 1, 1, "", f"expected a YAML mapping with {what} (got an empty file)")])
     problems: list[Problem] = []
     pos = _Positions()
     data = _build(root, (), pos, problems, file)
     if not isinstance(data, dict):
         line, col = _mark(root)
-        raise SpecError([Problem(file, line, col, "", f"expected a YAML mapping at the top (got {type(data).__name__})")])
+        raise error([Problem(file, line, col, "", f"expected a YAML mapping at the top (got {type(data).__name__})")])
     try:
-        spec = Spec.model_validate(data)
+        value = model.model_validate(data)
     except ValidationError as exc:
-        problems += [_problem(e, data, pos, file) for e in exc.errors(include_url=False)]
-        spec = None
+        problems += [_problem(e, data, pos, file, model) for e in exc.errors(include_url=False)]
+        value = None
     if problems:
         problems.sort(key=lambda p: (p.line or 0, p.column or 0))
-        raise SpecError(problems)
-    return spec, pos
+        raise error(problems)
+    return value, pos
 
 
 def load_spec(path: str | Path) -> Spec:
@@ -189,7 +192,7 @@ def load_spec(path: str | Path) -> Spec:
         raise SpecError([Problem(str(path), None, None, "", "expected a spec file (no such file)")]) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError([Problem(str(path), None, None, "", f"cannot read spec: {exc}")]) from None
-    spec, pos = _parse(text, file=str(path))
+    spec, pos = parse_model_text(text, str(path), Spec)
     _check_velocity_file(spec, path, pos)
     return spec
 

@@ -10,7 +10,7 @@ from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from .units import Angle, AngularVelocity, Time
+from .units import Angle, AngularVelocity, Frequency, Time
 
 SPEC_FORMAT = "ringc.spec"
 SPEC_VERSION = 1
@@ -170,10 +170,51 @@ class Brian2Options(Strict):
     codegen: Literal["numpy", "cython"] = Field("numpy", description="runtime code generation target")
 
 
+SynapseType = Literal["AMPA", "NMDA", "GABA_A", "GABA_B"]
+BiasSetting = tuple[Annotated[int, Field(ge=0, le=7)], Annotated[int, Field(ge=0, le=255)]]
+
+
+class Dynapse1Velocity(Strict):
+    """Direction-selective velocity connections the host adds and removes at run time."""
+
+    max_connections: int = Field(8, ge=0, le=63, description="CAM slots reserved per ring neuron (ranks 1..K)")
+    synapse: SynapseType = "AMPA"
+
+
+class Dynapse1Cue(Strict):
+    """The cue as FPGA spike generators, one per population (the paper: a Gaussian input via a relay)."""
+
+    synapse: SynapseType = "AMPA"
+    cam_slots: int = Field(2, ge=0, le=64, description="CAM entries per ring neuron for its population's generator")
+    peak_rate: Frequency = Field(200.0, gt=0.0, description="rate of the generator at the cue angle")
+    width: Angle = Field(math.radians(20.0), gt=0.0, description="Gaussian width of the rates over populations")
+    duration: Time = Field(1.0, gt=0.0, description="paper: 1 s cue")
+
+
+class Dynapse1Options(Strict):
+    """How the ring maps onto DYNAP-SE1 (paper: 10 populations x 4 neurons)."""
+
+    populations: int = Field(10, ge=3, le=1024, description="populations on the ring, evenly spaced")
+    neurons_per_population: int = Field(4, ge=1, le=256)
+    excitatory_synapse: Literal["AMPA", "NMDA"] = "AMPA"
+    inhibitory_synapse: Literal["GABA_A", "GABA_B"] = Field(
+        "GABA_B", description="GABA_B subtracts (like a negative weight); GABA_A shunts")
+    kernel_split: Literal["sign", "local_global"] = Field(
+        "sign", description="sign: exc = max(W,0), inh = max(-W,0) (fewest CAMs); "
+        "local_global: exc = g_cos max(cos,0), inh = the rest (local excitation, broad inhibition)")
+    velocity: Dynapse1Velocity = Dynapse1Velocity()
+    cue: Dynapse1Cue = Dynapse1Cue()
+    chips: list[Annotated[int, Field(ge=0, le=15)]] | None = Field(
+        None, min_length=1, description="chips the ring may use (default: every chip of the board)")
+    biases: dict[Literal["ring", "unstable"], dict[str, BiasSetting]] = Field(
+        default_factory=dict, description="per role: bias NAME -> [coarse, fine] (samna convention, 7 = max)")
+
+
 class Targets(Strict):
     """One optional section per target; a new target adds a field here and nothing else."""
 
     brian2: Brian2Options = Brian2Options()
+    dynapse1: Dynapse1Options = Dynapse1Options()
 
 
 class Spec(Strict):

@@ -1,0 +1,181 @@
+"""The DYNAP-SE1 board as data (targets/dynapse1.yaml or a user's own file).
+
+Nothing in ringc hard-codes a chip count, CAM size or bias name: every rule
+reads them from this model, so a single-chip board or a board with SRAM 0
+freed for the network is one edited YAML file away."""
+from __future__ import annotations
+
+import functools
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ...errors import Problem, SpecError
+
+SYNAPSE_NAMES = ("GABA_B", "GABA_A", "NMDA", "AMPA")
+BIAS_NAMES = (
+    "IF_AHTAU_N", "IF_AHTHR_N", "IF_AHW_P", "IF_BUF_P", "IF_CASC_N", "IF_DC_P", "IF_NMDA_N", "IF_RFR_N",
+    "IF_TAU1_N", "IF_TAU2_N", "IF_THR_N", "NPDPIE_TAU_F_P", "NPDPIE_TAU_S_P", "NPDPIE_THR_F_P",
+    "NPDPIE_THR_S_P", "NPDPII_TAU_F_P", "NPDPII_TAU_S_P", "NPDPII_THR_F_P", "NPDPII_THR_S_P",
+    "PS_WEIGHT_EXC_F_N", "PS_WEIGHT_EXC_S_N", "PS_WEIGHT_INH_F_N", "PS_WEIGHT_INH_S_N", "PULSE_PWLK_P", "R2R_P",
+)
+"""The 25 per-core biases (dynapse1constants BIAS_NAMES)."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Chip(_Strict):
+    id: int = Field(ge=0, le=15)
+    x: int = Field(ge=0, le=3)
+    y: int = Field(ge=0, le=3)
+
+
+class Fpga(_Strict):
+    spike_generators: int = Field(1024, ge=0)
+    clock_hz: float = Field(90e6, gt=0)
+    isi_base: int = Field(900, ge=1)
+    isi_max_ticks: int = Field(65535, ge=1)
+    max_stimulus_events: int = Field(32767, ge=1)
+    poisson_max_rate_hz: float = Field(4300.0, gt=0)
+
+    @property
+    def tick_s(self) -> float:
+        """One ISI tick: isi_base clock cycles of the 90 MHz FPGA clock (isi_base 90 = 1 us)."""
+        return self.isi_base / self.clock_hz
+
+
+BiasValue = tuple[int, int]
+
+
+class Board(_Strict):
+    format: Literal["ringc.target.dynapse1"] = "ringc.target.dynapse1"
+    version: Literal[1] = 1
+    name: str
+    chips: list[Chip] = Field(min_length=1)
+    cores_per_chip: int = Field(ge=1, le=4)
+    neurons_per_core: int = Field(ge=2, le=256)
+    cam_per_neuron: int = Field(ge=1, le=64)
+    sram_per_neuron: int = Field(ge=1, le=4)
+    usable_sram_per_neuron: int = Field(ge=1, le=4)
+    reserved_sram: list[int] = []
+    tag_bits: int = Field(10, ge=1, le=10)
+    max_hops: int = Field(3, ge=0, le=3)
+    synapse_types: dict[str, int]
+    hazardous_column_crossing: bool = True
+    fpga: Fpga = Fpga()
+    coarse_max_current_A: list[float] = Field(min_length=8, max_length=8)
+    fine_steps: int = 256
+    coarse_convention: Literal["samna_7_is_max"] = "samna_7_is_max"
+    default_biases: dict[str, BiasValue]
+    weight_bias: dict[str, str]
+    role_biases: dict[str, dict[str, BiasValue]] = {}
+
+    @model_validator(mode="after")
+    def _check(self) -> "Board":
+        problems = []
+        ids = [c.id for c in self.chips]
+        if len(set(ids)) != len(ids):
+            problems.append(f"chip ids must be distinct (got {ids})")
+        if len({(c.x, c.y) for c in self.chips}) != len(self.chips):
+            problems.append("two chips sit at the same (x, y)")
+        if self.usable_sram_per_neuron + len(self.reserved_sram) > self.sram_per_neuron:
+            problems.append(f"usable_sram_per_neuron {self.usable_sram_per_neuron} + reserved {self.reserved_sram} "
+                            f"exceeds sram_per_neuron {self.sram_per_neuron}")
+        if set(self.synapse_types) != set(SYNAPSE_NAMES):
+            problems.append(f"synapse_types must name exactly {', '.join(SYNAPSE_NAMES)}")
+        missing = [n for n in BIAS_NAMES if n not in self.default_biases]
+        unknown = [n for n in self.default_biases if n not in BIAS_NAMES]
+        if missing or unknown:
+            problems.append(f"default_biases must list the 25 bias names (missing {missing}, unknown {unknown})")
+        for role, biases in {"default_biases": self.default_biases, **self.role_biases}.items():
+            for name, value in biases.items():
+                problem = bias_problem(self, name, value)
+                if problem:
+                    problems.append(f"{role}.{name}: {problem}")
+        if problems:
+            raise ValueError("; ".join(problems))
+        return self
+
+    @property
+    def chip_ids(self) -> list[int]:
+        return [c.id for c in self.chips]
+
+    @property
+    def n_tags(self) -> int:
+        return 1 << self.tag_bits
+
+    def chip(self, chip_id: int) -> Chip:
+        return next(c for c in self.chips if c.id == chip_id)
+
+    def usable_sram_ids(self) -> list[int]:
+        return [i for i in range(self.sram_per_neuron) if i not in self.reserved_sram][: self.usable_sram_per_neuron]
+
+    def coarse_fine_to_current_A(self, coarse: int, fine: int) -> float:
+        """I = I_max(coarse) * fine / (fine_steps - 1), samna convention (coarse 7 = largest) [facts 2.2]."""
+        return self.coarse_max_current_A[coarse] * fine / (self.fine_steps - 1)
+
+
+def bias_problem(board: Board, name: str, value) -> str | None:
+    """Why (name, [coarse, fine]) is not a valid bias on this board, or None."""
+    if name not in BIAS_NAMES:
+        import difflib
+
+        close = difflib.get_close_matches(name, BIAS_NAMES, n=1, cutoff=0.6)
+        return f"unknown bias {name!r}" + (f"; did you mean {close[0]!r}?" if close else "")
+    coarse, fine = value
+    if not 0 <= coarse < len(board.coarse_max_current_A):
+        return f"expected coarse in 0..{len(board.coarse_max_current_A) - 1} (got {coarse})"
+    if not 0 <= fine < board.fine_steps:
+        return f"expected fine in 0..{board.fine_steps - 1} (got {fine})"
+    return None
+
+
+def hops(board: Board, source_chip: int, target_chip: int) -> dict[str, int]:
+    """SRAM hop/sign fields from source to target chip (netgen check_and_write_pre_sram):
+    d = x_post - x_pre: sx = (d < 0) (1 = west), dx = |d|; d = y_post - y_pre:
+    sy = (d > 0) (1 = south), dy = |d|."""
+    pre, post = board.chip(source_chip), board.chip(target_chip)
+    d_x, d_y = post.x - pre.x, post.y - pre.y
+    return {"sx": int(d_x < 0), "dx": abs(d_x), "sy": int(d_y > 0), "dy": abs(d_y)}
+
+
+def hop_target(board: Board, source_chip: int, sx: int, dx: int, sy: int, dy: int) -> int | None:
+    """The chip an SRAM entry's hop fields lead to from source_chip, or None (off the board)."""
+    pre = board.chip(source_chip)
+    x = pre.x - dx if sx else pre.x + dx
+    y = pre.y + dy if sy else pre.y - dy
+    return next((c.id for c in board.chips if (c.x, c.y) == (x, y)), None)
+
+
+@functools.cache
+def _bundled_text(name: str) -> str:
+    return resources.files("ringc.data.targets").joinpath(f"{name}.yaml").read_text(encoding="utf-8")
+
+
+def bundled_board_names() -> list[str]:
+    return sorted(p.name[:-5] for p in resources.files("ringc.data.targets").iterdir() if p.name.endswith(".yaml"))
+
+
+def load_board(name_or_path: str | Path = "dynapse1") -> Board:
+    """A bundled board by name (`dynapse1`) or a user's YAML file; errors located as FILE:LINE:COL."""
+    from ...spec.loader import parse_model_text
+
+    text_name = str(name_or_path)
+    if text_name.endswith((".yaml", ".yml")) or "/" in text_name:
+        path = Path(text_name)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise SpecError([Problem(str(path), None, None, "", f"expected a readable board file ({exc})")]) from None
+        file = str(path)
+    elif text_name in bundled_board_names():
+        text, file = _bundled_text(text_name), f"<bundled target {text_name}>"
+    else:
+        raise SpecError([Problem("ringc", None, None, "--target",
+                                 f"expected a target name ({', '.join(['brian2', *bundled_board_names()])}) "
+                                 f"or a board .yaml file (got {text_name!r})")])
+    return parse_model_text(text, file, Board, what="a DYNAP-SE1 board description")[0]

@@ -1,0 +1,36 @@
+"""The placement as cAER netparser files, for labs that program the board with
+cAER / CortexControl (format: cAER modules/netparser/README, facts 4.3).
+
+- connections: `U<chip>-C<core>-N<neuron>-<type>-<cam_slots>->U<chip>-C<core>-N<neuron>`,
+  type 0 GABA_B, 1 GABA_A, 2 NMDA, 3 AMPA; source chip U04 = FPGA input, whose
+  C/N give the tag written into the CAM.
+- biases: `U<chip>-C<core>-<NAME>-<coarse>-<fine>-true`. netparser numbers
+  coarse values the other way round from samna (0 = largest), so coarse is
+  written as 7 - coarse. Velocity connections are not in the file: the host adds
+  them at run time (placement.json `velocity`)."""
+from __future__ import annotations
+
+from .board import Board
+
+
+def _address(chip: int, core: int, neuron: int) -> str:
+    return f"U{chip:02d}-C{core:02d}-N{neuron:03d}"
+
+
+def connections_text(placement: dict, board: Board) -> str:
+    lines = []
+    for c in placement["connections"]:
+        if isinstance(c["pre"], str):
+            tag = int(c["pre"].split(":")[1])
+            pre = _address(4, tag // 256, tag % 256)
+        else:
+            pre = _address(*c["pre"])
+        lines.append(f"{pre}-{board.synapse_types[c['syn']]}-{c['count']:02d}->{_address(*c['post'])}")
+    return "\n".join(lines) + "\n"
+
+
+def biases_text(placement: dict, board: Board) -> str:
+    top = len(board.coarse_max_current_A) - 1
+    lines = [f"U{c['chip']}-C{c['core']}-{name}-{top - coarse}-{fine}-true"
+             for c in placement["cores"] for name, (coarse, fine) in sorted(c["biases"].items())]
+    return "\n".join(lines) + "\n"

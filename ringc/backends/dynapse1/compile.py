@@ -1,0 +1,72 @@
+"""Spec(s) -> placement dict + every design-rule finding, for one board.
+
+Pipeline: lower -> coarsen -> kernels -> boundary -> quantize (verify() after
+each) -> ring plans -> place -> route -> drc. Several specs (one ring per
+joint) can share a board: rings are placed in the order given."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ...errors import InputError, Problem
+from ...ir import lower
+from ...passes import boundary, kernels, run_passes
+from ...passes.coarsen import coarsen_pass
+from ...passes.quantize import quantize_pass
+from ...spec.models import Dynapse1Options, Spec
+from .board import Board
+from .drc import drc
+from .place import place
+from .plan import ring_plans
+from .route import build_placement
+from .violations import ERROR, Violation
+
+
+@dataclass
+class Compiled:
+    placement: dict
+    violations: list[Violation]
+    board: Board
+
+    @property
+    def errors(self) -> list[Violation]:
+        return [v for v in self.violations if v.severity == ERROR]
+
+    @property
+    def fits(self) -> bool:
+        return not self.errors
+
+
+def cam_budget(board: Board, options: Dynapse1Options) -> int:
+    """CAM entries left for the recurrent kernel after the velocity reserve and the cue slots."""
+    return board.cam_per_neuron - options.velocity.max_connections - options.cue.cam_slots
+
+
+def dynapse1_passes(options: Dynapse1Options, board: Board):
+    return (("coarsen", coarsen_pass(options.populations, options.neurons_per_population)),
+            ("kernels", kernels), ("boundary", boundary),
+            ("quantize", quantize_pass(max(cam_budget(board, options), 0), options.velocity.max_connections,
+                                       options.kernel_split)))
+
+
+def compile_placement(specs: list[Spec] | Spec, board: Board, spec_files: list[str] | None = None) -> Compiled:
+    specs = [specs] if isinstance(specs, Spec) else list(specs)
+    files = spec_files or [f"<spec {s.name}>" for s in specs]
+    names = [s.name for s in specs]
+    if len(set(names)) != len(names):
+        raise InputError([Problem(f, None, None, "name", f"expected distinct ring names on one board (got {n!r} twice)")
+                          for f, n in zip(files, names) if names.count(n) > 1][:1])
+    plans = []
+    for spec, file in zip(specs, files):
+        options = spec.targets.dynapse1
+        ir = run_passes(lower(spec), dynapse1_passes(options, board))
+        plans += ring_plans(ir, options, board, file)
+    placed, cores, refusals = place(plans, board)
+    placement = build_placement(board, plans, placed, cores, "+".join(names))
+    placement["unplaced"] = [v.as_dict() for v in refusals]
+    return Compiled(placement, check_placement(placement, board), board)
+
+
+def check_placement(placement: dict, board: Board) -> list[Violation]:
+    """DRC100 for each ring that could not be placed, then every design rule."""
+    refusals = [Violation(**u) for u in placement.get("unplaced", [])]
+    return refusals + drc(placement, board)

@@ -1,0 +1,28 @@
+"""`ringc compile --target dynapse1 -o DIR`: every file of a placement.
+
+placement.json (DESIGN.md), report.txt / report.json, and the same network as
+cAER netparser files (network.txt, biases.txt). Each file is written
+atomically, and all of them are written even when the placement does not fit,
+so the report can be read."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ...fileio import write_text
+from .caer import biases_text, connections_text
+from .compile import Compiled
+from .placement_file import write_placement
+from .report import build_report, report_json, report_text
+
+
+def emit_placement(compiled: Compiled, out_dir: str | Path) -> list[Path]:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    report = build_report(compiled.placement, compiled.board, compiled.violations)
+    return [
+        write_placement(out / "placement.json", compiled.placement),
+        write_text(out / "report.txt", report_text(report)),
+        write_text(out / "report.json", report_json(report)),
+        write_text(out / "network.txt", connections_text(compiled.placement, compiled.board)),
+        write_text(out / "biases.txt", biases_text(compiled.placement, compiled.board)),
+    ]

@@ -1,0 +1,166 @@
+"""placement.json: the schema (structure only; the DRC judges limits), reading
+it back with located errors, and writing it.
+
+Ranges are only the bit widths of the hardware fields; whether an id fits
+the board is a design rule (DRC101...), so a hand-edited file that breaks a
+rule loads and is reported, not rejected."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from ...errors import DataFileError, Problem
+from ...fileio import write_text
+from .board import Board
+from .route import FORMAT, VERSION
+
+Syn = Literal["AMPA", "NMDA", "GABA_A", "GABA_B"]
+Where = tuple[int, int, int]
+Bits2 = Field(ge=0, le=3)
+
+
+class _S(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class CamEntry(_S):
+    tag: int = Field(ge=0, le=1023)
+    syn: Syn
+
+
+class SramEntry(_S):
+    target_chip: int = Field(ge=0, le=15)
+    core_mask: int = Field(ge=0, le=15)
+    virtual_core: int = Bits2
+    sx: int = Field(ge=0, le=1)
+    dx: int = Bits2
+    sy: int = Field(ge=0, le=1)
+    dy: int = Bits2
+
+
+class NeuronRecord(_S):
+    chip: int = Field(ge=0)
+    core: int = Field(ge=0)
+    neuron: int = Field(ge=0)
+    role: str
+    ring: str = ""
+    population: int | None = None
+    angle_deg: float | None = None
+    bias_group: str = ""
+    cam: list[CamEntry]
+    sram: list[SramEntry]
+
+
+class CoreRecord(_S):
+    chip: int = Field(ge=0)
+    core: int = Field(ge=0)
+    bias_group: str = ""
+    biases: dict[str, tuple[int, int]]
+
+
+class Schedule(_S):
+    kind: Literal["regular"]
+    start_s: float = Field(ge=0)
+    stop_s: float = Field(ge=0)
+    rate_hz: float = Field(ge=0)
+    isi_ticks: int = Field(ge=0)
+
+
+class SpikeGenerator(_S):
+    id: int
+    tag: int
+    target_chip: int
+    core_mask: int
+    role: str
+    ring: str = ""
+    population: int | None = None
+    schedule: Schedule | None = None
+
+
+class VelocityConnection(_S):
+    neuron: Where
+    cam_slot: int = Field(ge=0)
+    tag: int = Field(ge=0, le=1023)
+    pre: Where
+    syn: Syn
+    direction: Literal[1, -1]
+    rank: int = Field(ge=1)
+
+
+class Velocity(_S):
+    connections: list[VelocityConnection]
+    deg_per_s_per_connection: float | None = None
+
+
+class Connection(_S):
+    pre: Union[Where, Annotated[str, Field(pattern=r"^gen:[0-9]+$")]] = Field(union_mode="left_to_right")
+    post: Where
+    syn: Syn
+    count: int = Field(ge=1)
+
+
+class Placement(_S):
+    format: Literal["ringc.dynapse1.placement"]
+    version: Literal[1]
+    spec: str = ""
+    target: Board
+    rings: list[dict]
+    neurons: list[NeuronRecord]
+    cores: list[CoreRecord]
+    spike_generators: list[SpikeGenerator]
+    velocity: Velocity
+    connections: list[Connection]
+    unplaced: list[dict] = []
+
+
+def _path(loc) -> str:
+    return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in loc).lstrip(".")
+
+
+def parse_placement(text: str, file: str = "<placement>") -> tuple[dict, Board]:
+    """Validate the structure; return the plain dict (what the DRC and the emulator read) and its board."""
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise DataFileError([Problem(file, exc.lineno, exc.colno, "", f"invalid JSON: {exc.msg}")]) from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise DataFileError([Problem(file, 1, 1, "format", f"expected a {FORMAT!r} file "
+                                     f"(got {data.get('format') if isinstance(data, dict) else type(data).__name__!r})")])
+    try:
+        model = Placement.model_validate(data)
+    except ValidationError as exc:
+        problems = [Problem(file, None, None, _path(e["loc"]), f"expected {e['msg'][0].lower()}{e['msg'][1:]}"
+                            + (f" (got {e['input']!r})" if not isinstance(e.get("input"), (dict, list)) else ""))
+                    for e in exc.errors(include_url=False)[:50]]
+        raise DataFileError(problems) from None
+    if model.version != VERSION:
+        raise DataFileError([Problem(file, None, None, "version", f"expected version {VERSION}")])
+    return data, model.target
+
+
+def load_placement(path: str | Path) -> tuple[dict, Board]:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DataFileError([Problem(str(path), None, None, "", f"expected a readable placement file ({exc})")]) from None
+    return parse_placement(text, str(path))
+
+
+def placement_json(placement: dict) -> str:
+    """Compact per record (one neuron per line) so diffs and greps stay readable."""
+    parts = []
+    for key, value in placement.items():
+        if isinstance(value, list) and value:
+            body = ",\n".join("    " + json.dumps(item, separators=(",", ":")) for item in value)
+            parts.append(f'  {json.dumps(key)}: [\n{body}\n  ]')
+        else:
+            parts.append(f"  {json.dumps(key)}: {json.dumps(value, separators=(',', ':'))}")
+    return "{\n" + ",\n".join(parts) + "\n}\n"
+
+
+def write_placement(path: str | Path, placement: dict) -> Path:
+    return write_text(path, placement_json(placement))

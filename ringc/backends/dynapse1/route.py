@@ -1,0 +1,220 @@
+"""Routing: fill CAMs and SRAMs, pick spike-generator and idle tags, and write
+the placement as the JSON-ready dict DESIGN.md specifies.
+
+- CAM of a ring neuron, in slot order: recurrent excitatory and inhibitory
+  entries (one per unit of multiplicity), then the cue generator's entries, then
+  the K velocity slots. A velocity slot holds an idle tag that nothing emits
+  into its core; the host writes the pre neuron's tag into it to add the
+  connection (facts 1.2; DESIGN `velocity`).
+- SRAM of a source: one entry per target chip, core_mask = OR of its target
+  cores there, virtual core from placement, hop/sign fields from the board.
+- Spike generator g has tag g (samna models it as chip 0, core g//256,
+  neuron g%256); its id is chosen so that no neuron sends that tag into the
+  cores it targets, and never tag 0."""
+from __future__ import annotations
+
+import numpy as np
+
+from .board import Board, hops
+from .place import Placed
+from .plan import RingPlan
+
+FORMAT = "ringc.dynapse1.placement"
+VERSION = 1
+
+
+def tag_of(virtual_core: int, neuron: int) -> int:
+    return int(virtual_core) * 256 + int(neuron)
+
+
+def _neuron_records(plan: RingPlan, placed: Placed) -> list[dict]:
+    m = plan.neurons_per_population
+    records = []
+    for i in range(plan.size):
+        records.append({
+            "chip": int(placed.chip[i]), "core": int(placed.core[i]), "neuron": int(placed.neuron[i]),
+            "role": plan.role[i], "ring": plan.name, "population": int(i // m),
+            "angle_deg": round(float(plan.angle_deg[i]), 6), "bias_group": f"{plan.name}:{plan.role[i]}",
+            "cam": [], "sram": [],
+        })
+    return records
+
+
+def _static_connections(plan: RingPlan, placed: Placed, records: list[dict]) -> list[dict]:
+    """`connections` entries of the recurrent kernel, and the CAM entries they occupy."""
+    out = []
+    exc_syn, inh_syn = plan.options.excitatory_synapse, plan.options.inhibitory_synapse
+    tags = [tag_of(placed.virtual_core[j], placed.neuron[j]) for j in range(plan.size)]
+    where = [[int(placed.chip[j]), int(placed.core[j]), int(placed.neuron[j])] for j in range(plan.size)]
+    for counts, syn in ((plan.count_exc, exc_syn), (plan.count_inh, inh_syn)):
+        posts, pres = np.nonzero(counts)
+        for i, j in zip(posts.tolist(), pres.tolist()):
+            k = int(counts[i, j])
+            records[i]["cam"].extend([{"tag": tags[j], "syn": syn}] * k)
+            out.append({"pre": where[j], "post": where[i], "syn": syn, "count": k})
+    return out
+
+
+def _arriving_tags(records: list[dict]) -> dict[tuple[int, int], set[int]]:
+    out: dict[tuple[int, int], set[int]] = {}
+    for r in records:
+        for s in r["sram"]:
+            for core in range(4):
+                if s["core_mask"] >> core & 1:
+                    out.setdefault((s["target_chip"], core), set()).add(tag_of(s["virtual_core"], r["neuron"]))
+    return out
+
+
+def _fill_sram(board: Board, records: list[dict], targets: dict[int, set[tuple[int, int]]],
+               virtual: dict[int, int]) -> None:
+    """One SRAM entry per target chip with the OR of its cores (netgen/CortexControl rule)."""
+    for index, dests in targets.items():
+        r = records[index]
+        for chip in sorted({c for c, _ in dests}):
+            mask = 0
+            for c, core in dests:
+                if c == chip:
+                    mask |= 1 << core
+            r["sram"].append({"target_chip": chip, "core_mask": mask, "virtual_core": virtual[index],
+                              **hops(board, r["chip"], chip)})
+
+
+def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Placed], cores: dict,
+                    spec_name: str) -> dict:
+    records, connections, velocity, generators, rings = [], [], [], [], []
+    offsets = {}
+    for plan in plans:
+        if plan.name not in placed:
+            continue
+        offsets[plan.name] = len(records)
+        ring_records = _neuron_records(plan, placed[plan.name])
+        connections += _static_connections(plan, placed[plan.name], ring_records)
+        records += ring_records
+    # SRAM: every neuron reaches the cores of its static and velocity posts.
+    targets: dict[int, set] = {}
+    virtual: dict[int, int] = {}
+    for plan in plans:
+        if plan.name not in placed:
+            continue
+        p, base = placed[plan.name], offsets[plan.name]
+        for j in range(plan.size):
+            virtual[base + j] = int(p.virtual_core[j])
+        posts, pres = np.nonzero(plan.count_exc + plan.count_inh)
+        for i, j in zip(posts.tolist(), pres.tolist()):
+            targets.setdefault(base + j, set()).add((int(p.chip[i]), int(p.core[i])))
+        for post, _direction, _rank, pre in plan.velocity.tolist():
+            targets.setdefault(base + pre, set()).add((int(p.chip[post]), int(p.core[post])))
+    _fill_sram(board, records, targets, virtual)
+    arriving = _arriving_tags(records)
+    taken_generator_tags: set[int] = set()
+    for plan in plans:
+        if plan.name not in placed:
+            continue
+        generators += _cue_generators(board, plan, placed[plan.name], records, offsets[plan.name], arriving,
+                                      taken_generator_tags, connections)
+    for core_key, tags in _generator_arrivals(generators).items():
+        arriving.setdefault(core_key, set()).update(tags)
+    for plan in plans:
+        if plan.name not in placed:
+            continue
+        velocity += _velocity_slots(board, plan, placed[plan.name], records, offsets[plan.name], arriving)
+        rings.append(_ring_record(plan, placed[plan.name]))
+    used_cores = sorted({(r["chip"], r["core"]) for r in records})
+    core_records = []
+    for chip, core in used_cores:
+        slot = cores[chip, core]
+        ring, role = sorted(slot.roles)[0]
+        biases = next(p.biases[role] for p in plans if p.name == ring)
+        groups = sorted(f"{rg}:{rl}" for rg, rl in slot.roles)
+        core_records.append({"chip": chip, "core": core, "bias_group": groups[0],
+                             "biases": {k: list(v) for k, v in biases.items()}})
+    return {
+        "format": FORMAT, "version": VERSION, "spec": spec_name,
+        "target": board.model_dump(mode="json"),
+        "rings": rings, "neurons": records, "cores": core_records,
+        "spike_generators": generators,
+        "velocity": {"connections": velocity, "deg_per_s_per_connection": None},
+        "connections": connections,
+    }
+
+
+def _free_tag(board: Board, forbidden: set[int], highest_first: bool = False) -> int | None:
+    order = range(board.n_tags - 1, 0, -1) if highest_first else range(1, board.n_tags)
+    return next((t for t in order if t not in forbidden), None)
+
+
+def _cue_generators(board, plan, placed, records, base, arriving, taken, connections) -> list[dict]:
+    """One FPGA generator per population, rates Gaussian around the cue angle."""
+    slots = plan.options.cue.cam_slots
+    if slots == 0:
+        return []
+    out = []
+    m = plan.neurons_per_population
+    tick_s = board.fpga.tick_s
+    for q in range(plan.populations):
+        first = q * m
+        chip, core = int(placed.chip[first]), int(placed.core[first])
+        forbidden = arriving.get((chip, core), set()) | taken
+        tag = _free_tag(board, forbidden)
+        if tag is None or tag >= board.fpga.spike_generators:
+            continue   # DRC110 reports the missing cue connections
+        taken.add(tag)
+        rate = float(plan.cue_rates_hz[q])
+        slowest_hz = 1.0 / (board.fpga.isi_max_ticks * tick_s)   # a 16-bit ISI; slower needs dummy events
+        if rate < max(0.01 * plan.options.cue.peak_rate, slowest_hz):
+            rate = 0.0   # the Gaussian's tail: this generator stays silent for this cue angle
+        isi_ticks = int(round(1.0 / (rate * tick_s))) if rate > 0 else 0
+        out.append({"id": tag, "tag": tag, "target_chip": chip, "core_mask": 1 << core, "role": "cue",
+                    "ring": plan.name, "population": q,
+                    "schedule": {"kind": "regular", "start_s": plan.cue_start_s,
+                                 "stop_s": plan.cue_start_s + plan.options.cue.duration,
+                                 "rate_hz": round(rate, 6), "isi_ticks": isi_ticks}})
+        for i in range(first, first + m):
+            records[base + i]["cam"].extend([{"tag": tag, "syn": plan.options.cue.synapse}] * slots)
+            connections.append({"pre": f"gen:{tag}", "post": [chip, core, int(placed.neuron[i])],
+                                "syn": plan.options.cue.synapse, "count": slots})
+    return out
+
+
+def _generator_arrivals(generators: list[dict]) -> dict:
+    out: dict = {}
+    for g in generators:
+        for core in range(4):
+            if g["core_mask"] >> core & 1:
+                out.setdefault((g["target_chip"], core), set()).add(g["tag"])
+    return out
+
+
+def _velocity_slots(board, plan, placed, records, base, arriving) -> list[dict]:
+    """K idle CAM slots per neuron; each (direction, rank) names the slot and the tag to write."""
+    k = plan.options.velocity.max_connections
+    syn = plan.options.velocity.synapse
+    out = []
+    first_slot = {}
+    for i in range(plan.size):
+        r = records[base + i]
+        # the highest tag nothing sends into this core (0 if none is left: DRC111 reports it)
+        idle = _free_tag(board, arriving.get((r["chip"], r["core"]), set()), highest_first=True) or 0
+        first_slot[i] = len(r["cam"])
+        r["cam"].extend([{"tag": idle, "syn": syn}] * k)
+    for post, direction, rank, pre in plan.velocity.tolist():
+        out.append({"neuron": [int(placed.chip[post]), int(placed.core[post]), int(placed.neuron[post])],
+                    "cam_slot": first_slot[post] + rank - 1,
+                    "tag": tag_of(placed.virtual_core[pre], placed.neuron[pre]),
+                    "pre": [int(placed.chip[pre]), int(placed.core[pre]), int(placed.neuron[pre])],
+                    "syn": syn, "direction": int(direction), "rank": int(rank)})
+    return out
+
+
+def _ring_record(plan: RingPlan, placed: Placed) -> dict:
+    q = plan.kernel_quantization
+    return {
+        "name": plan.name, "populations": plan.populations, "neurons_per_population": plan.neurons_per_population,
+        "population_angle_deg": [round(float(a), 6) for a in plan.angle_deg[::plan.neurons_per_population]],
+        "excitatory_synapse": plan.options.excitatory_synapse, "inhibitory_synapse": plan.options.inhibitory_synapse,
+        "velocity_synapse": plan.options.velocity.synapse, "velocity_max_connections": plan.options.velocity.max_connections,
+        "cue_synapse": plan.options.cue.synapse, "cue_cam_slots": plan.options.cue.cam_slots,
+        "cue_angle_deg": round(plan.cue_angle_deg, 6),
+        "kernel_split": plan.options.kernel_split, "unit_weight": q and plan.unit_weight,
+        "kernel_quantization": q,
+    }

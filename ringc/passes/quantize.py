@@ -1,0 +1,152 @@
+"""Pass `quantize`: realise a ring's weights as integer synapse counts (DYNAP-SE1).
+
+DYNAP-SE1 has no per-synapse weight: a connection's strength is the number of
+identical CAM entries (multiplicity) times the core's shared unit weight for
+that synapse type (facts 1.1, 6.2). For every post neuron the pass
+
+1. sums the kernel over each pre population: x_pq = sum_{j in q} W_sym[i, j];
+2. splits it into an excitatory and an inhibitory part (`sign`: max(x,0) and
+   max(-x,0), the fewest CAMs; `local_global`: exc = g_cos max(cos, 0) summed
+   the same way, inh = exc - x, i.e. local excitation and broad inhibition);
+3. picks the largest scale s (CAM entries per unit of weight) such that
+   round(s exc) + round(s inh), summed over pre populations, fits the budget
+   left after the velocity and input slots; the unit weight is 1/s for both
+   parts (each realised by its own synapse type's weight bias);
+4. spreads a population's count over its M neurons (remainders rotate with the
+   post neuron, so every pre neuron carries a similar load).
+
+Velocity connections: for each post neuron and direction (+1 uses W_asym_pos,
+-1 uses -W_asym_neg, only excitatory parts), K ranked connections are dealt to
+pre populations by the D'Hondt rule on their summed coupling, so the first k
+connections approximate the sin profile at any k. Rank r is present while
+|k(t)| >= r with the matching sign. The report compares the realised profile
+(counts x unit weight) with the ideal one."""
+from __future__ import annotations
+
+import functools
+
+import networkx as nx
+import numpy as np
+
+
+def population_sums(w_post_pre: np.ndarray, population: np.ndarray, populations: int) -> np.ndarray:
+    """[post neuron, pre population] sums of a [post, pre] matrix."""
+    out = np.zeros((w_post_pre.shape[0], populations))
+    np.add.at(out.T, population, w_post_pre.T)
+    return out
+
+
+def split_kernel(x: np.ndarray, mode: str, local: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(excitatory, inhibitory) parts, both >= 0, with exc - inh == x."""
+    if mode == "sign":
+        return np.maximum(x, 0.0), np.maximum(-x, 0.0)
+    exc = np.maximum(local, 0.0)
+    inh = exc - x
+    if np.any(inh < -1e-12):
+        raise ValueError("local_global split needs g_inh <= 0 (inhibition everywhere)")
+    return exc, np.maximum(inh, 0.0)
+
+
+def counts_at(scale: float, exc: np.ndarray, inh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return np.rint(scale * exc).astype(np.int64), np.rint(scale * inh).astype(np.int64)
+
+
+def best_scale(exc: np.ndarray, inh: np.ndarray, budget: int) -> float:
+    """Largest s with max over post neurons of sum(round(s exc) + round(s inh)) <= budget.
+
+    The row total is non-decreasing in s, so bisection finds the boundary."""
+    total = exc + inh
+    row = total.sum(axis=1)
+    if budget <= 0 or not np.any(row > 0):
+        return 0.0
+
+    def fits(s: float) -> bool:
+        c_exc, c_inh = counts_at(s, exc, inh)
+        return int((c_exc + c_inh).sum(axis=1).max()) <= budget
+
+    lo, hi = 0.0, (budget + total.shape[1]) / row[row > 0].min()
+    while fits(hi):
+        hi *= 2
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+    return lo
+
+
+def spread_over_neurons(pop_counts: np.ndarray, population: np.ndarray, neurons_per_population: int) -> np.ndarray:
+    """[post, pre neuron] multiplicities: count c of (post i, pre population q) is
+    c // M on every neuron of q plus one on c % M of them, starting at the post
+    neuron's index within its population."""
+    n_post, populations = pop_counts.shape
+    m = neurons_per_population
+    local_post = np.arange(n_post) % m
+    base, extra = np.divmod(pop_counts, m)
+    out = np.repeat(base, m, axis=1)
+    local_pre = np.tile(np.arange(m), populations)
+    # neuron (q, r) gets an extra entry when (r - local_post) mod M < extra[i, q]
+    offset = (local_pre[None, :] - local_post[:, None]) % m
+    out += offset < np.repeat(extra, m, axis=1)
+    return out
+
+
+def velocity_connections(coupling: np.ndarray, population: np.ndarray, neurons_per_population: int,
+                         max_connections: int, direction: int) -> list[tuple[int, int, int, int]]:
+    """(post, direction, rank, pre) for ranks 1..K dealt by D'Hondt over pre
+    populations' summed excitatory coupling (coupling [post, pre], >= 0 where it excites)."""
+    populations = int(population.max()) + 1
+    strength = population_sums(np.maximum(coupling, 0.0), population, populations)
+    m = neurons_per_population
+    out = []
+    for post in range(coupling.shape[0]):
+        given = np.zeros(populations, dtype=np.int64)
+        if not np.any(strength[post] > 1e-12):
+            continue
+        for rank in range(1, max_connections + 1):
+            q = int(np.argmax(strength[post] / (given + 1)))
+            pre = q * m + int((post % m + given[q]) % m)
+            given[q] += 1
+            out.append((post, direction, rank, pre))
+    return out
+
+
+def kernel_profile_error(ideal: np.ndarray, realised: np.ndarray) -> dict:
+    """Relative RMS error and Pearson correlation of realised vs ideal [post, pre population] kernels."""
+    diff = realised - ideal
+    norm = float(np.sqrt(np.mean(ideal ** 2)))
+    corr = float(np.corrcoef(ideal.ravel(), realised.ravel())[0, 1]) if np.std(ideal) > 0 else 1.0
+    return {"relative_rms_error": float(np.sqrt(np.mean(diff ** 2))) / norm if norm else 0.0,
+            "correlation": corr, "max_abs_error": float(np.abs(diff).max())}
+
+
+def quantize(ir: nx.DiGraph, cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign") -> nx.DiGraph:
+    out = ir.copy()
+    for pre_node, post_node, edge in out.edges(data=True):
+        if edge["kind"] != "recurrent":
+            continue
+        pop = out.nodes[post_node]
+        population, populations, m = pop["population"], pop["populations"], pop["neurons_per_population"]
+        x = population_sums(edge["W_sym"], population, populations)
+        angles = pop["preferred_angle_rad"]
+        local = population_sums(edge["g_cos"] * np.cos(angles[:, None] - angles[None, :]), population, populations)
+        exc, inh = split_kernel(x, kernel_split, local)
+        scale = best_scale(exc, inh, cam_budget)
+        c_exc, c_inh = counts_at(scale, exc, inh)
+        unit = 1.0 / scale if scale else 0.0
+        realised = (c_exc - c_inh) * unit
+        velocity = (velocity_connections(edge["W_asym_pos"], population, m, max_velocity_connections, +1)
+                    + velocity_connections(-edge["W_asym_neg"], population, m, max_velocity_connections, -1))
+        edge.update(
+            count_exc=spread_over_neurons(c_exc, population, m),
+            count_inh=spread_over_neurons(c_inh, population, m),
+            unit_weight=unit, kernel_split=kernel_split, cam_budget=int(cam_budget),
+            velocity_connections=np.array(velocity, dtype=np.int64).reshape(-1, 4),
+            kernel_quantization={**kernel_profile_error(x, realised),
+                                 "ideal_profile": x[0].tolist(), "realised_profile": realised[0].tolist(),
+                                 "exc_counts": c_exc[0].tolist(), "inh_counts": c_inh[0].tolist()},
+        )
+    return out
+
+
+def quantize_pass(cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign"):
+    return functools.partial(quantize, cam_budget=cam_budget, max_velocity_connections=max_velocity_connections,
+                             kernel_split=kernel_split)
