@@ -10,6 +10,15 @@ ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
 PAPER_SPEC = SPECS / "paper_ring120.yaml"
 NECK_SPEC = SPECS / "icub_neck_yaw.yaml"
+RING40_SPEC = SPECS / "dynapse1_ring40.yaml"
+DATA = ROOT / "tests" / "data"
+
+
+def dynapse1_spec(name: str, joint_limits=None, **dynapse1):
+    """A spec whose targets.dynapse1 section is `dynapse1` (plain values, SI units)."""
+    from ringc.spec import Spec
+
+    return Spec.model_validate({"name": name, "joint_limits": joint_limits, "targets": {"dynapse1": dynapse1}})
 
 
 def with_cue(spec, angle_deg: float):

@@ -335,7 +335,9 @@ def rule_round_trip(t: Tables, aliased) -> list[Violation]:
     return out
 
 
-def rule_velocity_slots(t: Tables) -> list[Violation]:
+def rule_velocity_slots(t: Tables, aliased) -> list[Violation]:
+    """Idle slots listen to a tag nothing sends into the core; a set slot's tag
+    comes from exactly its pre (a clash already reported as DRC106 is not repeated)."""
     out = []
     for v in t.placement["velocity"]["connections"]:
         post = tuple(v["neuron"])
@@ -352,7 +354,7 @@ def rule_velocity_slots(t: Tables) -> list[Violation]:
                                  f"{idle['tag']}, which {', '.join(map(hw, live))} sends into the core: it is never idle",
                                  where=t.label(post), hw=name, remedy="hold idle slots on a tag nothing emits"))
         senders = _sources(t, post[0], post[1], v["tag"])
-        if senders != [tuple(v["pre"])]:
+        if senders != [tuple(v["pre"])] and (post[0], post[1], v["tag"]) not in aliased:
             out.append(Violation("DRC111", ERROR, f"velocity connection {hw_name(*v['pre'])} -> {name} "
                                  f"(direction {v['direction']:+d}, rank {v['rank']}) would deliver from "
                                  f"{[hw(s) for s in senders] or 'nobody'}", where=t.label(post), hw=name,
@@ -382,5 +384,5 @@ def drc(placement: dict, board: Board) -> list[Violation]:
     aliased = aliased_pairs(t)
     return [*rule_neuron_ids(t), *rule_cam_fan_in(t), *rule_sram_count(t), *rule_sram_one_per_chip(t),
             *rule_sram_geometry(t), *rule_cam_clash(t, aliased), *rule_neuron_zero(t), *rule_bias_sets(t),
-            *rule_spike_generators(t), *rule_round_trip(t, aliased), *rule_velocity_slots(t),
+            *rule_spike_generators(t), *rule_round_trip(t, aliased), *rule_velocity_slots(t, aliased),
             *rule_column_crossing(t)]

@@ -1,0 +1,164 @@
+"""DYNAP-SE1 target: passes, placement, report, files, CLI."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from helpers import DATA, RING40_SPEC, dynapse1_spec
+from ringc.backends.dynapse1 import check_placement, compile_placement, load_board
+from ringc.backends.dynapse1.drc import build_tables, derived_connections
+from ringc.backends.dynapse1.placement_file import load_placement, parse_placement, placement_json
+from ringc.cli import main
+from ringc.spec import load_spec
+
+
+@pytest.fixture(scope="module")
+def board():
+    return load_board()
+
+
+@pytest.fixture(scope="module")
+def ring40(board):
+    return compile_placement(load_spec(RING40_SPEC), board)
+
+
+def test_ring40_fits_and_uses_the_papers_mapping(ring40):
+    p = ring40.placement
+    assert ring40.fits and not ring40.violations
+    assert len(p["neurons"]) == 40 and {r["population"] for r in p["neurons"]} == set(range(10))
+    assert {(r["chip"], r["core"]) for r in p["neurons"]} == {(0, 0)}
+    assert all(r["neuron"] != 0 for r in p["neurons"])   # neuron 0 of core 0 is never used
+    assert max(len(r["cam"]) for r in p["neurons"]) <= 64
+
+
+def test_ring40_kernel_is_cosine_shaped(ring40):
+    q = ring40.placement["rings"][0]["kernel_quantization"]
+    assert q["correlation"] >= 0.9
+    ideal, realised = np.array(q["ideal_profile"]), np.array(q["realised_profile"])
+    # strongest inhibition opposite the post population, weakest at its neighbours
+    assert np.argmin(realised) in (4, 5, 6) and np.argmin(ideal) == 5
+    assert realised[0] >= realised[5]
+
+
+def test_ring40_report_matches_golden_file(capsys):
+    assert main(["check", str(RING40_SPEC), "--target", "dynapse1"]) == 0
+    assert capsys.readouterr().out == (DATA / "dynapse1_ring40.report.txt").read_text()
+
+
+def test_raw_tables_deliver_exactly_the_intended_connections(ring40, board):
+    t = build_tables(ring40.placement, board)
+    assert derived_connections(t, {}) == t.intended
+    assert sum(t.intended.values()) == 40 * (64 - 8)   # 54 recurrent + 2 cue entries per neuron
+
+
+def test_velocity_connections_are_ranked_and_direction_selective(ring40):
+    p = ring40.placement
+    by_neuron = {}
+    for v in p["velocity"]["connections"]:
+        by_neuron.setdefault((tuple(v["neuron"]), v["direction"]), []).append(v)
+    angle = {(r["chip"], r["core"], r["neuron"]): r["angle_deg"] for r in p["neurons"]}
+    assert len(by_neuron) == 80
+    for (post, direction), conns in by_neuron.items():
+        assert sorted(c["rank"] for c in conns) == list(range(1, 9))
+        for c in conns:
+            ahead = np.sin(np.radians(angle[post] - angle[tuple(c["pre"])]))
+            assert np.sign(ahead) == direction     # + connections come from behind the post neuron
+    idle = {r["cam"][v["cam_slot"]]["tag"] for v in p["velocity"]["connections"]
+            for r in p["neurons"] if (r["chip"], r["core"], r["neuron"]) == tuple(v["neuron"])}
+    assert idle == {1023}
+
+
+def test_placement_file_round_trips_and_rechecks(ring40, board, tmp_path):
+    text = placement_json(ring40.placement)
+    data, loaded_board = parse_placement(text)
+    assert data == json.loads(json.dumps(ring40.placement))
+    assert loaded_board == board
+    assert check_placement(data, loaded_board) == []
+
+
+def test_compile_writes_every_file_and_cae_r_formats(tmp_path, capsys):
+    out = tmp_path / "d1"
+    assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["biases.txt", "network.txt", "placement.json", "report.json", "report.txt"]
+    net = (out / "network.txt").read_text().splitlines()
+    assert all(line.count("->") == 1 for line in net)
+    assert "U04-" in " ".join(net)            # the cue enters from the FPGA as chip U04
+    first = net[0]
+    assert first.startswith("U00-C00-N") and first.split("->")[0].split("-")[3] == "0"   # GABA_B code 0
+    biases = (out / "biases.txt").read_text().splitlines()
+    assert len(biases) == 25
+    assert "U0-C0-IF_DC_P-5-150-true" in biases   # samna coarse 2 -> cAER coarse 7 - 2
+    report = json.loads((out / "report.json").read_text())
+    assert report["fits"] and report["cam"]["velocity_reserve"] == {"min": 8, "median": 8.0, "max": 8}
+    assert main(["check", str(out / "placement.json")]) == 0
+
+
+def test_check_json_format_and_exit_code_when_it_does_not_fit(tmp_path, capsys):
+    spec = tmp_path / "big.yaml"
+    spec.write_text("name: big\ntargets:\n  dynapse1:\n    populations: 300\n    chips: [0]\n")
+    assert main(["check", str(spec), "--target", "dynapse1", "--format", "json"]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert not report["fits"]
+    (err,) = report["errors"]
+    assert err["code"] == "DRC100" and "lacks 180 neurons" in err["message"]
+    assert "populations" in err["remedy"]
+
+
+def test_bad_bias_override_is_located_input_error(tmp_path, capsys):
+    spec = tmp_path / "bias.yaml"
+    spec.write_text("name: b\ntargets:\n  dynapse1:\n    biases:\n      ring:\n        IF_DC_PP: [1, 2]\n")
+    assert main(["check", str(spec), "--target", "dynapse1"]) == 2
+    err = capsys.readouterr().err
+    assert "targets.dynapse1.biases.ring.IF_DC_PP" in err and "did you mean 'IF_DC_P'" in err
+    spec.write_text("name: b\ntargets:\n  dynapse1:\n    biases:\n      ring:\n        IF_DC_P: [9, 2]\n")
+    assert main(["check", str(spec), "--target", "dynapse1"]) == 2
+    assert f"{spec}:6:" in capsys.readouterr().err
+
+
+def test_user_board_file_single_chip(tmp_path, capsys):
+    text = (DATA.parent.parent / "targets" / "dynapse1.yaml").read_text()
+    text = text.replace("  - {id: 1, x: 1, y: 0}\n  - {id: 2, x: 0, y: 1}\n  - {id: 3, x: 1, y: 1}\n", "")
+    board_file = tmp_path / "one_chip.yaml"
+    board_file.write_text(text)
+    assert main(["check", str(RING40_SPEC), "--target", str(board_file)]) == 0
+    assert "1 chips x 4 cores" in capsys.readouterr().out
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text.replace("cam_per_neuron: 64", "cam_per_neurons: 64"))
+    assert main(["check", str(RING40_SPEC), "--target", str(bad)]) == 2
+    assert "did you mean 'cam_per_neuron'" in capsys.readouterr().err
+
+
+def test_bounded_ring_puts_the_unstable_region_in_its_own_core(board):
+    limits = {"lower": "-50 deg", "upper": "50 deg"}
+    compiled = compile_placement(dynapse1_spec("neck", joint_limits=limits, populations=20, chips=[0]), board)
+    assert compiled.fits
+    roles = {}
+    for r in compiled.placement["neurons"]:
+        roles.setdefault((r["chip"], r["core"]), set()).add(r["role"])
+    assert sorted(roles.values(), key=sorted) == [{"ring"}, {"unstable"}]
+    dc = {c["bias_group"].split(":")[1]: c["biases"]["IF_DC_P"] for c in compiled.placement["cores"]}
+    assert dc["unstable"] != dc["ring"]
+
+
+def test_ring_too_large_for_one_chip_spreads_over_chips(board):
+    specs = [dynapse1_spec("a", populations=50, neurons_per_population=10, chips=[0]),
+             dynapse1_spec("c", populations=50, neurons_per_population=10, chips=[2]),
+             dynapse1_spec("b", populations=60, neurons_per_population=10, chips=[0, 2])]
+    compiled = compile_placement(specs, board)
+    assert compiled.fits, [v.line() for v in compiled.violations]
+    b_neurons = [r for r in compiled.placement["neurons"] if r["ring"] == "b"]
+    assert {r["chip"] for r in b_neurons} == {0, 2}
+    tags = {(s["virtual_core"], r["neuron"]) for r in b_neurons for s in r["sram"]}
+    assert len(tags) == 600     # distinct tags although two chips share core and neuron ids
+
+
+def test_ring_refused_when_sram_cannot_reach_its_chips(board):
+    # rings of 3 cores on every chip leave core 3 free on each: 900 neurons would need 4 chips
+    specs = [dynapse1_spec(f"r{i}", populations=70, neurons_per_population=10, chips=[i]) for i in range(4)]
+    specs += [dynapse1_spec("wide", populations=90, neurons_per_population=10)]
+    compiled = compile_placement(specs, board)
+    (err,) = compiled.errors
+    assert err.code == "DRC100" and "SRAM" in err.message and (err.used, err.limit) == (4, 3)
