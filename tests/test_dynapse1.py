@@ -139,7 +139,7 @@ def test_bounded_ring_puts_the_unstable_region_in_its_own_core(board):
     for r in compiled.placement["neurons"]:
         roles.setdefault((r["chip"], r["core"]), set()).add(r["role"])
     assert sorted(roles.values(), key=sorted) == [{"ring"}, {"unstable"}]
-    dc = {c["bias_group"].split(":")[1]: c["biases"]["IF_DC_P"] for c in compiled.placement["cores"]}
+    dc = {c["bias_group"].split("-")[0]: c["biases"]["IF_DC_P"] for c in compiled.placement["cores"]}
     assert dc["unstable"] != dc["ring"]
 
 

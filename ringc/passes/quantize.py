@@ -7,7 +7,8 @@ that synapse type (facts 1.1, 6.2). For every post neuron the pass
 1. sums the kernel over each pre population: x_pq = sum_{j in q} W_sym[i, j];
 2. splits it into an excitatory and an inhibitory part (`sign`: max(x,0) and
    max(-x,0), the fewest CAMs; `local_global`: exc = g_cos max(cos, 0) summed
-   the same way, inh = exc - x, i.e. local excitation and broad inhibition);
+   the same way, inh = exc - x, i.e. local excitation and broad inhibition;
+   where that inh would be negative (g_inh > 0) excitation takes the excess);
 3. picks the largest scale s (CAM entries per unit of weight) such that
    round(s exc) + round(s inh), summed over pre populations, fits the budget
    left after the velocity and input slots; the unit weight is 1/s for both
@@ -42,9 +43,8 @@ def split_kernel(x: np.ndarray, mode: str, local: np.ndarray | None = None) -> t
         return np.maximum(x, 0.0), np.maximum(-x, 0.0)
     exc = np.maximum(local, 0.0)
     inh = exc - x
-    if np.any(inh < -1e-12):
-        raise ValueError("local_global split needs g_inh <= 0 (inhibition everywhere)")
-    return exc, np.maximum(inh, 0.0)
+    shift = np.maximum(-inh, 0.0)   # where x exceeds the local part (g_inh > 0), excitation takes the rest
+    return exc + shift, inh + shift
 
 
 def counts_at(scale: float, exc: np.ndarray, inh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -113,7 +113,12 @@ def kernel_profile_error(ideal: np.ndarray, realised: np.ndarray) -> dict:
     """Relative RMS error and Pearson correlation of realised vs ideal [post, pre population] kernels."""
     diff = realised - ideal
     norm = float(np.sqrt(np.mean(ideal ** 2)))
-    corr = float(np.corrcoef(ideal.ravel(), realised.ravel())[0, 1]) if np.std(ideal) > 0 else 1.0
+    if np.std(ideal) == 0:
+        corr = 1.0                      # a flat kernel: any flat realisation has its shape
+    elif np.std(realised) == 0:
+        corr = 0.0                      # the shape was lost entirely (e.g. no CAM budget left)
+    else:
+        corr = float(np.corrcoef(ideal.ravel(), realised.ravel())[0, 1])
     return {"relative_rms_error": float(np.sqrt(np.mean(diff ** 2))) / norm if norm else 0.0,
             "correlation": corr, "max_abs_error": float(np.abs(diff).max())}
 

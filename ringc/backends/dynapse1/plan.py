@@ -7,6 +7,7 @@ ranked velocity connections, the cue generators' rates and the full bias set of
 each role (board defaults < board role_biases < spec overrides)."""
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 
 import networkx as nx
@@ -45,6 +46,11 @@ class RingPlan:
 
     def bias_key(self, role: str) -> tuple:
         return tuple(sorted(self.biases[role].items()))
+
+    def bias_group(self, role: str) -> str:
+        """Names the bias set, not the ring: rings whose sets agree may share a core."""
+        digest = hashlib.sha1(repr(self.bias_key(role)).encode()).hexdigest()[:8]
+        return f"{role}-{digest}"
 
 
 def resolve_biases(board: Board, options: Dynapse1Options, roles: set[str], spec_file: str) -> dict:

@@ -34,7 +34,7 @@ def _neuron_records(plan: RingPlan, placed: Placed) -> list[dict]:
         records.append({
             "chip": int(placed.chip[i]), "core": int(placed.core[i]), "neuron": int(placed.neuron[i]),
             "role": plan.role[i], "ring": plan.name, "population": int(i // m),
-            "angle_deg": round(float(plan.angle_deg[i]), 6), "bias_group": f"{plan.name}:{plan.role[i]}",
+            "angle_deg": round(float(plan.angle_deg[i]), 6), "bias_group": plan.bias_group(plan.role[i]),
             "cam": [], "sram": [],
         })
     return records
@@ -120,14 +120,13 @@ def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Place
         velocity += _velocity_slots(board, plan, placed[plan.name], records, offsets[plan.name], arriving)
         rings.append(_ring_record(plan, placed[plan.name]))
     used_cores = sorted({(r["chip"], r["core"]) for r in records})
+    plan_of = {p.name: p for p in plans}
     core_records = []
     for chip, core in used_cores:
-        slot = cores[chip, core]
-        ring, role = sorted(slot.roles)[0]
-        biases = next(p.biases[role] for p in plans if p.name == ring)
-        groups = sorted(f"{rg}:{rl}" for rg, rl in slot.roles)
-        core_records.append({"chip": chip, "core": core, "bias_group": groups[0],
-                             "biases": {k: list(v) for k, v in biases.items()}})
+        ring, role = sorted(cores[chip, core].roles)[0]
+        plan = plan_of[ring]
+        core_records.append({"chip": chip, "core": core, "bias_group": plan.bias_group(role),
+                             "biases": {k: list(v) for k, v in plan.biases[role].items()}})
     return {
         "format": FORMAT, "version": VERSION, "spec": spec_name,
         "target": board.model_dump(mode="json"),
