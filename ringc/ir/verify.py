@@ -23,6 +23,7 @@ EDGE_ENDS = {  # edge kind -> (allowed source kinds, allowed target kinds)
     "spikes": ({"population"}, {"readout"}),
 }
 MATRICES = ("W_sym", "W_asym_pos", "W_asym_neg")
+COUNTS = ("count_exc", "count_inh")   # synapse multiplicities from the `quantize` pass
 
 
 def _vector(ir, owner, name, value, size, dtype=None):
@@ -74,6 +75,11 @@ def verify(ir: nx.DiGraph) -> nx.DiGraph:
                     w = np.asarray(data[name])
                     if w.shape != shape or not np.all(np.isfinite(w)):
                         raise IRError(f"edge {src!r}->{dst!r}: {name} must be finite with shape [post, pre] = {shape}")
+            for name in COUNTS:
+                if name in data:
+                    c = np.asarray(data[name])
+                    if c.shape != shape or c.dtype.kind not in "iu" or np.any(c < 0):
+                        raise IRError(f"edge {src!r}->{dst!r}: {name} must be non-negative integers [post, pre] = {shape}")
     for node, data in ir.nodes(data=True):
         if data["kind"] == "population" and not any(
                 ir.nodes[s]["kind"] == "drive" for s in ir.predecessors(node)):

@@ -92,21 +92,24 @@ def spread_over_neurons(pop_counts: np.ndarray, population: np.ndarray, neurons_
 def velocity_connections(coupling: np.ndarray, population: np.ndarray, neurons_per_population: int,
                          max_connections: int, direction: int) -> list[tuple[int, int, int, int]]:
     """(post, direction, rank, pre) for ranks 1..K dealt by D'Hondt over pre
-    populations' summed excitatory coupling (coupling [post, pre], >= 0 where it excites)."""
+    populations' summed excitatory coupling (coupling [post, pre], >= 0 where it excites).
+    A post neuron with no excitatory coupling in this direction gets none."""
     populations = int(population.max()) + 1
     strength = population_sums(np.maximum(coupling, 0.0), population, populations)
     m = neurons_per_population
-    out = []
-    for post in range(coupling.shape[0]):
-        given = np.zeros(populations, dtype=np.int64)
-        if not np.any(strength[post] > 1e-12):
-            continue
-        for rank in range(1, max_connections + 1):
-            q = int(np.argmax(strength[post] / (given + 1)))
-            pre = q * m + int((post % m + given[q]) % m)
-            given[q] += 1
-            out.append((post, direction, rank, pre))
-    return out
+    n_post = coupling.shape[0]
+    active = np.flatnonzero(np.any(strength > 1e-12, axis=1))
+    given = np.zeros((n_post, populations), dtype=np.int64)
+    rows = []
+    for rank in range(1, max_connections + 1):
+        q = np.argmax(strength[active] / (given[active] + 1), axis=1)
+        pre = q * m + (active % m + given[active, q]) % m
+        given[active, q] += 1
+        rows.append(np.stack([active, np.full_like(active, direction), np.full_like(active, rank), pre], axis=1))
+    if not rows:
+        return []
+    table = np.concatenate(rows)
+    return [tuple(r) for r in table[np.lexsort((table[:, 2], table[:, 0]))].tolist()]
 
 
 def kernel_profile_error(ideal: np.ndarray, realised: np.ndarray) -> dict:

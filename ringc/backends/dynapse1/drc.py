@@ -8,7 +8,7 @@ with that tag delivers one pulse of its synapse type. FPGA generator g sends
 tag g to its target chip and core mask (facts 1.2-1.6, 6)."""
 from __future__ import annotations
 
-from collections import Counter
+from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 
 from .board import BIAS_NAMES, Board, bias_problem, hop_target
@@ -26,7 +26,7 @@ class Tables:
     records: dict[Key, dict] = field(default_factory=dict)
     arriving: dict[tuple[int, int], dict[int, list]] = field(default_factory=dict)
     velocity_slots: dict[Key, set[int]] = field(default_factory=dict)
-    intended: Counter = field(default_factory=Counter)
+    intended: defaultdict = field(default_factory=lambda: defaultdict(int))   # (pre, post, syn) -> count
 
     def label(self, source) -> str:
         if isinstance(source, str):
@@ -52,16 +52,16 @@ def build_tables(placement: dict, board: Board) -> Tables:
     t = Tables(board=board, placement=placement)
     for r in placement["neurons"]:
         t.records.setdefault(key_of(r), r)
+    cores_of_mask = [[c for c in range(board.cores_per_chip) if mask >> c & 1] for mask in range(16)]
     for r in placement["neurons"]:
+        k = key_of(r)
         for s in r["sram"]:
             tag = s["virtual_core"] * 256 + r["neuron"]
-            for core in range(board.cores_per_chip):
-                if s["core_mask"] >> core & 1:
-                    t.arriving.setdefault((s["target_chip"], core), {}).setdefault(tag, []).append(key_of(r))
+            for core in cores_of_mask[s["core_mask"] & 15]:
+                t.arriving.setdefault((s["target_chip"], core), {}).setdefault(tag, []).append(k)
     for g in placement["spike_generators"]:
-        for core in range(board.cores_per_chip):
-            if g["core_mask"] >> core & 1:
-                t.arriving.setdefault((g["target_chip"], core), {}).setdefault(g["tag"], []).append(f"gen:{g['id']}")
+        for core in cores_of_mask[g["core_mask"] & 15]:
+            t.arriving.setdefault((g["target_chip"], core), {}).setdefault(g["tag"], []).append(f"gen:{g['id']}")
     for v in placement["velocity"]["connections"]:
         t.velocity_slots.setdefault(tuple(v["neuron"]), set()).add(v["cam_slot"])
     for c in placement["connections"]:
@@ -71,6 +71,8 @@ def build_tables(placement: dict, board: Board) -> Tables:
 
 
 def _sources(t: Tables, chip: int, core: int, tag: int) -> list:
+    """Distinct sources sending `tag` into (chip, core). `arriving` itself keeps one item per
+    delivery: two SRAM entries of one neuron reaching the same core deliver twice."""
     return list(dict.fromkeys(t.arriving.get((chip, core), {}).get(tag, [])))
 
 
@@ -176,22 +178,25 @@ def rule_sram_geometry(t: Tables) -> list[Violation]:
 def aliased_pairs(t: Tables) -> dict[tuple[int, int, int], list]:
     """(chip, core, tag) -> sources, where 2+ sources send the tag into a core with a listener
     and the listeners are not all meant to receive every one of them equally (facts 1.4)."""
+    shared = {(chip, core, tag): list(dict.fromkeys(sources)) for (chip, core), tags in t.arriving.items()
+              for tag, sources in tags.items() if len(set(sources)) > 1}
+    if not shared:
+        return {}
     listeners: dict[tuple[int, int, int], list] = {}
     for r in t.placement["neurons"]:
         k = key_of(r)
         skip = t.velocity_slots.get(k, set())
         for (tag, syn), n in Counter((c["tag"], c["syn"]) for i, c in enumerate(r["cam"]) if i not in skip).items():
-            listeners.setdefault((r["chip"], r["core"], tag), []).append((k, syn, n))
+            if (r["chip"], r["core"], tag) in shared:
+                listeners.setdefault((r["chip"], r["core"], tag), []).append((k, syn, n))
     out = {}
-    for (chip, core), tags in t.arriving.items():
-        for tag in tags:
-            sources = _sources(t, chip, core, tag)
-            if len(sources) < 2 or (chip, core, tag) not in listeners:
-                continue
-            deliberate = all(t.intended.get((s, k, syn), 0) == n
-                             for k, syn, n in listeners[chip, core, tag] for s in sources)
-            if not deliberate:
-                out[chip, core, tag] = sources
+    for (chip, core, tag), sources in shared.items():
+        if (chip, core, tag) not in listeners:
+            continue
+        deliberate = all(t.intended.get((s, k, syn), 0) == n
+                         for k, syn, n in listeners[chip, core, tag] for s in sources)
+        if not deliberate:
+            out[chip, core, tag] = sources
     return out
 
 
@@ -304,16 +309,19 @@ def rule_spike_generators(t: Tables) -> list[Violation]:
     return out
 
 
-def derived_connections(t: Tables, aliased) -> Counter:
-    """(pre, post, syn) -> pulses per spike, from the raw CAM and SRAM tables (velocity slots excluded)."""
-    derived = Counter()
+def derived_connections(t: Tables, aliased) -> defaultdict:
+    """(pre, post, syn) -> pulses per spike, from the raw CAM and SRAM tables (velocity slots excluded).
+    A plain dict of counts, so comparing it with `intended` runs at C speed."""
+    derived = defaultdict(int)
     for r in t.placement["neurons"]:
         k = key_of(r)
-        skip = t.velocity_slots.get(k, set())
-        for (tag, syn), n in Counter((c["tag"], c["syn"]) for i, c in enumerate(r["cam"]) if i not in skip).items():
-            if (r["chip"], r["core"], tag) in aliased:
+        skip = t.velocity_slots.get(k, ())
+        arriving = t.arriving.get((r["chip"], r["core"]), {})
+        cam = r["cam"] if not skip else [c for i, c in enumerate(r["cam"]) if i not in skip]
+        for (tag, syn), n in Counter((c["tag"], c["syn"]) for c in cam).items():
+            if aliased and (r["chip"], r["core"], tag) in aliased:
                 continue
-            for s in _sources(t, r["chip"], r["core"], tag):
+            for s in arriving.get(tag, ()):
                 derived[s, k, syn] += n
     return derived
 
@@ -322,16 +330,18 @@ def rule_round_trip(t: Tables, aliased) -> list[Violation]:
     derived = derived_connections(t, aliased)
     excused = {(core[0], core[1], s) for core, sources in aliased.items() for s in sources}
     out = []
-    for (pre, post, syn) in sorted(set(derived) | set(t.intended), key=str):
+    if derived == t.intended:
+        return []
+    different = [k for k in derived.keys() | t.intended.keys() if derived.get(k, 0) != t.intended.get(k, 0)]
+    for (pre, post, syn) in sorted(different, key=str):
         if (post[0], post[1], pre) in excused:
             continue
         want, got = t.intended.get((pre, post, syn), 0), derived.get((pre, post, syn), 0)
-        if want != got:
-            what = "missing" if got < want else "extra"
-            out.append(Violation("DRC110", ERROR, f"{what} synapses {hw(pre)} -> {hw_name(*post)} ({syn}): the "
-                                 f"tables deliver {got} pulses per spike, `connections` wants {want}",
-                                 where=f"{t.label(pre)} -> {t.label(post)}", hw=f"{hw(pre)}->{hw_name(*post)}",
-                                 used=got, limit=want, remedy="recompile; do not edit CAM/SRAM by hand"))
+        what = "missing" if got < want else "extra"
+        out.append(Violation("DRC110", ERROR, f"{what} synapses {hw(pre)} -> {hw_name(*post)} ({syn}): the "
+                             f"tables deliver {got} pulses per spike, `connections` wants {want}",
+                             where=f"{t.label(pre)} -> {t.label(post)}", hw=f"{hw(pre)}->{hw_name(*post)}",
+                             used=got, limit=want, remedy="recompile; do not edit CAM/SRAM by hand"))
     return out
 
 

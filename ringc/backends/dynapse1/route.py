@@ -29,29 +29,30 @@ def tag_of(virtual_core: int, neuron: int) -> int:
 
 def _neuron_records(plan: RingPlan, placed: Placed) -> list[dict]:
     m = plan.neurons_per_population
-    records = []
-    for i in range(plan.size):
-        records.append({
-            "chip": int(placed.chip[i]), "core": int(placed.core[i]), "neuron": int(placed.neuron[i]),
-            "role": plan.role[i], "ring": plan.name, "population": int(i // m),
-            "angle_deg": round(float(plan.angle_deg[i]), 6), "bias_group": plan.bias_group(plan.role[i]),
-            "cam": [], "sram": [],
-        })
-    return records
+    groups = {role: plan.bias_group(role) for role in set(plan.role)}
+    chip, core, neuron = placed.chip.tolist(), placed.core.tolist(), placed.neuron.tolist()
+    angle = np.round(plan.angle_deg, 6).tolist()
+    return [{"chip": chip[i], "core": core[i], "neuron": neuron[i], "role": plan.role[i], "ring": plan.name,
+             "population": i // m, "angle_deg": angle[i], "bias_group": groups[plan.role[i]], "cam": [], "sram": []}
+            for i in range(plan.size)]
 
 
 def _static_connections(plan: RingPlan, placed: Placed, records: list[dict]) -> list[dict]:
     """`connections` entries of the recurrent kernel, and the CAM entries they occupy."""
     out = []
-    exc_syn, inh_syn = plan.options.excitatory_synapse, plan.options.inhibitory_synapse
-    tags = [tag_of(placed.virtual_core[j], placed.neuron[j]) for j in range(plan.size)]
-    where = [[int(placed.chip[j]), int(placed.core[j]), int(placed.neuron[j])] for j in range(plan.size)]
-    for counts, syn in ((plan.count_exc, exc_syn), (plan.count_inh, inh_syn)):
-        posts, pres = np.nonzero(counts)
-        for i, j in zip(posts.tolist(), pres.tolist()):
-            k = int(counts[i, j])
-            records[i]["cam"].extend([{"tag": tags[j], "syn": syn}] * k)
-            out.append({"pre": where[j], "post": where[i], "syn": syn, "count": k})
+    tags = (placed.virtual_core * 256 + placed.neuron).tolist()
+    where = np.stack([placed.chip, placed.core, placed.neuron], axis=1).tolist()
+    for counts, syn in ((plan.count_exc, plan.options.excitatory_synapse),
+                        (plan.count_inh, plan.options.inhibitory_synapse)):
+        for i in range(plan.size):
+            row = counts[i]
+            pres = np.flatnonzero(row).tolist()
+            multiplicity = row[pres].tolist()
+            cam = records[i]["cam"]
+            post = where[i]
+            for j, k in zip(pres, multiplicity):
+                cam.extend({"tag": tags[j], "syn": syn} for _ in range(k))
+                out.append({"pre": where[j], "post": post, "syn": syn, "count": k})
     return out
 
 
@@ -100,10 +101,12 @@ def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Place
         for j in range(plan.size):
             virtual[base + j] = int(p.virtual_core[j])
         posts, pres = np.nonzero(plan.count_exc + plan.count_inh)
-        for i, j in zip(posts.tolist(), pres.tolist()):
-            targets.setdefault(base + j, set()).add((int(p.chip[i]), int(p.core[i])))
-        for post, _direction, _rank, pre in plan.velocity.tolist():
-            targets.setdefault(base + pre, set()).add((int(p.chip[post]), int(p.core[post])))
+        if len(plan.velocity):
+            posts = np.concatenate([posts, plan.velocity[:, 0]])
+            pres = np.concatenate([pres, plan.velocity[:, 3]])
+        # distinct (pre, post chip, post core) triples: each adds a core to the pre's SRAM
+        for j, chip, core in np.unique(np.stack([pres, p.chip[posts], p.core[posts]], axis=1), axis=0).tolist():
+            targets.setdefault(base + j, set()).add((chip, core))
     _fill_sram(board, records, targets, virtual)
     arriving = _arriving_tags(records)
     taken_generator_tags: set[int] = set()
@@ -188,21 +191,18 @@ def _velocity_slots(board, plan, placed, records, base, arriving) -> list[dict]:
     """K idle CAM slots per neuron; each (direction, rank) names the slot and the tag to write."""
     k = plan.options.velocity.max_connections
     syn = plan.options.velocity.synapse
-    out = []
-    first_slot = {}
+    first_slot = []
     for i in range(plan.size):
         r = records[base + i]
         # the highest tag nothing sends into this core (0 if none is left: DRC111 reports it)
         idle = _free_tag(board, arriving.get((r["chip"], r["core"]), set()), highest_first=True) or 0
-        first_slot[i] = len(r["cam"])
-        r["cam"].extend([{"tag": idle, "syn": syn}] * k)
-    for post, direction, rank, pre in plan.velocity.tolist():
-        out.append({"neuron": [int(placed.chip[post]), int(placed.core[post]), int(placed.neuron[post])],
-                    "cam_slot": first_slot[post] + rank - 1,
-                    "tag": tag_of(placed.virtual_core[pre], placed.neuron[pre]),
-                    "pre": [int(placed.chip[pre]), int(placed.core[pre]), int(placed.neuron[pre])],
-                    "syn": syn, "direction": int(direction), "rank": int(rank)})
-    return out
+        first_slot.append(len(r["cam"]))
+        r["cam"].extend({"tag": idle, "syn": syn} for _ in range(k))
+    where = np.stack([placed.chip, placed.core, placed.neuron], axis=1).tolist()
+    tags = (placed.virtual_core * 256 + placed.neuron).tolist()
+    return [{"neuron": where[post], "cam_slot": first_slot[post] + rank - 1, "tag": tags[pre], "pre": where[pre],
+             "syn": syn, "direction": direction, "rank": rank}
+            for post, direction, rank, pre in plan.velocity.tolist()]
 
 
 def _ring_record(plan: RingPlan, placed: Placed) -> dict:
