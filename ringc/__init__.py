@@ -21,11 +21,20 @@ def _as_spec(spec_or_path):
     return load_spec(spec_or_path), Path(spec_or_path)
 
 
-def build_ir(spec):
-    """Lower a Spec and run the passes (verify() after each)."""
+def build_ir(spec, target: str = "brian2"):
+    """Lower a Spec and run the target's passes (verify() after each).
+
+    brian2: kernels, boundary. dynapse1 (or a board .yaml): coarsen, kernels,
+    boundary, quantize, with the CAM budget of that board."""
+    from .backends import target_kind
     from .ir import lower
     from .passes import run_passes
 
+    if target_kind(target) == "dynapse1":
+        from .backends.dynapse1 import load_board
+        from .backends.dynapse1.compile import dynapse1_passes
+
+        return run_passes(lower(spec), dynapse1_passes(spec.targets.dynapse1, load_board(target)))
     return run_passes(lower(spec))
 
 

@@ -56,7 +56,7 @@ def cmd_ir(args) -> int:
     from .ir.summary import summary_lines
     from .spec import load_spec
 
-    ir = build_ir(load_spec(args.spec))
+    ir = build_ir(load_spec(args.spec), args.target)
     print(to_json(ir, indent=1) if args.json else "\n".join(summary_lines(ir)))
     return EXIT_OK
 
@@ -130,6 +130,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("ir", help="print the IR after all passes: summary or exact JSON")
     p.add_argument("spec", type=Path)
     p.add_argument("--json", action="store_true", help="print the IR as JSON (round-trips exactly)")
+    p.add_argument("--target", default="brian2", help="whose passes to run: brian2, dynapse1 (adds coarsen and "
+                   "quantize) or a board .yaml file")
     p.set_defaults(func=cmd_ir)
 
     p = sub.add_parser("compile", help="emit a stand-alone network for a target")
@@ -168,6 +170,11 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILED
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:   # `ringc ir ... | head`: the reader left; stay quiet like other tools
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_FAILED
 
 
 if __name__ == "__main__":

@@ -64,6 +64,6 @@ def test_in_range_neurons_lie_within_limits(spec):
         return
     lo, hi = spec.joint_limits.lower, spec.joint_limits.upper
     joint = pop["joint_centre_rad"] + np.angle(np.exp(1j * (pop["preferred_angle_rad"] - pop["joint_centre_rad"])))
-    assert np.array_equal(pop["in_range"], (joint >= lo) & (joint <= hi))
+    assert np.array_equal(pop["in_range"], (joint >= lo - 1e-9) & (joint <= hi + 1e-9))   # a neuron at a limit is in
     assert not (pop["unstable"] & pop["in_range"]).any()
     assert math.isclose(pop["joint_centre_rad"], (lo + hi) / 2)

@@ -6,6 +6,8 @@ import math
 import networkx as nx
 import numpy as np
 
+from .verify import COUNTS, MATRICES
+
 
 def _fmt(value) -> str:
     if isinstance(value, np.ndarray):
@@ -41,6 +43,15 @@ def summary_lines(ir: nx.DiGraph) -> list[str]:
         for key, value in data.items():
             if key == "kind":
                 continue
-            text = _matrix_stats(value) if isinstance(value, np.ndarray) and value.ndim == 2 else _fmt(value)
+            if key in MATRICES + COUNTS:
+                text = _matrix_stats(value)
+            elif key == "velocity_connections":
+                text = f"{len(value)} ranked connections (post, direction, rank, pre)"
+            elif key == "kernel_quantization":
+                text = (f"correlation {value['correlation']:.4f}, relative RMS error "
+                        f"{100 * value['relative_rms_error']:.1f}%, counts exc {value['exc_counts']} "
+                        f"inh {value['inh_counts']}")
+            else:
+                text = _fmt(value)
             lines.append(f"      {key}: {text}")
     return lines

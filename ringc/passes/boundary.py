@@ -17,6 +17,9 @@ import numpy as np
 
 from ..ir.lower import wrap_angle
 
+LIMIT_TOLERANCE_RAD = 1e-9
+"""A neuron exactly at a limit is in range, whatever the last bit of the wrapped angle."""
+
 
 def joint_angle(ring_angle_rad: np.ndarray, centre_rad: float) -> np.ndarray:
     return centre_rad + wrap_angle(np.asarray(ring_angle_rad) - centre_rad)
@@ -38,7 +41,7 @@ def boundary(ir: nx.DiGraph) -> nx.DiGraph:
         lower, upper = pop["joint_limits_rad"]
         params = pop["boundary"]
         joint = joint_angle(pop["preferred_angle_rad"], pop["joint_centre_rad"])
-        in_range = (joint >= lower) & (joint <= upper)
+        in_range = (joint >= lower - LIMIT_TOLERANCE_RAD) & (joint <= upper + LIMIT_TOLERANCE_RAD)
         a_plus = attenuation_plus(joint, upper, params["zero_inside_rad"], params["ramp_width_rad"])
         a_minus = attenuation_minus(joint, lower, params["zero_inside_rad"], params["ramp_width_rad"])
         margin = params["out_of_range_margin_rad"]
