@@ -9,7 +9,7 @@ import pytest
 from helpers import DATA, RING40_SPEC, dynapse1_spec
 from ringc.backends.dynapse1 import check_placement, compile_placement, load_board
 from ringc.backends.dynapse1.drc import build_tables, derived_connections
-from ringc.backends.dynapse1.placement_file import load_placement, parse_placement, placement_json
+from ringc.backends.dynapse1.placement_file import parse_placement, placement_json
 from ringc.cli import main
 from ringc.spec import load_spec
 
@@ -78,7 +78,7 @@ def test_placement_file_round_trips_and_rechecks(ring40, board, tmp_path):
     assert check_placement(data, loaded_board) == []
 
 
-def test_compile_writes_every_file_and_cae_r_formats(tmp_path, capsys):
+def test_compile_writes_every_file_and_the_caer_formats(tmp_path, capsys):
     out = tmp_path / "d1"
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 0
     names = sorted(p.name for p in out.iterdir())
@@ -162,3 +162,27 @@ def test_ring_refused_when_sram_cannot_reach_its_chips(board):
     compiled = compile_placement(specs, board)
     (err,) = compiled.errors
     assert err.code == "DRC100" and "SRAM" in err.message and (err.used, err.limit) == (4, 3)
+
+
+def test_bad_placement_files_are_located_input_errors(ring40, tmp_path, capsys):
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"format": "ringc.dynapse1.placement",\n "version": 1,\n "neurons": [}\n')
+    assert main(["check", str(broken)]) == 2
+    assert f"{broken}:3:" in capsys.readouterr().err
+    data = json.loads(placement_json(ring40.placement))
+    data["neurons"][3]["cam"][0]["syn"] = "GABA_C"
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data))
+    assert main(["check", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "neurons[3].cam[0].syn" in err and "GABA_C" in err
+
+
+def test_edited_placement_that_breaks_a_rule_loads_and_fails_the_check(ring40, tmp_path, capsys):
+    data = json.loads(placement_json(ring40.placement))
+    data["neurons"][0]["cam"] += [{"tag": 1000, "syn": "NMDA"}] * 3
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps(data))
+    assert main(["check", str(edited), "--format", "json"]) == 1
+    (err,) = json.loads(capsys.readouterr().out)["errors"]
+    assert err["code"] == "DRC102" and (err["used"], err["limit"]) == (67, 64)
