@@ -186,3 +186,15 @@ def test_edited_placement_that_breaks_a_rule_loads_and_fails_the_check(ring40, t
     assert main(["check", str(edited), "--format", "json"]) == 1
     (err,) = json.loads(capsys.readouterr().out)["errors"]
     assert err["code"] == "DRC102" and (err["used"], err["limit"]) == (67, 64)
+
+
+@pytest.mark.parametrize("g_inh, g_cos", [(-5e-324, 0.0), (-1e-200, 1e-200), (-1e10, 1e10), (0.0, 0.0)])
+def test_any_gain_scale_quantizes_to_the_same_symmetric_counts(board, g_inh, g_cos):
+    """The CAM counts depend on the kernel's shape, not its scale (a subnormal gain once hung the bisection)."""
+    spec = dynapse1_spec("scaled").model_copy(update={"kernel": dynapse1_spec("k").kernel.model_copy(
+        update={"g_inh": g_inh, "g_cos": g_cos})})
+    q = compile_placement(spec, board).placement["rings"][0]["kernel_quantization"]
+    if g_cos:
+        assert q["inh_counts"] == [0, 1, 4, 7, 9, 11, 9, 7, 4, 1]    # the paper's shape g_inh = -g_cos
+    else:
+        assert len(set(q["inh_counts"])) == 1                       # flat: pure global inhibition, or none

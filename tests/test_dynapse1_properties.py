@@ -48,6 +48,9 @@ def assert_sound(compiled):
     for r in compiled.placement["neurons"]:
         assert len(r["cam"]) <= BOARD.cam_per_neuron
         assert len(r["sram"]) <= BOARD.usable_sram_per_neuron
+    for ring in compiled.placement["rings"]:   # W_sym is symmetric, so are its CAM counts
+        for counts in (ring["kernel_quantization"]["exc_counts"], ring["kernel_quantization"]["inh_counts"]):
+            assert counts[1:] == counts[1:][::-1]
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -9,7 +9,8 @@ that synapse type (facts 1.1, 6.2). For every post neuron the pass
    max(-x,0), the fewest CAMs; `local_global`: exc = g_cos max(cos, 0) summed
    the same way, inh = exc - x, i.e. local excitation and broad inhibition;
    where that inh would be negative (g_inh > 0) excitation takes the excess);
-3. picks the largest scale s (CAM entries per unit of weight) such that
+3. picks the largest scale s (CAM entries per unit of weight, found on the
+   weights scaled to a peak of 1) such that
    round(s exc) + round(s inh), summed over pre populations, fits the budget
    left after the velocity and input slots; the unit weight is 1/s for both
    parts (each realised by its own synapse type's weight bias);
@@ -54,19 +55,21 @@ def counts_at(scale: float, exc: np.ndarray, inh: np.ndarray) -> tuple[np.ndarra
 def best_scale(exc: np.ndarray, inh: np.ndarray, budget: int) -> float:
     """Largest s with max over post neurons of sum(round(s exc) + round(s inh)) <= budget.
 
-    The row total is non-decreasing in s, so bisection finds the boundary."""
+    The row total is non-decreasing in s, so bisection finds the boundary. Call it
+    with weights scaled to a peak of 1 (see `normalised`), so s stays finite."""
     total = exc + inh
     row = total.sum(axis=1)
-    if budget <= 0 or not np.any(row > 0):
-        return 0.0
+    significant = row > 1e-12 * row.max() if row.size else row > 0
+    if budget <= 0 or not np.any(significant):
+        return 0.0      # nothing to realise (a kernel of zeros) or no CAM left for it
 
     def fits(s: float) -> bool:
         c_exc, c_inh = counts_at(s, exc, inh)
         return int((c_exc + c_inh).sum(axis=1).max()) <= budget
 
-    lo, hi = 0.0, (budget + total.shape[1]) / row[row > 0].min()
-    while fits(hi):
-        hi *= 2
+    lo, hi = 0.0, (budget + total.shape[1]) / row[significant].min()
+    while fits(hi):   # cannot loop for ever: at this hi the largest row already needs > budget entries
+        lo, hi = hi, hi * 2
     for _ in range(60):
         mid = (lo + hi) / 2
         lo, hi = (mid, hi) if fits(mid) else (lo, mid)
@@ -137,9 +140,15 @@ def quantize(ir: nx.DiGraph, cam_budget: int, max_velocity_connections: int, ker
         angles = pop["preferred_angle_rad"]
         local = population_sums(edge["g_cos"] * np.cos(angles[:, None] - angles[None, :]), population, populations)
         exc, inh = split_kernel(x, kernel_split, local)
+        peak = max(float(exc.max()), float(inh.max()))
+        if peak > 0:
+            # Scale to a peak of 1 (any gain, however small, gets a finite CAM scale) and drop
+            # the last bits, so mirror-image entries (d and P - d) are equal and round alike:
+            # the realised kernel stays symmetric.
+            exc, inh = np.round(exc / peak, 12), np.round(inh / peak, 12)
         scale = best_scale(exc, inh, cam_budget)
         c_exc, c_inh = counts_at(scale, exc, inh)
-        unit = 1.0 / scale if scale else 0.0
+        unit = peak / scale if scale else 0.0
         realised = (c_exc - c_inh) * unit
         velocity = (velocity_connections(edge["W_asym_pos"], population, m, max_velocity_connections, +1)
                     + velocity_connections(-edge["W_asym_neg"], population, m, max_velocity_connections, -1))

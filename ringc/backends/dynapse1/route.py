@@ -121,7 +121,7 @@ def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Place
         if plan.name not in placed:
             continue
         velocity += _velocity_slots(board, plan, placed[plan.name], records, offsets[plan.name], arriving)
-        rings.append(_ring_record(plan, placed[plan.name]))
+        rings.append(_ring_record(plan))
     used_cores = sorted({(r["chip"], r["core"]) for r in records})
     plan_of = {p.name: p for p in plans}
     core_records = []
@@ -205,7 +205,8 @@ def _velocity_slots(board, plan, placed, records, base, arriving) -> list[dict]:
             for post, direction, rank, pre in plan.velocity.tolist()]
 
 
-def _ring_record(plan: RingPlan, placed: Placed) -> dict:
+def _ring_record(plan: RingPlan) -> dict:
+    """What the report, the emulator and PVA decoding over populations need to know of a ring."""
     q = plan.kernel_quantization
     return {
         "name": plan.name, "populations": plan.populations, "neurons_per_population": plan.neurons_per_population,
@@ -214,6 +215,6 @@ def _ring_record(plan: RingPlan, placed: Placed) -> dict:
         "velocity_synapse": plan.options.velocity.synapse, "velocity_max_connections": plan.options.velocity.max_connections,
         "cue_synapse": plan.options.cue.synapse, "cue_cam_slots": plan.options.cue.cam_slots,
         "cue_angle_deg": round(plan.cue_angle_deg, 6),
-        "kernel_split": plan.options.kernel_split, "unit_weight": q and plan.unit_weight,
+        "kernel_split": plan.options.kernel_split, "unit_weight": plan.unit_weight,
         "kernel_quantization": q,
     }
