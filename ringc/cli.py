@@ -5,6 +5,7 @@ Exit codes: 0 success, 1 a model that does not fit / a run that failed,
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -86,6 +87,19 @@ def cmd_compile(args) -> int:
 
 
 def cmd_run(args) -> int:
+    from .backends import target_kind
+
+    if args.compare:
+        from .experiments.compare import compare, compare_lines
+
+        print("\n".join(compare_lines(compare(args.spec, args.target if args.target != "brian2" else "dynapse1",
+                                               args.placement, args.velocity, args.truth, args.duration,
+                                               args.seed, args.output, args.plot))))
+        return EXIT_OK
+    if target_kind(args.target) == "dynapse1":
+        return _run_chip(args)
+    if args.protocol or args.placement:
+        raise_input("--protocol and --placement need --target dynapse1")
     from .experiments.tracking import run_tracking, summary_lines, write_outputs
 
     tracking = run_tracking(args.spec, velocity=args.velocity, truth=args.truth, duration_s=args.duration,
@@ -96,6 +110,83 @@ def cmd_run(args) -> int:
             print(f"wrote {path}")
     elif args.plot:
         print("note: --plot needs -o DIR to write the figure", file=sys.stderr)
+    return EXIT_OK
+
+
+def raise_input(message: str):
+    from .errors import InputError
+
+    raise InputError(message)
+
+
+def _chip_session(args):
+    from .experiments.chip_protocols import ChipSession
+    from .experiments.chip_runs import load_chip
+
+    loaded = load_chip(args.spec, args.target, args.placement)
+    seed = args.seed if args.seed is not None else (loaded.spec.simulation.seed if loaded.spec else 0)
+    return loaded, ChipSession(loaded.placement, loaded.board, mismatch_seed=seed)
+
+
+def _run_chip(args) -> int:
+    from .experiments import chip_runs
+
+    loaded, session = _chip_session(args)
+    out = Path(args.output) if args.output else None
+    if args.protocol:
+        result = chip_runs.run_protocol(args.protocol, session, args.repetitions)
+        print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
+        paths = chip_runs.write_protocol(args.protocol, result, session, out, args.plot) if out else []
+    else:
+        from .experiments.tracking import read_truth
+        from .trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
+
+        spec = loaded.spec
+        if args.velocity is None and spec is None:
+            raise_input("give --velocity FILE (or a spec whose velocity section names one)")
+        duration = args.duration or (spec.simulation.duration if spec else None)
+        if duration is None:
+            raise_input("give --duration with --placement")
+        if args.velocity:
+            velocity = hold_on_grid(*read_velocity_csv(args.velocity), duration)
+        else:
+            velocity = velocity_signal(spec, args.spec, duration)
+        cue_angle = spec.cue.angle if spec else math.radians(session.record["cue_angle_deg"])
+        result = chip_runs.track(session, velocity, duration, cue_angle, read_truth(args.truth) if args.truth else None)
+        e = result["errors"]
+        print(f"{session.ring} on the emulated chip (mismatch seed {session.mismatch_seed}): {duration:g} s, "
+              f"{result['spikes']} spikes, {result['k_changes']} k changes")
+        print(f"  error vs truth: MAE {e['mae_deg']:.2f} deg, RMSE {e['rmse_deg']:.2f} deg, max {e['max_deg']:.2f} deg")
+        paths = []
+        if out:
+            from .fileio import write_json
+
+            out.mkdir(parents=True, exist_ok=True)
+            paths = [write_json(out / "tracking.json", chip_runs.public(result))]
+    for path in paths:
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_calibrate(args) -> int:
+    from .backends import target_kind
+    from .backends.dynapse1.placement_file import write_placement
+    from .experiments import chip_runs
+    from .fileio import write_json
+
+    if target_kind(args.target) != "dynapse1":
+        raise_input("ringc calibrate: only --target dynapse1 is implemented (the Brian2 gain fit is issue 5)")
+    loaded, session = _chip_session(args)
+    placement, sweep = chip_runs.calibrate(session, args.repetitions)
+    velocity = placement["velocity"]
+    cal = velocity["calibration"]
+    print(f"{session.ring}: {velocity['deg_per_s_per_connection']:.1f} deg/s per velocity connection "
+          f"(k {cal['ks'][0]}..{cal['ks'][-1]}, weighted R^2 {cal['r_squared']:.3f}, mismatch seed {session.mismatch_seed})")
+    print("\n".join(chip_runs.protocol_lines("velocity-sweep", sweep)[1:]))
+    target = Path(args.placement) if args.placement and not args.output else Path(args.output or "ringc-calibration") / "placement.json"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    for path in (write_placement(target, placement), write_json(target.with_name("calibration.json"), sweep)):
+        print(f"wrote {path}")
     return EXIT_OK
 
 
@@ -141,14 +232,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     p.set_defaults(func=cmd_compile)
 
-    p = sub.add_parser("run", help="simulate a spec, decode by PVA, write spikes and the decoded angle")
-    p.add_argument("spec", type=Path)
+    p = sub.add_parser("run", help="simulate a spec (Brian2) or emulate its DYNAP-SE1 placement, decode by PVA")
+    p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
     p.add_argument("--velocity", type=Path, help="CSV 'time [s],velocity [deg/s]' replacing the spec's velocity")
     p.add_argument("--truth", type=Path, help="CSV 'time [s],angle [deg]' with the true joint angle")
     p.add_argument("--duration", type=float, help="simulated seconds (default: the spec's)")
     p.add_argument("-o", "--output", type=Path, help="output folder for NPZ/CSV/JSON (and the plot)")
-    p.add_argument("--plot", action="store_true", help="write run.png like the paper's Fig. 2a")
+    p.add_argument("--plot", action="store_true", help="write figures (run.png like Fig. 2a; protocols like Fig. 3)")
+    p.add_argument("--target", default="brian2", help="brian2, dynapse1 (the emulator) or a board .yaml file")
+    p.add_argument("--protocol", choices=("drift", "translation", "velocity-sweep", "acceleration"),
+                   help="a hardware protocol of the paper (needs --target dynapse1)")
+    p.add_argument("--placement", type=Path, help="run this placement.json instead of compiling the spec")
+    p.add_argument("--seed", type=int, help="mismatch seed: which emulated chip (default: the spec's seed)")
+    p.add_argument("--repetitions", type=int, help="repetitions per population (drift 1, velocity-sweep 10)")
+    p.add_argument("--compare", action="store_true", help="run Brian2 and the emulator on the same input, "
+                   "print both sets of metrics")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("calibrate", help="measure deg/s per velocity connection on the emulated chip and write "
+                       "it into the placement")
+    p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
+    p.add_argument("--target", default="dynapse1", help="dynapse1 or a board .yaml file")
+    p.add_argument("--placement", type=Path, help="calibrate this placement.json (updated in place unless -o)")
+    p.add_argument("-o", "--output", type=Path, help="folder for the calibrated placement.json (default ringc-calibration)")
+    p.add_argument("--repetitions", type=int, default=3, help="repetitions per population and k (default 3)")
+    p.add_argument("--seed", type=int, help="mismatch seed (default: the spec's seed)")
+    p.set_defaults(func=cmd_calibrate)
     return parser
 
 

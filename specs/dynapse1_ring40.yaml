@@ -39,7 +39,8 @@ targets:
     kernel_split: sign          # W < 0 everywhere here, so every recurrent synapse is inhibitory
     velocity:
       max_connections: 8        # CAM slots per neuron held for direction-selective connections
-      synapse: AMPA
+      synapse: NMDA             # its own weight bias (PS_WEIGHT_EXC_S_N); IF_NMDA_N 0: no gating
+      weight: 1.0               # one connection = one recurrent unit weight (the emulator's sweep measures deg/s)
     cue:
       synapse: AMPA
       cam_slots: 2              # each neuron listens twice to its population's spike generator

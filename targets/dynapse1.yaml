@@ -86,21 +86,32 @@ weight_bias:
   GABA_A: PS_WEIGHT_INH_F_N
   GABA_B: PS_WEIGHT_INH_S_N
 
-# Starting bias overrides per ring role (a spec's targets.dynapse1.biases
-# override these). `ring`: DC drive at threshold, weights on. `unstable`:
-# the bounded ring's out-of-range neurons, with the DC drive lowered (the
-# chip's version of the spec's out_of_range.drive_offset); they need their own
-# core because a core has one bias set. Tuned against the emulator (issue 4).
-role_biases:
-  ring:
-    IF_DC_P: [2, 150]
-    PS_WEIGHT_EXC_F_N: [6, 80]
-    PS_WEIGHT_EXC_S_N: [6, 80]
-    PS_WEIGHT_INH_F_N: [6, 80]
-    PS_WEIGHT_INH_S_N: [6, 80]
-  unstable:
-    IF_DC_P: [2, 40]
-    PS_WEIGHT_EXC_F_N: [6, 80]
-    PS_WEIGHT_EXC_S_N: [6, 80]
-    PS_WEIGHT_INH_F_N: [6, 80]
-    PS_WEIGHT_INH_S_N: [6, 80]
+# Analog constants fixed by the layout (no bias sets them), per chip, for the
+# emulator and for deriving biases from a spec [3.1-3.3]: Rockpool's SE1
+# layout (capacitances in units of Co = 0.5 pF, Io 0.5 pA), kappa and Ut as in
+# teili/DSIM. tau = C Ut / (kappa I_tau); pulse and refractory times t = Von C / I.
+layout:
+  kappa: 0.705                          # (kappa_n 0.75 + kappa_p 0.66) / 2
+  thermal_voltage_V: 0.025
+  dark_current_A: 5.0e-13               # Io
+  on_voltage_V: 0.7                     # Von
+  membrane_capacitance_F: 3.0e-12
+  refractory_capacitance_F: 1.5e-12
+  pulse_capacitance_F: 5.0e-13
+  ahp_capacitance_F: 4.0e-11
+  synapse_capacitance_F: {AMPA: 2.45e-11, NMDA: 2.5e-11, GABA_A: 2.45e-11, GABA_B: 2.5e-11}
+  spike_threshold_A: 1.0e-9             # Ispkthr (Rockpool SE1 uses 1 uA, DSIM 2 nA: rough)
+  reset_current_A: 5.0e-13              # Ireset ~ Io
+  feedback_gain_A: 1.0e-10              # positive feedback Ifb = gain / (1 + exp(-(Imem - th) / norm))
+  feedback_threshold_A: 8.0e-10
+  feedback_norm_A: 5.0e-11
+  pulse_width_s: 1.0e-5                 # the pulse ringc asks PULSE_PWLK_P for (Rockpool: 10 us)
+  membrane_noise_A: 1.0e-10             # analog noise on Imem (stationary SD); an emulator choice, no datasheet figure
+  membrane_gain_ratio: 4.0              # Igain / Itau ringc asks for (DSIM alpha = 4)
+  synapse_gain_ratio: 4.0
+
+# Frozen device mismatch of the emulator: every current of a neuron (and of
+# each of its four synapse types) is scaled by max(0.1, 1 + cv N(0, 1)),
+# drawn once per physical neuron of the board from the mismatch seed
+# (teili and Rockpool use cv 0.2).
+mismatch_cv: 0.2

@@ -178,7 +178,8 @@ class Dynapse1Velocity(Strict):
     """Direction-selective velocity connections the host adds and removes at run time."""
 
     max_connections: int = Field(8, ge=0, le=63, description="CAM slots reserved per ring neuron (ranks 1..K)")
-    synapse: SynapseType = "AMPA"
+    synapse: SynapseType = Field("NMDA", description="its own type, so its weight bias is its own")
+    weight: float = Field(1.0, gt=0.0, description="one connection's weight, in recurrent unit weights")
 
 
 class Dynapse1Cue(Strict):

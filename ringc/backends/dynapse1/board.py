@@ -51,6 +51,40 @@ class Fpga(_Strict):
 BiasValue = tuple[int, int]
 
 
+class Layout(_Strict):
+    """Analog constants no bias sets (facts 3.1-3.3)."""
+
+    kappa: float = Field(gt=0)
+    thermal_voltage_V: float = Field(gt=0)
+    dark_current_A: float = Field(gt=0)
+    on_voltage_V: float = Field(gt=0)
+    membrane_capacitance_F: float = Field(gt=0)
+    refractory_capacitance_F: float = Field(gt=0)
+    pulse_capacitance_F: float = Field(gt=0)
+    ahp_capacitance_F: float = Field(gt=0)
+    synapse_capacitance_F: dict[str, float]
+    spike_threshold_A: float = Field(gt=0)
+    reset_current_A: float = Field(gt=0)
+    feedback_gain_A: float = Field(ge=0)
+    feedback_threshold_A: float = Field(gt=0)
+    feedback_norm_A: float = Field(gt=0)
+    pulse_width_s: float = Field(gt=0)
+    membrane_noise_A: float = Field(0.0, ge=0)
+    membrane_gain_ratio: float = Field(gt=0)
+    synapse_gain_ratio: float = Field(gt=0)
+
+    def tau_current_A(self, capacitance_F: float, tau_s: float) -> float:
+        """I_tau giving time constant tau: tau = C Ut / (kappa I_tau)."""
+        return capacitance_F * self.thermal_voltage_V / (self.kappa * tau_s)
+
+    def tau_s(self, capacitance_F: float, current_A: float) -> float:
+        return capacitance_F * self.thermal_voltage_V / (self.kappa * max(current_A, 1e-30))
+
+    def on_time_s(self, capacitance_F: float, current_A: float) -> float:
+        """Pulse and refractory durations: t = Von C / I."""
+        return self.on_voltage_V * capacitance_F / max(current_A, 1e-30)
+
+
 class Board(_Strict):
     format: Literal["ringc.target.dynapse1"] = "ringc.target.dynapse1"
     version: Literal[1] = 1
@@ -72,7 +106,8 @@ class Board(_Strict):
     coarse_convention: Literal["samna_7_is_max"] = "samna_7_is_max"
     default_biases: dict[str, BiasValue]
     weight_bias: dict[str, str]
-    role_biases: dict[str, dict[str, BiasValue]] = {}
+    layout: Layout
+    mismatch_cv: float = Field(0.2, ge=0.0, le=1.0)
 
     @model_validator(mode="after")
     def _check(self) -> "Board":
@@ -91,11 +126,12 @@ class Board(_Strict):
         unknown = [n for n in self.default_biases if n not in BIAS_NAMES]
         if missing or unknown:
             problems.append(f"default_biases must list the 25 bias names (missing {missing}, unknown {unknown})")
-        for role, biases in {"default_biases": self.default_biases, **self.role_biases}.items():
-            for name, value in biases.items():
-                problem = bias_problem(self, name, value)
-                if problem:
-                    problems.append(f"{role}.{name}: {problem}")
+        for name, value in self.default_biases.items():
+            problem = bias_problem(self, name, value)
+            if problem:
+                problems.append(f"default_biases.{name}: {problem}")
+        if set(self.layout.synapse_capacitance_F) != set(SYNAPSE_NAMES):
+            problems.append(f"layout.synapse_capacitance_F must name exactly {', '.join(SYNAPSE_NAMES)}")
         if problems:
             raise ValueError("; ".join(problems))
         return self

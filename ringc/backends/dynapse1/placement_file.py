@@ -93,6 +93,7 @@ class VelocityConnection(_S):
 class Velocity(_S):
     connections: list[VelocityConnection]
     deg_per_s_per_connection: float | None = None
+    calibration: dict | None = None     # how deg_per_s_per_connection was measured (ringc calibrate)
 
 
 class Connection(_S):

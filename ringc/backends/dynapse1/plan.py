@@ -4,7 +4,8 @@ A plan holds, per ring neuron, its population, angle and role (`ring`, or
 `unstable` for a bounded ring's out-of-range populations, which need a lower
 DC bias and hence their own core), the integer CAM counts from `quantize`, the
 ranked velocity connections, the cue generators' rates and the full bias set of
-each role (board defaults < board role_biases < spec overrides)."""
+each role: board defaults < biases derived from the spec's LIF parameters
+(biases.py) < the spec's `targets.dynapse1.biases` overrides."""
 from __future__ import annotations
 
 import hashlib
@@ -17,6 +18,7 @@ from ...errors import InputError, Problem
 from ...ir.lower import populations as ring_names
 from ...ir.lower import wrap_angle
 from ...spec.models import Dynapse1Options
+from .biases import derive_biases
 from .board import Board, bias_problem
 
 
@@ -53,12 +55,12 @@ class RingPlan:
         return f"{role}-{digest}"
 
 
-def resolve_biases(board: Board, options: Dynapse1Options, roles: set[str], spec_file: str) -> dict:
+def resolve_biases(board: Board, options: Dynapse1Options, derived: dict[str, dict], spec_file: str) -> dict:
     problems = []
     out = {}
-    for role in sorted(roles | set(options.biases)):
+    for role in sorted(set(derived) | set(options.biases)):
         merged = dict(board.default_biases)
-        merged.update(board.role_biases.get(role, {}))
+        merged.update(derived.get(role, {}))
         for name, value in options.biases.get(role, {}).items():
             problem = bias_problem(board, name, value)
             if problem:
@@ -97,7 +99,28 @@ def ring_plans(ir: nx.DiGraph, options: Dynapse1Options, board: Board, spec_file
             count_exc=np.asarray(edge["count_exc"]), count_inh=np.asarray(edge["count_inh"]),
             velocity=np.asarray(edge["velocity_connections"]), unit_weight=edge["unit_weight"],
             kernel_quantization=edge["kernel_quantization"], options=options,
-            biases=resolve_biases(board, options, set(roles), spec_file),
+            biases=resolve_biases(board, options, _derived_biases(ir, name, board, options, set(roles)), spec_file),
             cue_rates_hz=cue_rates(angles_deg[::m], cue["angle_rad"], options.cue.peak_rate, options.cue.width),
             cue_angle_deg=float(np.degrees(cue["angle_rad"])), cue_start_s=float(cue["start_s"]), allowed_chips=list(allowed)))
     return plans
+
+
+def _derived_biases(ir: nx.DiGraph, name: str, board: Board, options: Dynapse1Options, roles: set[str]) -> dict:
+    """Per role, the biases realising the ring's LIF parameters (the unstable role: its lower drive)."""
+    pop = ir.nodes[name]
+    edge = ir.edges[name, name]
+    drive = np.asarray(ir.nodes[f"{name}.drive"]["current"])
+    unstable = np.asarray(pop.get("unstable", np.zeros(pop["size"], dtype=bool)))
+    span = pop["threshold"] - pop["reset"]
+    unit = float(edge["spike_scale"] * edge["unit_weight"] / span)
+    # the velocity type first, so a type it shares with the kernel or the cue keeps the kernel's unit
+    weights = {options.velocity.synapse: unit * options.velocity.weight}
+    weights.update({t: unit for t in (options.excitatory_synapse, options.inhibitory_synapse, options.cue.synapse)})
+    out = {}
+    for role in roles:
+        mask = unstable if role == "unstable" else ~unstable
+        out[role] = derive_biases(
+            board, tau_m_s=pop["tau_m_s"], tau_syn_s=pop["tau_syn_s"], refractory_s=pop["refractory_s"],
+            drive_units=float((drive[mask].mean() - pop["reset"]) / span),
+            weight_units=weights)
+    return out

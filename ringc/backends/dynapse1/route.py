@@ -215,6 +215,8 @@ def _ring_record(plan: RingPlan) -> dict:
         "velocity_synapse": plan.options.velocity.synapse, "velocity_max_connections": plan.options.velocity.max_connections,
         "cue_synapse": plan.options.cue.synapse, "cue_cam_slots": plan.options.cue.cam_slots,
         "cue_angle_deg": round(plan.cue_angle_deg, 6),
+        "cue_peak_rate_hz": plan.options.cue.peak_rate, "cue_width_deg": round(float(np.degrees(plan.options.cue.width)), 6),
+        "cue_duration_s": plan.options.cue.duration,
         "kernel_split": plan.options.kernel_split, "unit_weight": plan.unit_weight,
         "kernel_quantization": q,
     }

@@ -1,0 +1,87 @@
+"""The analog layer, one 0.1 ms step at a time (compiled with Numba).
+
+Per neuron (facts 3.2-3.3, DSIM / Rockpool SE1 simulator, current mode):
+- each of the four DPI synapses decays, I_s <- I_s exp(-dt/tau_s); a pulse adds syn_jump;
+- Iin = Idc + I_AMPA + I_NMDA / (1 + Inmda_thr / Imem) - I_GABA_B, clipped at 0
+  (NMDA gated by the membrane, GABA_B subtractive);
+- tau dImem/dt = -Imem (1 + (I_GABA_A + I_ahp) / Itau) + (Igain/Itau) Iin + Ifb
+  (GABA_A and adaptation shunt the leak; Ifb = g / (1 + exp(-(Imem - th)/norm))
+  is the positive feedback), Imem >= Io;
+- analog noise: Imem gets sqrt(2 dt / tau) sigma N(0, 1) per step (an OU process of
+  stationary SD sigma about the deterministic trajectory), seeded per run segment;
+- Imem > Ispkthr: a spike; Imem = Ireset, refractory for t_ref, I_ahp += jump.
+A spike at step n reaches its targets' synapses at step n + 1 (routing takes
+well under 1 ms on the chip, facts 1.7); FPGA events act in their own step."""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+AMPA, NMDA, GABA_A, GABA_B = 0, 1, 2, 3
+
+
+@numba.njit(cache=True, nogil=True)
+def run_segment(n_steps, first_step, dt, noise_seed, noise_A, imem, isyn, iahp, refractory_left, pending,
+                tau_mem, gain_ratio, itau_mem, idc, ispkthr, ireset, io, refractory_steps, inmda_thr,
+                ahp_decay, ahp_jump, syn_decay, syn_jump, fb_gain, fb_th, fb_norm,
+                indptr, post, syn, count, n_neurons,
+                input_step, input_source, out_step, out_neuron, n_out):
+    """Advance the state n_steps; spikes go to out_step/out_neuron from n_out on.
+    `pending` holds last step's spiking neurons (count in pending[0]). Returns n_out."""
+    n = n_neurons
+    np.random.seed(noise_seed)
+    spiking = np.empty(n, dtype=np.int64)
+    k_in = 0
+    n_in = input_step.shape[0]
+    for step in range(first_step, first_step + n_steps):
+        # pulses from last step's spikes
+        for p in range(pending[0]):
+            s = pending[1 + p]
+            for e in range(indptr[s], indptr[s + 1]):
+                isyn[syn[e], post[e]] += count[e] * syn_jump[syn[e], post[e]]
+        # FPGA events of this step
+        while k_in < n_in and input_step[k_in] < step:
+            k_in += 1
+        while k_in < n_in and input_step[k_in] == step:
+            s = input_source[k_in]
+            for e in range(indptr[s], indptr[s + 1]):
+                isyn[syn[e], post[e]] += count[e] * syn_jump[syn[e], post[e]]
+            k_in += 1
+        n_spiking = 0
+        for i in range(n):
+            for t in range(4):
+                isyn[t, i] *= syn_decay[t, i]
+            iahp[i] *= ahp_decay[i]
+            if refractory_left[i] > 0:
+                refractory_left[i] -= 1
+                imem[i] = ireset
+                continue
+            inmda = isyn[NMDA, i]
+            if inmda_thr[i] > 0.0:
+                inmda = inmda / (1.0 + inmda_thr[i] / imem[i])
+            iin = idc[i] + isyn[AMPA, i] + inmda - isyn[GABA_B, i]
+            if iin < 0.0:
+                iin = 0.0
+            leak = imem[i] * (1.0 + (isyn[GABA_A, i] + iahp[i]) / itau_mem[i])
+            ifb = fb_gain / (1.0 + math.exp(-(imem[i] - fb_th) / fb_norm))
+            imem[i] += dt / tau_mem[i] * (-leak + gain_ratio[i] * iin + ifb)
+            if noise_A > 0.0:
+                imem[i] += noise_A * math.sqrt(2.0 * dt / tau_mem[i]) * np.random.standard_normal()
+            if imem[i] < io:
+                imem[i] = io
+            if imem[i] > ispkthr[i]:
+                imem[i] = ireset
+                refractory_left[i] = refractory_steps[i]
+                iahp[i] += ahp_jump[i]
+                spiking[n_spiking] = i
+                n_spiking += 1
+                if n_out < out_step.shape[0]:
+                    out_step[n_out] = step
+                    out_neuron[n_out] = i
+                n_out += 1
+        pending[0] = n_spiking
+        for p in range(n_spiking):
+            pending[1 + p] = spiking[p]
+    return n_out

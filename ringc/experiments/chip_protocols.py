@@ -1,0 +1,147 @@
+"""The paper's DYNAP-SE1 protocols, run on the emulator from a placement
+(Ferrari et al., Hardware validation; Fig. 3):
+
+- drift: 1 s cue, 5 s free; error = distance of the peak-firing population
+  from the cued one in 0.5 s windows, pooled over cued populations;
+- translation: cue 0-1 s, no velocity connections until 2 s, k connections
+  2-9 s, removed 9-12 s;
+- velocity-sweep: for each k, repetitions per population; speed from a line
+  fit to the unwrapped PVA trace over 2.5-9.0 s; mean +- t*SEM per k and the
+  inverse-variance weighted fit (w = 1/SEM^2) with its R^2;
+- acceleration: connections added one per step, then removed one per step.
+
+Repetitions differ by their random initial membranes and analog noise
+(seeded); the chip (mismatch seed) is the same for all of them."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis.populations import (angular_speed, mean_ci, population_distance, population_trace,
+                                    weighted_fit)
+from ..backends.dynapse1.board import Board
+from ..emulator import Chip, HostSchedule, cue_trains
+
+PROTOCOLS = ("drift", "translation", "velocity-sweep", "acceleration")
+WINDOW_S = 0.05          # PVA window of the hardware analysis
+
+
+@dataclass
+class ChipSession:
+    """One emulated chip running one ring of a placement."""
+
+    placement: dict
+    board: Board
+    mismatch_seed: int = 0
+    ring: str | None = None
+
+    def __post_init__(self):
+        self.ring = self.ring or self.placement["rings"][0]["name"]
+        self.record = next(r for r in self.placement["rings"] if r["name"] == self.ring)
+        self.chip = Chip(self.placement, self.board, self.mismatch_seed)
+        self.population = np.array([r["population"] if r.get("ring") == self.ring else -1
+                                    for r in self.placement["neurons"]])
+        self.angles = np.radians(self.record["population_angle_deg"])
+        self.populations = len(self.angles)
+        self.max_k = self.record["velocity_max_connections"]
+
+    def run(self, duration_s: float, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
+            cue_kind: str = "relay"):
+        trains = cue_trains(self.placement, self.ring, float(self.angles[cue_population]), 0.0, cue_s,
+                            kind=cue_kind, tick_s=self.board.fpga.tick_s, rng=np.random.default_rng(seed))
+        run = self.chip.run(duration_s, HostSchedule(list(k_steps), trains), init_seed=seed, noise_seed=seed)
+        mine = self.population[run.neuron_index] >= 0
+        trace = population_trace(run.time_s[mine], self.population[run.neuron_index[mine]], self.angles,
+                                 duration_s, WINDOW_S)
+        return run, trace
+
+
+def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_s: float = 0.5,
+          repetitions: int = 1) -> dict:
+    n_windows = int(round(free_s / window_s))
+    errors = [[] for _ in range(n_windows)]
+    for q in range(session.populations):
+        for rep in range(repetitions):
+            _, trace = session.run(cue_s + free_s, q, cue_s=cue_s, seed=1000 * q + rep)
+            per = int(round(window_s / WINDOW_S))
+            for w in range(n_windows):
+                rows = slice(int(round(cue_s / WINDOW_S)) + w * per, int(round(cue_s / WINDOW_S)) + (w + 1) * per)
+                counts = trace.counts[rows].sum(axis=0)
+                peak = int(counts.argmax()) if counts.sum() else None
+                errors[w].append(float(population_distance(peak, q, session.populations)) if peak is not None
+                                 else float("nan"))
+    pooled = np.array([e for window in errors for e in window])
+    return {
+        "protocol": "drift", "cue_s": cue_s, "free_s": free_s, "window_s": window_s,
+        "cued_populations": session.populations, "repetitions": repetitions,
+        "windows_s": [[cue_s + w * window_s - cue_s, cue_s + (w + 1) * window_s - cue_s] for w in range(n_windows)],
+        "error_populations": errors,
+        "median_error_populations": [float(np.nanmedian(e)) for e in errors],
+        "pooled_median_error_populations": float(np.nanmedian(pooled)),
+        "bump_lost_fraction": float(np.isnan(pooled).mean()),
+    }
+
+
+def translation(session: ChipSession, k: int | None = None, cue_population: int = 0, seed: int = 0) -> dict:
+    k = session.max_k if k is None else k
+    run, trace = session.run(12.0, cue_population, k_steps=[(2.0, k), (9.0, 0)], seed=seed)
+    return {
+        "protocol": "translation", "k": k, "cue_population": cue_population, "seed": seed,
+        "phases": {name: {"t_s": [a, b], "speed_deg_s": math.degrees(angular_speed(trace, a, b))}
+                   for name, (a, b) in {"baseline": (1.0, 2.0), "translation": (2.5, 9.0),
+                                        "recovery": (9.5, 12.0)}.items()},
+        "_run": run, "_trace": trace,
+    }
+
+
+def sweep_speeds(session: ChipSession, ks, repetitions: int, progress=None) -> dict[int, list[float]]:
+    """Bump speed (deg/s) over 2.5-9.0 s for every k, population and repetition."""
+    speeds = {}
+    for k in ks:
+        values = []
+        for q in range(session.populations):
+            for rep in range(repetitions):
+                _, trace = session.run(12.0, q, k_steps=[(2.0, k), (9.0, 0)], seed=100_000 * k + 1000 * q + rep)
+                values.append(math.degrees(angular_speed(trace, 2.5, 9.0)))
+                if progress:
+                    progress()
+        speeds[k] = values
+    return speeds
+
+
+def velocity_sweep(session: ChipSession, ks=None, repetitions: int = 10, progress=None) -> dict:
+    ks = list(range(0, session.max_k + 1)) if ks is None else list(ks)
+    speeds = sweep_speeds(session, ks, repetitions, progress)
+    summary = {k: mean_ci(v) for k, v in speeds.items()}
+    fit = weighted_fit(ks, [summary[k].mean for k in ks], [summary[k].sem for k in ks])
+    moving = [k for k in ks if k > 0 and abs(summary[k].mean) > 1.0]
+    above = None
+    if len(moving) >= 3:
+        f = weighted_fit(moving, [summary[k].mean for k in moving], [summary[k].sem for k in moving])
+        above = {"ks": moving, "slope_deg_s_per_connection": f.slope, "intercept_deg_s": f.intercept,
+                 "r_squared": f.r_squared}
+    return {
+        "protocol": "velocity-sweep", "repetitions_per_population": repetitions,
+        "populations": session.populations, "window_s": [2.5, 9.0],
+        "per_k": [{"k": k, "mean_deg_s": summary[k].mean, "sem_deg_s": summary[k].sem,
+                   "ci95_half_width_deg_s": summary[k].half_width, "n": summary[k].n} for k in ks],
+        "weighted_fit": {"slope_deg_s_per_connection": fit.slope, "intercept_deg_s": fit.intercept,
+                         "r_squared": fit.r_squared},
+        "weighted_fit_moving": above,
+        "speeds_deg_s": {str(k): v for k, v in speeds.items()},
+    }
+
+
+def acceleration(session: ChipSession, step_s: float = 1.0, cue_population: int = 0, seed: int = 0) -> dict:
+    k_max = session.max_k
+    steps = [(2.0 + i * step_s, i + 1) for i in range(k_max)]
+    t_top = 2.0 + k_max * step_s
+    steps += [(t_top + i * step_s, k_max - 1 - i) for i in range(k_max)]
+    duration = t_top + k_max * step_s + 1.0
+    run, trace = session.run(duration, cue_population, k_steps=steps, seed=seed)
+    phases = [{"t_s": [t, t + step_s], "k": k,
+               "speed_deg_s": math.degrees(angular_speed(trace, t + 0.2, t + step_s))} for t, k in steps]
+    return {"protocol": "acceleration", "step_s": step_s, "phases": phases, "duration_s": duration,
+            "_run": run, "_trace": trace}
