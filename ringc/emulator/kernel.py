@@ -7,8 +7,9 @@ Per neuron (facts 3.2-3.3, DSIM / Rockpool SE1 simulator, current mode):
 - tau dImem/dt = -Imem (1 + (I_GABA_A + I_ahp) / Itau) + (Igain/Itau) Iin + Ifb
   (GABA_A and adaptation shunt the leak; Ifb = g / (1 + exp(-(Imem - th)/norm))
   is the positive feedback), Imem >= Io;
-- analog noise: Imem gets sqrt(2 dt / tau) sigma N(0, 1) per step (an OU process of
-  stationary SD sigma about the deterministic trajectory), seeded per run segment;
+- analog noise: Imem gets sqrt(2 dt / tau) sigma z per step, z ~ N(0, 1) approximately
+  (an OU process of stationary SD sigma about the deterministic trajectory), from a
+  xorshift64* generator seeded per run segment;
 - Imem > Ispkthr: a spike; Imem = Ireset, refractory for t_ref, I_ahp += jump.
 A spike at step n reaches its targets' synapses at step n + 1 (routing takes
 well under 1 ms on the chip, facts 1.7); FPGA events act in their own step."""
@@ -20,6 +21,28 @@ import numba
 import numpy as np
 
 AMPA, NMDA, GABA_A, GABA_B = 0, 1, 2, 3
+UNIT = 1.0 / 18446744073709551616.0   # 2**-64
+
+
+@numba.njit(inline="always")
+def _xorshift(state):
+    """xorshift64* (Vigna 2016): one 64-bit step of a cheap, well-mixed generator."""
+    x = state[0]
+    x ^= x >> numba.uint64(12)
+    x ^= x << numba.uint64(25)
+    x ^= x >> numba.uint64(27)
+    state[0] = x
+    return x * numba.uint64(2685821657736338717)
+
+
+@numba.njit(inline="always")
+def _normal(state):
+    """Approximately N(0, 1): the sum of four uniforms, centred and scaled (Irwin-Hall, var 4/12).
+    Four cheap draws cost less than one exact normal, and analog noise needs no exact tails."""
+    total = 0.0
+    for _ in range(4):
+        total += _xorshift(state) * UNIT
+    return (total - 2.0) * 1.7320508075688772
 
 
 @numba.njit(cache=True, nogil=True)
@@ -31,7 +54,8 @@ def run_segment(n_steps, first_step, dt, noise_seed, noise_A, imem, isyn, iahp, 
     """Advance the state n_steps; spikes go to out_step/out_neuron from n_out on.
     `pending` holds last step's spiking neurons (count in pending[0]). Returns n_out."""
     n = n_neurons
-    np.random.seed(noise_seed)
+    rng = np.empty(1, dtype=np.uint64)
+    rng[0] = numba.uint64(noise_seed) * numba.uint64(6364136223846793005) + numba.uint64(1442695040888963407)
     spiking = np.empty(n, dtype=np.int64)
     k_in = 0
     n_in = input_step.shape[0]
@@ -65,10 +89,12 @@ def run_segment(n_steps, first_step, dt, noise_seed, noise_A, imem, isyn, iahp, 
             if iin < 0.0:
                 iin = 0.0
             leak = imem[i] * (1.0 + (isyn[GABA_A, i] + iahp[i]) / itau_mem[i])
-            ifb = fb_gain / (1.0 + math.exp(-(imem[i] - fb_th) / fb_norm))
+            ifb = 0.0
+            if imem[i] > fb_th - 30.0 * fb_norm:   # below, the sigmoid is < 1e-13 of its gain
+                ifb = fb_gain / (1.0 + math.exp(-(imem[i] - fb_th) / fb_norm))
             imem[i] += dt / tau_mem[i] * (-leak + gain_ratio[i] * iin + ifb)
             if noise_A > 0.0:
-                imem[i] += noise_A * math.sqrt(2.0 * dt / tau_mem[i]) * np.random.standard_normal()
+                imem[i] += noise_A * math.sqrt(2.0 * dt / tau_mem[i]) * _normal(rng)
             if imem[i] < io:
                 imem[i] = io
             if imem[i] > ispkthr[i]:

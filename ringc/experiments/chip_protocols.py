@@ -85,7 +85,8 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
 
 
 def translation(session: ChipSession, k: int | None = None, cue_population: int = 0, seed: int = 0) -> dict:
-    k = session.max_k if k is None else k
+    """k defaults to half the velocity reserve (the paper does not say how many it used)."""
+    k = max(1, session.max_k // 2) if k is None else k
     run, trace = session.run(12.0, cue_population, k_steps=[(2.0, k), (9.0, 0)], seed=seed)
     return {
         "protocol": "translation", "k": k, "cue_population": cue_population, "seed": seed,

@@ -1,0 +1,63 @@
+"""Emulated seconds per wall second of the DYNAP-SE1 emulator against the same
+ring in Brian2 (numpy runtime), as ratios in one run.
+
+    python benchmarks/emulator_speed.py [--duration 5]
+
+Cases: the paper's 40-neuron placement (10 populations x 4), and a full chip
+(255 populations x 4 = 1020 neurons on chip 0, every core). Brian2 runs the
+spec's LIF ring of the same size with the same kernel (the compiler's other
+target), cue and no velocity. The emulator's first call compiles its step loop
+(Numba, cached on disk); it is timed separately and excluded."""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+from ringc import compile as ringc_compile
+from ringc.backends.dynapse1 import compile_placement, load_board
+from ringc.emulator import Chip, HostSchedule, cue_trains
+from ringc.spec import Spec
+
+
+def spec_for(populations: int, m: int) -> Spec:
+    return Spec.model_validate({"name": f"ring{populations * m}", "ring": {"neurons": populations * m},
+                                "targets": {"dynapse1": {"populations": populations, "neurons_per_population": m,
+                                                         "chips": [0]}}})
+
+
+def emulator_rate(spec: Spec, board, duration_s: float) -> tuple[float, float, int]:
+    placement = compile_placement(spec, board).placement
+    chip = Chip(placement, board, mismatch_seed=1)
+    schedule = HostSchedule(trains=cue_trains(placement, spec.name, math.pi / 2, 0.0, 1.0))
+    start = time.perf_counter()
+    chip.run(0.01, schedule)
+    first = time.perf_counter() - start
+    start = time.perf_counter()
+    run = chip.run(duration_s, schedule, noise_seed=1)
+    return duration_s / (time.perf_counter() - start), first, len(run.events)
+
+
+def brian2_rate(spec: Spec, duration_s: float) -> float:
+    model = ringc_compile(spec, target="brian2")
+    model.run(0.01)
+    start = time.perf_counter()
+    model.run(duration_s)
+    return duration_s / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=5.0, help="emulated seconds per case (default 5)")
+    args = parser.parse_args()
+    board = load_board()
+    print(f"{'case':<26}{'emulator sim s/wall s':>22}{'Brian2 sim s/wall s':>21}{'ratio':>8}{'spikes':>9}")
+    for label, spec in (("paper ring 10 x 4 = 40", spec_for(10, 4)), ("full chip 255 x 4 = 1020", spec_for(255, 4))):
+        emu, first, spikes = emulator_rate(spec, board, args.duration)
+        b2 = brian2_rate(spec, min(args.duration, 2.0))
+        print(f"{label:<26}{emu:>22.1f}{b2:>21.2f}{emu / b2:>8.1f}{spikes:>9}")
+    print(f"(first emulator call, incl. compiling or loading the step loop: {first:.2f} s)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,64 @@
+"""`ringc run SPEC --compare`: the same spec and velocity input on Brian2 and on
+the emulated DYNAP-SE1 chip, metrics side by side.
+
+The chip needs its deg/s per connection: a calibrated --placement is used as
+is; otherwise ringc calibrates first (one repetition per population and k)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..fileio import write_json
+from ..trajectories.signals import integrate_angle
+from .chip_protocols import ChipSession
+from .chip_runs import calibrate, load_chip, public, track
+from .tracking import Truth, read_truth, run_tracking
+
+
+def compare(spec_path, target: str, placement_path, velocity_path, truth_path, duration_s, seed, out_dir, plot) -> dict:
+    from ..spec import load_spec
+    from ..trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
+
+    spec = load_spec(spec_path)
+    duration_s = duration_s or spec.simulation.duration
+    velocity = (hold_on_grid(*read_velocity_csv(velocity_path), duration_s) if velocity_path
+                else velocity_signal(spec, spec_path, duration_s))
+    if truth_path:
+        truth = read_truth(truth_path)
+    else:   # the angle the velocity integrates to from the cue
+        t = np.arange(len(velocity.values)) * velocity.step_s
+        truth = Truth(t, integrate_angle(spec.cue.angle, velocity, t))
+    brian = run_tracking(spec_path, velocity=velocity, truth=truth, duration_s=duration_s)
+    loaded = load_chip(spec_path, target, placement_path)
+    session = ChipSession(loaded.placement, loaded.board, mismatch_seed=spec.simulation.seed if seed is None else seed)
+    calibrated_here = not loaded.placement["velocity"].get("deg_per_s_per_connection")
+    if calibrated_here:
+        placement, _ = calibrate(session, repetitions=1)
+        session = ChipSession(placement, loaded.board, mismatch_seed=session.mismatch_seed)
+    chip = track(session, velocity, duration_s, spec.cue.angle, truth)
+    result = {
+        "spec": spec.name, "duration_s": duration_s, "mismatch_seed": session.mismatch_seed,
+        "calibrated_here": calibrated_here,
+        "deg_per_s_per_connection": session.placement["velocity"]["deg_per_s_per_connection"],
+        "brian2": {"neurons": spec.ring.neurons, "spikes": brian.summary["spikes"], **brian.summary.get("errors", {})},
+        "dynapse1": {"neurons": len(loaded.placement["neurons"]), "spikes": chip["spikes"], **chip["errors"]},
+    }
+    if out_dir:
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        write_json(Path(out_dir) / "compare.json", public(result))
+    return result
+
+
+def compare_lines(result: dict) -> list[str]:
+    b, c = result["brian2"], result["dynapse1"]
+    rows = [("neurons", "neurons", "{:d}"), ("spikes", "spikes", "{:d}"), ("MAE (deg)", "mae_deg", "{:.2f}"),
+            ("RMSE (deg)", "rmse_deg", "{:.2f}"), ("max error (deg)", "max_deg", "{:.2f}")]
+    lines = [f"{result['spec']}: {result['duration_s']:g} s, same velocity input "
+             f"(chip: mismatch seed {result['mismatch_seed']}, {result['deg_per_s_per_connection']:.1f} deg/s per "
+             f"connection{', calibrated now' if result['calibrated_here'] else ''})",
+             f"  {'':<18}{'Brian2':>12}{'DYNAP-SE1 emu':>16}"]
+    for label, key, fmt in rows:
+        if key in b and key in c:
+            lines.append(f"  {label:<18}{fmt.format(b[key]):>12}{fmt.format(c[key]):>16}")
+    return lines
