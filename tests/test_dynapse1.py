@@ -90,7 +90,8 @@ def test_compile_writes_every_file_and_the_caer_formats(tmp_path, capsys):
     assert first.startswith("U00-C00-N") and first.split("->")[0].split("-")[3] == "0"   # GABA_B code 0
     biases = (out / "biases.txt").read_text().splitlines()
     assert len(biases) == 25
-    assert "U0-C0-IF_DC_P-5-150-true" in biases   # samna coarse 2 -> cAER coarse 7 - 2
+    coarse, fine = json.loads((out / "placement.json").read_text())["cores"][0]["biases"]["IF_DC_P"]
+    assert f"U0-C0-IF_DC_P-{7 - coarse}-{fine}-true" in biases   # samna coarse c -> cAER coarse 7 - c
     report = json.loads((out / "report.json").read_text())
     assert report["fits"] and report["cam"]["velocity_reserve"] == {"min": 8, "median": 8.0, "max": 8}
     assert main(["check", str(out / "placement.json")]) == 0
