@@ -152,7 +152,11 @@ def quantize(ir: nx.DiGraph, cam_budget: int, max_velocity_connections: int, ker
         realised = (c_exc - c_inh) * unit
         velocity = (velocity_connections(edge["W_asym_pos"], population, m, max_velocity_connections, +1)
                     + velocity_connections(-edge["W_asym_neg"], population, m, max_velocity_connections, -1))
+        # velocity coupling per unit of v (rad/s) that one post neuron receives from ahead-exciting pres
+        coupling_per_rad_s = float(population_sums(np.maximum(edge["W_asym_pos"], 0.0), population,
+                                                   populations).sum(axis=1).max())
         edge.update(
+            velocity_coupling_per_rad_s=coupling_per_rad_s,
             count_exc=spread_over_neurons(c_exc, population, m),
             count_inh=spread_over_neurons(c_inh, population, m),
             unit_weight=unit, kernel_split=kernel_split, cam_budget=int(cam_budget),

@@ -34,6 +34,7 @@ class RingPlan:
     count_inh: np.ndarray
     velocity: np.ndarray            # rows (post, direction, rank, pre)
     unit_weight: float
+    velocity_coupling_per_rad_s: float   # sum of the excitatory sin coupling a neuron gets, per rad/s of v
     kernel_quantization: dict
     options: Dynapse1Options
     biases: dict[str, dict[str, tuple[int, int]]]   # role -> full bias set
@@ -98,6 +99,7 @@ def ring_plans(ir: nx.DiGraph, options: Dynapse1Options, board: Board, spec_file
             population=np.asarray(pop["population"]), angle_deg=angles_deg, role=roles,
             count_exc=np.asarray(edge["count_exc"]), count_inh=np.asarray(edge["count_inh"]),
             velocity=np.asarray(edge["velocity_connections"]), unit_weight=edge["unit_weight"],
+            velocity_coupling_per_rad_s=edge["velocity_coupling_per_rad_s"],
             kernel_quantization=edge["kernel_quantization"], options=options,
             biases=resolve_biases(board, options, _derived_biases(ir, name, board, options, set(roles)), spec_file),
             cue_rates_hz=cue_rates(angles_deg[::m], cue["angle_rad"], options.cue.peak_rate, options.cue.width),

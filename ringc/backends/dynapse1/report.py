@@ -56,6 +56,7 @@ def build_report(placement: dict, board: Board, violations: list[Violation]) -> 
             "synapses": {"excitatory": x["excitatory_synapse"], "inhibitory": x["inhibitory_synapse"],
                          "velocity": x["velocity_synapse"], "cue": x["cue_synapse"]},
             "velocity_max_connections": x["velocity_max_connections"], "cue_cam_slots": x["cue_cam_slots"],
+            "velocity_rad_s_per_connection": x.get("velocity_rad_s_per_connection"),
             "kernel_split": x["kernel_split"], "unit_weight": x["unit_weight"],
             "kernel": {k: x["kernel_quantization"][k] for k in
                        ("correlation", "relative_rms_error", "max_abs_error", "exc_counts", "inh_counts")},
@@ -101,6 +102,9 @@ def report_text(report: dict) -> str:
             f"{100 * k['relative_rms_error']:.1f}%, max |error| {k['max_abs_error']:.3g}",
             f"    CAM entries per pre population (post in population 0): exc {k['exc_counts']}, inh {k['inh_counts']}",
         ]
+        if ring.get("velocity_rad_s_per_connection"):
+            lines.append(f"    one velocity connection weighs as much as the spec's coupling at v = "
+                         f"{ring['velocity_rad_s_per_connection']:.3g} rad/s")
     lines += ["", f"cores (neurons used / {report['cores'][0]['limit'] if report['cores'] else '-'})"]
     for c in report["cores"]:
         lines.append(f"  {c['core']} ({c['hw']}): {c['neurons']}/{c['limit']}  bias set {c['bias_group']}")

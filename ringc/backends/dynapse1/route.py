@@ -218,5 +218,11 @@ def _ring_record(plan: RingPlan) -> dict:
         "cue_peak_rate_hz": plan.options.cue.peak_rate, "cue_width_deg": round(float(np.degrees(plan.options.cue.width)), 6),
         "cue_duration_s": plan.options.cue.duration,
         "kernel_split": plan.options.kernel_split, "unit_weight": plan.unit_weight,
+        "velocity_weight": plan.options.velocity.weight,
+        # the Brian2 velocity (rad/s) whose sin coupling one connection's weight equals: the
+        # speed one connection should give, before pinning by the lattice and mismatch
+        "velocity_rad_s_per_connection": (plan.options.velocity.weight * plan.unit_weight
+                                          / plan.velocity_coupling_per_rad_s
+                                          if plan.velocity_coupling_per_rad_s > 0 else None),
         "kernel_quantization": q,
     }
