@@ -89,6 +89,9 @@ def cmd_compile(args) -> int:
 def cmd_run(args) -> int:
     from .backends import target_kind
 
+    if args.spec is None and not (args.placement and target_kind(args.target) == "dynapse1"):
+        raise_input("give a spec (or --target dynapse1 --placement FILE)")
+
     if args.compare:
         from .experiments.compare import compare, compare_lines
 
@@ -176,6 +179,8 @@ def cmd_calibrate(args) -> int:
 
     if target_kind(args.target) != "dynapse1":
         raise_input("ringc calibrate: only --target dynapse1 is implemented (the Brian2 gain fit is issue 5)")
+    if args.spec is None and args.placement is None:
+        raise_input("give a spec or --placement FILE")
     loaded, session = _chip_session(args)
     placement, sweep = chip_runs.calibrate(session, args.repetitions)
     velocity = placement["velocity"]

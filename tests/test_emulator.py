@@ -161,3 +161,10 @@ def test_tracking_without_calibration_is_a_clear_input_error(tmp_path, capsys):
     velocity.write_text("time [s],velocity [deg/s]\n0,0\n1.5,20\n")
     assert main(["run", str(RING40_SPEC), "--target", "dynapse1", "--velocity", str(velocity), "--duration", "2"]) == 2
     assert "ringc calibrate" in capsys.readouterr().err
+
+
+def test_run_and_calibrate_without_input_are_input_errors(capsys):
+    assert main(["run"]) == 2
+    assert main(["calibrate"]) == 2
+    assert main(["run", "--target", "dynapse1", "--placement", "missing.json"]) == 2
+    assert "missing.json" in capsys.readouterr().err
