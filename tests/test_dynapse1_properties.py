@@ -2,6 +2,8 @@
 CAM/SRAM tables deliver exactly the intended connections, and no table overflows."""
 from __future__ import annotations
 
+import json
+
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -42,6 +44,7 @@ def dynapse1_specs(draw, name="ring"):
 
 def assert_sound(compiled):
     assert compiled.fits, [v.line() for v in compiled.errors]
+    json.dumps(compiled.placement, allow_nan=False)     # placement.json is strict JSON: no NaN, no inf
     t = build_tables(compiled.placement, BOARD)
     assert aliased_pairs(t) == {}
     assert derived_connections(t, {}) == t.intended

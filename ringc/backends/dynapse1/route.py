@@ -221,8 +221,14 @@ def _ring_record(plan: RingPlan) -> dict:
         "velocity_weight": plan.options.velocity.weight,
         # the Brian2 velocity (rad/s) whose sin coupling one connection's weight equals: the
         # speed one connection should give, before pinning by the lattice and mismatch
-        "velocity_rad_s_per_connection": (plan.options.velocity.weight * plan.unit_weight
-                                          / plan.velocity_coupling_per_rad_s
-                                          if plan.velocity_coupling_per_rad_s > 0 else None),
+        "velocity_rad_s_per_connection": _ratio(plan.options.velocity.weight * plan.unit_weight,
+                                                plan.velocity_coupling_per_rad_s),
         "kernel_quantization": q,
     }
+
+
+def _ratio(numerator: float, denominator: float) -> float | None:
+    """numerator / denominator, or None where it is not a finite number (JSON has no inf)."""
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        value = np.float64(numerator) / np.float64(denominator) if denominator else np.inf
+    return float(value) if np.isfinite(value) else None
