@@ -177,10 +177,10 @@ def cmd_calibrate(args) -> int:
     from .experiments import chip_runs
     from .fileio import write_json
 
-    if target_kind(args.target) != "dynapse1":
-        raise_input("ringc calibrate: only --target dynapse1 is implemented (the Brian2 gain fit is issue 5)")
     if args.spec is None and args.placement is None:
         raise_input("give a spec or --placement FILE")
+    if args.placement is None and target_kind(args.target) == "brian2":
+        return _calibrate_brian2(args)
     loaded, session = _chip_session(args)
     placement, sweep = chip_runs.calibrate(session, args.repetitions)
     velocity = placement["velocity"]
@@ -191,6 +191,58 @@ def cmd_calibrate(args) -> int:
     target = Path(args.placement) if args.placement and not args.output else Path(args.output or "ringc-calibration") / "placement.json"
     target.parent.mkdir(parents=True, exist_ok=True)
     for path in (write_placement(target, placement), write_json(target.with_name("calibration.json"), sweep)):
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def _calibrate_brian2(args) -> int:
+    from .experiments.calibration import calibrate_spec, calibrated_yaml
+    from .fileio import write_text
+    from .spec import load_spec
+
+    spec = load_spec(args.spec)
+    calibrated, report = calibrate_spec(spec, grid=not args.no_grid)
+    start, best = report["g_sin"]["start"], report["g_sin"]["best"]
+    if "grid" in report:
+        b = report["grid"]["best"]
+        print(f"grid (g_inh, g_cos): ({b['g_inh']:.4g}, {b['g_cos']:.4g}): peak {b['peak_rate_hz']:.0f} Hz, "
+              f"{b['width_neurons']} neurons above half-peak, stable {b['stable']}")
+    print(f"velocity gain before: {start['gain']:.4f} (g_sin {start['g_sin']:.5g}), gain error "
+          f"{100 * (start['gain'] - 1):+.1f}%")
+    print(f"velocity gain after:  {best['gain']:.4f} (g_sin {best['g_sin']:.5g}), gain error "
+          f"{100 * (best['gain'] - 1):+.1f}%, intercept {best['intercept_rad_s']:+.4f} rad/s")
+    out = Path(args.output or "ringc-calibration") / f"{spec.name}.calibrated.yaml"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    print(f"wrote {write_text(out, calibrated_yaml(calibrated, report, str(args.spec)))}")
+    return EXIT_OK
+
+
+def cmd_experiment(args) -> int:
+    from .experiments import study
+    from .experiments.study_outputs import summary_lines, write_experiment
+
+    kwargs = {"trials": args.trials, "seed": args.seed, "workers": args.workers}
+    if args.duration:
+        kwargs["duration_s"] = args.duration
+    if args.spec:
+        from .spec import load_spec
+
+        kwargs["spec"] = load_spec(args.spec)
+    if args.source and args.name != "ring360":
+        kwargs["source"] = args.source
+    if args.trials is None:
+        kwargs.pop("trials")
+    result = study.EXPERIMENTS[args.name](**kwargs)
+    print("\n".join(summary_lines(result)))
+    for path in write_experiment(result, args.output, plot=True):
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_report(args) -> int:
+    from .experiments.study_outputs import report
+
+    for path in report(args.directory):
         print(f"wrote {path}")
     return EXIT_OK
 
@@ -254,15 +306,32 @@ def build_parser() -> argparse.ArgumentParser:
                    "print both sets of metrics")
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("calibrate", help="measure deg/s per velocity connection on the emulated chip and write "
-                       "it into the placement")
+    p = sub.add_parser("calibrate", help="fit the kernel gains (Brian2) or deg/s per velocity connection "
+                       "(DYNAP-SE1 emulator)")
     p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
-    p.add_argument("--target", default="dynapse1", help="dynapse1 or a board .yaml file")
+    p.add_argument("--target", default="brian2", help="brian2 (grid search + g_sin refinement, writes a calibrated "
+                   "spec), dynapse1 or a board .yaml file (deg/s per velocity connection, writes the placement)")
     p.add_argument("--placement", type=Path, help="calibrate this placement.json (updated in place unless -o)")
+    p.add_argument("--no-grid", action="store_true", help="brian2: refine g_sin only, keep g_inh and g_cos")
     p.add_argument("-o", "--output", type=Path, help="folder for the calibrated placement.json (default ringc-calibration)")
     p.add_argument("--repetitions", type=int, default=3, help="repetitions per population and k (default 3)")
     p.add_argument("--seed", type=int, help="mismatch seed (default: the spec's seed)")
     p.set_defaults(func=cmd_calibrate)
+
+    p = sub.add_parser("experiment", help="the paper's simulation study: ring360, neck, size, rate")
+    p.add_argument("name", choices=("ring360", "neck", "size", "rate"))
+    p.add_argument("-o", "--output", type=Path, default=Path("ringc-study"), help="results folder (default ringc-study)")
+    p.add_argument("--trials", type=int, help="trials per condition (defaults: ring360/neck 20, size/rate 5)")
+    p.add_argument("--seed", type=int, default=0, help="base seed; trial t uses seed + t")
+    p.add_argument("--duration", type=float, help="seconds per trial (ring360 1, others 12)")
+    p.add_argument("--spec", type=Path, help="the spec to study (default: the bundled paper/neck spec)")
+    p.add_argument("--source", choices=("auto", "mujoco", "numpy"), help="trajectory generator (default auto)")
+    p.add_argument("--workers", type=int, help="parallel processes (default: every core)")
+    p.set_defaults(func=cmd_experiment)
+
+    p = sub.add_parser("report", help="assemble experiment results into report.md and report.html")
+    p.add_argument("directory", type=Path)
+    p.set_defaults(func=cmd_report)
     return parser
 
 

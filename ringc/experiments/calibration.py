@@ -1,0 +1,145 @@
+"""`ringc calibrate SPEC` (Brian2): the paper's tuning, measured, not assumed.
+
+1. Grid search over (g_inh, g_cos) around the spec's values: a bump cued at
+   90 deg must survive 1.5 s within 10 deg of the cue; among those, the pair
+   whose bump peak rate is nearest 100 Hz (the paper's best rate) wins, the
+   narrower bump breaking ties.
+2. Gradient-based refinement of g_sin (secant steps on f(g) = gain(g) - 1):
+   the gain is the slope of bump angular velocity against joint velocity,
+   measured at velocities spanning the range the trajectories use; the bump
+   speed comes from a line fit to the unwrapped PVA trace.
+(The bump-quality runs are 1.5 s at v = 0 after the cue.)
+The calibrated spec is written with a header saying what was fitted, on what
+and with which residual."""
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import yaml
+
+from ..analysis.metrics import bump_health, bump_profile_hz, bump_velocity, line_fit
+from ..analysis.pva import decode_result
+
+CUE_DEG = 90.0
+
+
+def _with(spec, **kernel):
+    return spec.model_copy(update={"kernel": spec.kernel.model_copy(update=kernel),
+                                   "cue": spec.cue.model_copy(update={"angle": math.radians(CUE_DEG)})})
+
+
+def _run(spec, duration_s: float, velocity: float = 0.0):
+    from .. import compile as ringc_compile
+
+    model = ringc_compile(spec)
+    settle = spec.cue.start + spec.cue.duration
+    model.run(settle)
+    result = model.run(duration_s, velocity=velocity)
+    return result, decode_result(result), settle
+
+
+@dataclass(frozen=True)
+class GridPoint:
+    g_inh: float
+    g_cos: float
+    stable: bool
+    peak_rate_hz: float
+    width_neurons: int
+    drift_deg: float
+
+
+def bump_quality(spec, duration_s: float = 1.5) -> GridPoint:
+    result, trace, settle = _run(spec, duration_s)
+    after = trace.time_s > settle + 0.2
+    keep = np.isfinite(trace.angle_rad) & after
+    final = trace.angle_rad[keep]
+    drift = float(np.degrees(np.abs(np.angle(np.exp(1j * (final - math.radians(CUE_DEG)))))).max()) if keep.any() else 180.0
+    rates = bump_profile_hz(result.spike_times_s, result.spike_indices, result.preferred_angle_rad, trace.time_s,
+                            trace.angle_rad, settle + 0.2, result.duration_s, result.pva_window_s)
+    health = bump_health(rates)
+    stable = keep.sum() > 0.95 * after.sum() if after.any() else False
+    return GridPoint(spec.kernel.g_inh, spec.kernel.g_cos, bool(stable and drift < 10.0), health.peak_rate_hz,
+                     health.width_neurons, drift)
+
+
+def grid_search(spec, factors=(0.8, 1.0, 1.2), progress=None) -> tuple[GridPoint, list[GridPoint]]:
+    points = []
+    for fi, fc in itertools.product(factors, factors):
+        points.append(bump_quality(_with(spec, g_inh=spec.kernel.g_inh * fi, g_cos=spec.kernel.g_cos * fc)))
+        if progress:
+            progress()
+    stable = [p for p in points if p.stable] or points
+    # peak rates within the same 10 Hz of 100 Hz tie; then the point nearest the spec's gains wins
+    best = min(stable, key=lambda p: (round(abs(p.peak_rate_hz - 100.0) / 10.0),
+                                      abs(p.g_inh / spec.kernel.g_inh - 1) + abs(p.g_cos / spec.kernel.g_cos - 1)))
+    return best, points
+
+
+def velocity_gain(spec, velocities_rad_s, duration_s: float = 3.0) -> tuple[float, float, list[float]]:
+    """(gain, intercept rad/s, bump speeds): line fit of bump speed against joint velocity."""
+    speeds = []
+    for v in velocities_rad_s:
+        _, trace, settle = _run(spec, duration_s, velocity=v)
+        speeds.append(bump_velocity(trace.time_s, trace.angle_rad, settle + 0.3, settle + duration_s).slope)
+    fit = line_fit(np.asarray(velocities_rad_s), np.asarray(speeds))
+    return fit.slope, fit.intercept, speeds
+
+
+def refine_g_sin(spec, velocities_rad_s, tolerance: float = 0.02, max_steps: int = 4, progress=None) -> dict:
+    """Secant iterations on gain(g_sin) = 1, starting from the spec's g_sin. The gain measured
+    on a 120-neuron lattice scatters by a few percent, hence the 2% tolerance; the best step wins."""
+    history = []
+    g0 = spec.kernel.g_sin
+    gain0, b0, _ = velocity_gain(_with(spec, g_sin=g0), velocities_rad_s)
+    history.append({"g_sin": g0, "gain": gain0, "intercept_rad_s": b0})
+    g1 = g0 / gain0 if gain0 > 0 else g0 * 2
+    for _ in range(max_steps):
+        gain1, b1, _ = velocity_gain(_with(spec, g_sin=g1), velocities_rad_s)
+        history.append({"g_sin": g1, "gain": gain1, "intercept_rad_s": b1})
+        if progress:
+            progress()
+        if abs(gain1 - 1.0) <= tolerance or gain1 == gain0:
+            break
+        g0, gain0, g1 = g1, gain1, g1 - (gain1 - 1.0) * (g1 - g0) / (gain1 - gain0)
+    best = min(history, key=lambda h: abs(h["gain"] - 1.0))
+    return {"start": history[0], "best": best, "steps": history}
+
+
+NECK_VELOCITIES_RAD_S = (0.35, 0.7, 1.05, 1.4, 1.75, -1.05)
+"""The neck trajectories' command range: 20-100 deg/s, both directions."""
+
+
+def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, progress=None) -> tuple[object, dict]:
+    """(calibrated Spec, report). Measurements run on the ring without joint limits (the
+    kernel is the same; limits only attenuate near them, and a 3 s sweep would reach them);
+    the fitted gains go back into the spec as given."""
+    original, spec = spec, spec.model_copy(update={"joint_limits": None})
+    report = {"velocities_rad_s": list(velocities_rad_s), "measured_without_joint_limits": True}
+    if grid:
+        best, points = grid_search(spec, progress=progress)
+        report["grid"] = {"points": [p.__dict__ for p in points], "best": best.__dict__}
+        spec = spec.model_copy(update={"kernel": spec.kernel.model_copy(update={"g_inh": best.g_inh,
+                                                                                 "g_cos": best.g_cos})})
+    refined = refine_g_sin(spec, velocities_rad_s, progress=progress)
+    report["g_sin"] = refined
+    kernel = spec.kernel.model_copy(update={"g_sin": refined["best"]["g_sin"]})
+    return original.model_copy(update={"kernel": kernel}), report
+
+
+def calibrated_yaml(spec, report: dict, origin: str) -> str:
+    start, best = report["g_sin"]["start"], report["g_sin"]["best"]
+    v = ", ".join(f"{x:g}" for x in report["velocities_rad_s"])
+    lines = [f"# Calibrated by `ringc calibrate {origin}`.",
+             "# Fitted: g_sin by secant steps so that bump angular velocity = joint velocity, on cued bumps",
+             f"#   at v = {v} rad/s (3 s each, line fit to the unwrapped PVA trace; ring without joint limits).",
+             f"#   gain {start['gain']:.4f} -> {best['gain']:.4f} (g_sin {start['g_sin']:.5g} -> {best['g_sin']:.5g}); "
+             f"intercept {best['intercept_rad_s']:+.4f} rad/s."]
+    if "grid" in report:
+        b = report["grid"]["best"]
+        lines.append(f"#   (g_inh, g_cos) = ({b['g_inh']:.4g}, {b['g_cos']:.4g}) from a 3x3 grid: stable bump, peak "
+                     f"{b['peak_rate_hz']:.0f} Hz nearest 100 Hz, {b['width_neurons']} neurons above half-peak.")
+    body = yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
+    return "\n".join(lines) + "\n" + body

@@ -1,0 +1,199 @@
+"""The paper's simulation study (Brian2), one function per experiment:
+
+- ring360: unbounded ring driven by the instantaneous joint velocity, 900 ms after the cue;
+- neck: limited and wide iCub neck-yaw motion, bounded vs unbounded ring, driven only by the
+  target velocity commands; paired comparison over the same trajectories;
+- size: MAE against the number of neurons N;
+- rate: MAE against the bump's peak rate, swept through the constant drive.
+Trials are independent (one random trajectory each, seed = base seed + trial) and run in
+parallel on the machine's cores. Every number in a result carries its trial count and seeds."""
+from __future__ import annotations
+
+import math
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from ..spec import Spec, load_spec
+from ..trajectories.neck import PHASES, NeckTrajectory, neck_trajectory, numpy_neck
+
+NECK_SPEC = "icub_neck_yaw.yaml"
+PAPER = {  # SUMMARY.md
+    "ring360": {"mae_deg": "< 5"},
+    "neck": {"limited": {"bounded": "4.6 +- 3.2", "unbounded": "5.2 +- 3.8", "p": 0.14},
+             "wide": {"bounded": "10.7 +- 5.4", "unbounded": "12.4 +- 8.6", "p": 0.007}},
+    "size": "MAE saturates at ~10 deg from 60 neurons",
+    "rate": "lower rates worsen accuracy; ~100 Hz minimises the error",
+}
+
+
+def bundled_spec(name: str) -> Spec:
+    from importlib import resources
+
+    return load_spec(Path(str(resources.files("ringc.data.specs").joinpath(name))))
+
+
+@dataclass(frozen=True)
+class Trial:
+    """Everything a worker needs (picklable)."""
+
+    spec: Spec
+    trajectory: NeckTrajectory
+    use_instantaneous_velocity: bool = False
+
+
+def run_trial(trial: Trial) -> dict:
+    """One Brian2 run on one trajectory: errors overall, per 1 s window and per motion phase."""
+    from .. import compile as ringc_compile
+    from ..analysis.metrics import angular_error, bump_health, bump_profile_hz
+    from ..analysis.pva import decode_result
+    from ..trajectories.signals import hold_on_grid
+
+    traj = trial.trajectory
+    cue_angle = float(traj.angle_rad[0])
+    spec = trial.spec.model_copy(update={"cue": trial.spec.cue.model_copy(update={"angle": cue_angle})})
+    velocity = np.gradient(traj.angle_rad, traj.time_s) if trial.use_instantaneous_velocity else traj.command_rad_s
+    signal = hold_on_grid(traj.time_s, velocity, traj.duration_s)
+    model = ringc_compile(spec)
+    result = model.run(traj.duration_s, velocity=signal.values)
+    trace = decode_result(result)
+    settle = spec.cue.start + spec.cue.duration
+    keep = (trace.time_s >= settle) & np.isfinite(trace.angle_rad)
+    truth = np.interp(trace.time_s, traj.time_s, traj.angle_rad)
+    err = np.degrees(np.abs(angular_error(trace.angle_rad, truth)))
+    phase = traj.phase[np.clip(np.searchsorted(traj.time_s, trace.time_s), 0, len(traj.phase) - 1)]
+    windows = {}
+    for w in range(int(math.ceil(traj.duration_s))):
+        sel = keep & (trace.time_s >= w) & (trace.time_s < w + 1)
+        windows[w] = float(err[sel].mean()) if sel.any() else float("nan")
+    rates = bump_profile_hz(result.spike_times_s, result.spike_indices, result.preferred_angle_rad, trace.time_s,
+                            trace.angle_rad, settle, result.duration_s, result.pva_window_s)
+    return {
+        "mae_deg": float(err[keep].mean()) if keep.any() else float("nan"),
+        "decoded_fraction": float(keep.sum() / max(1, (trace.time_s >= settle).sum())),
+        "window_mae_deg": [windows[w] for w in sorted(windows)],
+        "phase_mae_deg": {name: float(err[keep & (phase == i)].mean()) if (keep & (phase == i)).any() else None
+                          for i, name in enumerate(PHASES)},
+        "peak_rate_hz": bump_health(rates).peak_rate_hz,
+        "_trace": (trace.time_s, trace.angle_rad), "_truth": (traj.time_s, traj.angle_rad),
+    }
+
+
+def run_trials(trials: list[Trial], workers: int | None = None, label: str = "", progress: bool = True) -> list[dict]:
+    """Trials in parallel (fork: each worker builds its own Brian2 network); progress on stderr."""
+    workers = workers or os.cpu_count() or 1
+    out = []
+    if workers == 1 or len(trials) == 1:
+        iterator = map(run_trial, trials)
+        pool = None
+    else:
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork"))
+        iterator = pool.map(run_trial, trials)
+    try:
+        for i, result in enumerate(iterator, start=1):
+            out.append(result)
+            if progress and sys.stderr.isatty():
+                print(f"\r{label} {i}/{len(trials)} trials", end="", file=sys.stderr, flush=True)
+    finally:
+        if pool:
+            pool.shutdown()
+        if progress and sys.stderr.isatty():
+            print(file=sys.stderr)
+    return out
+
+
+def unbounded(spec: Spec) -> Spec:
+    return spec.model_copy(update={"joint_limits": None})
+
+
+def mean_sd(values) -> dict:
+    v = np.asarray([x for x in values if x is not None and np.isfinite(x)], dtype=float)
+    return {"mean": float(v.mean()) if len(v) else float("nan"),
+            "sd": float(v.std(ddof=1)) if len(v) > 1 else 0.0, "n": int(len(v))}
+
+
+def paired(a, b) -> dict:
+    """Paired t-test and Wilcoxon signed-rank test of a vs b (same trajectories)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if len(a) < 2 or np.allclose(a, b):
+        return {"t_test_p": 1.0, "wilcoxon_p": 1.0, "n": int(len(a))}
+    return {"t_test_p": float(stats.ttest_rel(a, b).pvalue), "wilcoxon_p": float(stats.wilcoxon(a, b).pvalue),
+            "mean_difference_deg": float((a - b).mean()), "n": int(len(a))}
+
+
+def strip(results: list[dict]) -> list[dict]:
+    return [{k: v for k, v in r.items() if not k.startswith("_")} for r in results]
+
+
+def ring360(trials: int = 20, seed: int = 0, duration_s: float = 1.0, spec: Spec | None = None,
+            workers: int | None = None) -> dict:
+    """Unbounded ring over the full circle, driven by the instantaneous velocity; 100 ms cue + 900 ms."""
+    spec = unbounded(spec or bundled_spec("paper_ring120.yaml"))
+    trajs = [numpy_neck("limited", duration_s, seed + t, limits_deg=(-170.0, 170.0), start_hold_s=spec.cue.duration)
+             for t in range(trials)]
+    results = run_trials([Trial(spec, tr, use_instantaneous_velocity=True) for tr in trajs], workers, "ring360")
+    return {"experiment": "ring360", "spec": spec.name, "trials": trials, "seeds": [seed + t for t in range(trials)],
+            "duration_s": duration_s, "mae_deg": mean_sd([r["mae_deg"] for r in results]),
+            "paper": PAPER["ring360"], "per_trial": strip(results), "_results": results}
+
+
+def neck(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec | None = None,
+         source: str = "auto", workers: int | None = None) -> dict:
+    bounded = spec or bundled_spec(NECK_SPEC)
+    out = {"experiment": "neck", "spec": bounded.name, "trials": trials, "duration_s": duration_s,
+           "seeds": [seed + t for t in range(trials)], "paper": PAPER["neck"], "regimes": {}, "_results": {}}
+    for regime in ("limited", "wide"):
+        trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
+        jobs = [Trial(m, tr) for tr in trajs for m in (bounded, unbounded(bounded))]
+        results = run_trials(jobs, workers, f"neck {regime}")
+        b, u = results[0::2], results[1::2]
+        out["_results"][regime] = {"bounded": b, "unbounded": u, "trajectories": trajs}
+        out["regimes"][regime] = {
+            "source": trajs[0].source,
+            "bounded": mean_sd([r["mae_deg"] for r in b]), "unbounded": mean_sd([r["mae_deg"] for r in u]),
+            "paired": paired([r["mae_deg"] for r in b], [r["mae_deg"] for r in u]),
+            "window_mae_deg": {m: [mean_sd(w)["mean"] for w in zip(*[r["window_mae_deg"] for r in rs])]
+                               for m, rs in (("bounded", b), ("unbounded", u))},
+            "phase_mae_deg": {m: {p: mean_sd([r["phase_mae_deg"][p] for r in rs]) for p in PHASES}
+                              for m, rs in (("bounded", b), ("unbounded", u))},
+            "per_trial": {"bounded": strip(b), "unbounded": strip(u)},
+        }
+    return out
+
+
+def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
+         regime: str = "wide", spec: Spec | None = None, source: str = "auto", workers: int | None = None) -> dict:
+    base = spec or bundled_spec(NECK_SPEC)
+    trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
+    jobs = [Trial(base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": n})}), tr)
+            for n in sizes for tr in trajs]
+    results = run_trials(jobs, workers, "size")
+    per = {n: results[i * trials:(i + 1) * trials] for i, n in enumerate(sizes)}
+    return {"experiment": "size", "spec": base.name, "regime": regime, "trials": trials, "duration_s": duration_s,
+            "seeds": [seed + t for t in range(trials)], "paper": PAPER["size"],
+            "per_size": [{"neurons": n, "mae_deg": mean_sd([r["mae_deg"] for r in per[n]]),
+                          "peak_rate_hz": mean_sd([r["peak_rate_hz"] for r in per[n]])} for n in sizes]}
+
+
+def rate(drives=(1.3, 1.6, 2.0, 2.5, 3.2, 4.0, 5.0), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
+         regime: str = "wide", spec: Spec | None = None, source: str = "auto", workers: int | None = None) -> dict:
+    base = spec or bundled_spec(NECK_SPEC)
+    trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
+    neuron = base.ring.neuron
+    jobs = [Trial(base.model_copy(update={"ring": base.ring.model_copy(update={
+        "neuron": neuron.model_copy(update={"drive": d})})}), tr) for d in drives for tr in trajs]
+    results = run_trials(jobs, workers, "rate")
+    per = {d: results[i * trials:(i + 1) * trials] for i, d in enumerate(drives)}
+    return {"experiment": "rate", "spec": base.name, "regime": regime, "trials": trials, "duration_s": duration_s,
+            "seeds": [seed + t for t in range(trials)], "paper": PAPER["rate"],
+            "per_drive": [{"drive": d, "peak_rate_hz": mean_sd([r["peak_rate_hz"] for r in per[d]]),
+                           "mae_deg": mean_sd([r["mae_deg"] for r in per[d]])} for d in drives]}
+
+
+EXPERIMENTS = {"ring360": ring360, "neck": neck, "size": size, "rate": rate}

@@ -1,0 +1,169 @@
+"""Results JSON, figures and the `ringc report DIR` page of the simulation study."""
+from __future__ import annotations
+
+import html
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..fileio import write_bytes, write_json, write_text
+
+
+def public(value):
+    """Drop the in-memory `_` entries (traces for figures) before writing JSON."""
+    if isinstance(value, dict):
+        return {k: public(v) for k, v in value.items() if not str(k).startswith("_")}
+    if isinstance(value, list):
+        return [public(v) for v in value]
+    return value
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(plt, fig, path: Path) -> Path:
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100)
+    plt.close(fig)
+    return write_bytes(path, buffer.getvalue())
+
+
+def figures(result: dict, out: Path) -> list[Path]:
+    plt = _plt()
+    name = result["experiment"]
+    paths = []
+    if name == "neck":
+        fig, axes = plt.subplots(2, 2, figsize=(11, 6), gridspec_kw={"width_ratios": [3, 1.3]})
+        for row, regime in enumerate(("limited", "wide")):
+            runs = result["_results"][regime]
+            ax = axes[row][0]
+            t, truth = runs["bounded"][0]["_truth"]
+            ax.plot(t, np.degrees(truth), color="k", lw=1.5, label="ground truth (MuJoCo)" if
+                    runs["trajectories"][0].source == "mujoco" else "ground truth")
+            for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
+                tt, angle = runs[model][0]["_trace"]
+                ax.plot(tt, np.degrees(np.unwrap(angle)), color=color, lw=1.0, label=model)
+            for limit in (-50, 50):
+                ax.axhline(limit, color="0.5", lw=0.7, ls=":")
+            ax.set_ylabel(f"{regime}: angle (deg)")
+            ax.legend(fontsize=7, loc="upper right")
+            ax2 = axes[row][1]
+            for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
+                w = result["regimes"][regime]["window_mae_deg"][model]
+                ax2.plot(np.arange(len(w)) + 0.5, w, "o-", color=color, ms=3, label=model)
+            ax2.set_ylabel("MAE per 1 s window (deg)")
+        axes[1][0].set_xlabel("time (s)")
+        axes[1][1].set_xlabel("window (s)")
+        paths.append(_save(plt, fig, out / "neck.png"))
+    elif name in ("size", "rate"):
+        fig, ax = plt.subplots(figsize=(5, 3.5))
+        rows = result["per_size"] if name == "size" else result["per_drive"]
+        x = [r["neurons"] for r in rows] if name == "size" else [r["peak_rate_hz"]["mean"] for r in rows]
+        y = [r["mae_deg"]["mean"] for r in rows]
+        sd = [r["mae_deg"]["sd"] for r in rows]
+        ax.errorbar(x, y, yerr=sd, fmt="o-", color="k", capsize=3)
+        ax.set_xlabel("neurons N" if name == "size" else "bump peak rate (Hz)")
+        ax.set_ylabel("MAE (deg), mean +- SD")
+        paths.append(_save(plt, fig, out / f"{name}.png"))
+    elif name == "ring360":
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        r = result["_results"][0]
+        t, truth = r["_truth"]
+        tt, angle = r["_trace"]
+        ax.plot(t, np.degrees(truth), color="k", label="ground truth")
+        ax.plot(tt, np.degrees(np.unwrap(angle)), color="tab:blue", label="decoded (PVA)")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("angle (deg)")
+        ax.legend(fontsize=8)
+        paths.append(_save(plt, fig, out / "ring360.png"))
+    return paths
+
+
+def write_experiment(result: dict, out_dir: str | Path, plot: bool = True) -> list[Path]:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [write_json(out / f"{result['experiment']}.json", public(result))]
+    return paths + (figures(result, out) if plot else [])
+
+
+def summary_lines(result: dict) -> list[str]:
+    name = result["experiment"]
+    if name == "ring360":
+        m = result["mae_deg"]
+        return [f"ring360: MAE {m['mean']:.2f} +- {m['sd']:.2f} deg over {m['n']} trials (paper: < 5 deg)"]
+    if name == "neck":
+        lines = []
+        for regime, r in result["regimes"].items():
+            b, u, p = r["bounded"], r["unbounded"], r["paired"]
+            paper = result["paper"][regime]
+            lines.append(f"neck {regime} ({r['source']}, {b['n']} trials): bounded {b['mean']:.2f} +- {b['sd']:.2f} deg, "
+                         f"unbounded {u['mean']:.2f} +- {u['sd']:.2f} deg, paired t p = {p['t_test_p']:.3g} "
+                         f"(paper: {paper['bounded']} vs {paper['unbounded']}, p = {paper['p']})")
+        return lines
+    rows = result["per_size"] if name == "size" else result["per_drive"]
+    key = "neurons" if name == "size" else "drive"
+    return [f"{name}: " + "; ".join(
+        f"{key} {r[key]:g}: MAE {r['mae_deg']['mean']:.2f} deg" + (f" at {r['peak_rate_hz']['mean']:.0f} Hz"
+                                                                   if name == "rate" else "") for r in rows)]
+
+
+def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
+    rows = []
+    if "ring360" in results:
+        m = results["ring360"]["mae_deg"]
+        rows.append(("ring360 MAE", "< 5 deg", f"{m['mean']:.2f} +- {m['sd']:.2f} deg (n={m['n']})"))
+    if "neck" in results:
+        for regime, r in results["neck"]["regimes"].items():
+            paper = results["neck"]["paper"][regime]
+            for model in ("bounded", "unbounded"):
+                m = r[model]
+                rows.append((f"neck {regime}, {model}", f"{paper[model]} deg",
+                             f"{m['mean']:.2f} +- {m['sd']:.2f} deg (n={m['n']})"))
+            rows.append((f"neck {regime}, paired p", f"{paper['p']}", f"{r['paired']['t_test_p']:.3g} (t), "
+                         f"{r['paired']['wilcoxon_p']:.3g} (Wilcoxon)"))
+    if "size" in results:
+        rows.append(("size: MAE vs N", results["size"]["paper"], ", ".join(
+            f"N={r['neurons']}: {r['mae_deg']['mean']:.1f}" for r in results["size"]["per_size"])))
+    if "rate" in results:
+        rows.append(("rate: MAE vs peak rate", results["rate"]["paper"], ", ".join(
+            f"{r['peak_rate_hz']['mean']:.0f} Hz: {r['mae_deg']['mean']:.1f}" for r in results["rate"]["per_drive"])))
+    return rows
+
+
+def report(directory: str | Path) -> list[Path]:
+    """report.md and report.html from every <experiment>.json in directory."""
+    d = Path(directory)
+    results = {}
+    for name in ("ring360", "neck", "size", "rate"):
+        f = d / f"{name}.json"
+        if f.is_file():
+            results[name] = json.loads(f.read_text())
+    if not results:
+        from ..errors import InputError
+
+        raise InputError(f"{d}: expected results of `ringc experiment NAME -o {d}` (no ring360/neck/size/rate.json)")
+    rows = _table_rows(results)
+    md = ["# ringc simulation study", "", "| quantity | paper | ringc |", "| --- | --- | --- |"]
+    md += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    for name in results:
+        r = results[name]
+        md += ["", f"## {name}", "", f"spec `{r.get('spec')}`, {r.get('trials')} trials, seeds {r.get('seeds')}, "
+               f"{r.get('duration_s')} s per trial"]
+        if (d / f"{name}.png").is_file():
+            md.append(f"![{name}]({name}.png)")
+    rows_html = "".join(f"<tr><td>{html.escape(a)}</td><td>{html.escape(str(b))}</td><td>{html.escape(c)}</td></tr>"
+                        for a, b, c in rows)
+    figs = "".join(f'<h2>{n}</h2><img src="{n}.png" alt="{n}">' for n in results if (d / f"{n}.png").is_file())
+    page = (f"<!doctype html><meta charset='utf-8'><title>ringc simulation study</title>"
+            f"<h1>ringc simulation study</h1><table border=1 cellpadding=4><tr><th>quantity</th><th>paper</th>"
+            f"<th>ringc</th></tr>{rows_html}</table>{figs}")
+    return [write_text(d / "report.md", "\n".join(md) + "\n"), write_text(d / "report.html", page + "\n")]

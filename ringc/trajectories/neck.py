@@ -1,0 +1,178 @@
+"""iCub-like neck-yaw trajectories: ground-truth angle and the *target* velocity commands.
+
+The iCub's position controller moves a joint with a minimum-jerk profile
+theta(t) = theta_0 + D (10 s^3 - 15 s^4 + 6 s^5), s = t/T (ring-models 5.2).
+The paper feeds the network only the target velocity commands, D/T over each
+movement and 0 otherwise (no acceleration phases). Two regimes:
+- `limited`: every target lies inside the joint range;
+- `wide`: targets beyond the limits, so the joint stops at a limit while the
+  command continues (where the bounded ring should help).
+Two generators give the same kind of trajectory: `numpy_neck` (the profile,
+clipped at the limits) and, with the `mujoco` extra, `mujoco_neck` (a head on a
+hinge with the iCub 2.x yaw limits, driven by a position actuator)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .csv import read_columns, write_columns
+
+STEP_S = 1e-3
+PHASES = ("hold", "move", "limit")          # limit: commanded to move on, stopped by the joint limit
+ICUB_NECK_YAW_DEG = (-50.0, 50.0)           # icub-models URDF, iCub 2.x heads (ring-models 5.1)
+
+
+@dataclass(frozen=True)
+class Movement:
+    start_s: float
+    duration_s: float
+    target_rad: float
+
+
+@dataclass(frozen=True)
+class NeckTrajectory:
+    time_s: np.ndarray
+    angle_rad: np.ndarray       # ground truth (joint angle)
+    command_rad_s: np.ndarray   # target velocity commands
+    phase: np.ndarray           # index into PHASES
+    regime: str
+    source: str
+    limits_rad: tuple[float, float]
+
+    @property
+    def duration_s(self) -> float:
+        return float(len(self.time_s) * STEP_S)
+
+
+def plan_movements(regime: str, duration_s: float, rng: np.random.Generator,
+                   limits_deg=ICUB_NECK_YAW_DEG, start_hold_s: float = 0.5) -> list[Movement]:
+    """Random targets and reference speeds (20-100 deg/s, the Gazebo neck limit), holds of 0.2-1 s."""
+    lo, hi = limits_deg
+    t, out, wide_side = start_hold_s, [], rng.choice([-1, 1])
+    while t < duration_s - 0.2:
+        if regime == "limited":
+            target = rng.uniform(lo + 10.0, hi - 10.0)
+        else:   # alternate sides, past the limit by 10-40 deg
+            wide_side = -wide_side
+            target = (hi + rng.uniform(10, 40)) if wide_side > 0 else (lo - rng.uniform(10, 40))
+        speed = rng.uniform(20.0, 100.0)
+        previous = out[-1].target_rad if out else 0.0
+        distance = abs(math.radians(target) - float(np.clip(previous, math.radians(lo), math.radians(hi))))
+        duration = max(0.3, math.degrees(distance) / speed)
+        out.append(Movement(t, duration, math.radians(target)))
+        t += duration + rng.uniform(0.2, 1.0)
+    return out
+
+
+def minimum_jerk(s: np.ndarray) -> np.ndarray:
+    s = np.clip(s, 0.0, 1.0)
+    return 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
+
+
+def reference_and_command(movements: list[Movement], time_s: np.ndarray, limits_rad) -> tuple[np.ndarray, np.ndarray]:
+    """The controller's reference (min-jerk from where the joint is, to the target) and the
+    target velocity command D/T; the joint cannot pass a limit, so each movement starts from
+    the clipped end of the last one."""
+    lo, hi = limits_rad
+    reference = np.zeros_like(time_s)
+    command = np.zeros_like(time_s)
+    position = 0.0
+    for i, m in enumerate(movements):
+        end = movements[i + 1].start_s if i + 1 < len(movements) else time_s[-1] + STEP_S
+        span = (time_s >= m.start_s) & (time_s < end)
+        delta = m.target_rad - position
+        reference[span] = position + delta * minimum_jerk((time_s[span] - m.start_s) / m.duration_s)
+        moving = span & (time_s < m.start_s + m.duration_s)
+        command[moving] = delta / m.duration_s
+        position = float(np.clip(m.target_rad, lo, hi))
+    first = movements[0].start_s if movements else time_s[-1] + 1
+    reference[time_s < first] = 0.0
+    return reference, command
+
+
+def phases(angle_rad: np.ndarray, command_rad_s: np.ndarray, limits_rad, tolerance_rad=math.radians(0.5)) -> np.ndarray:
+    lo, hi = limits_rad
+    at_limit = ((angle_rad >= hi - tolerance_rad) & (command_rad_s > 0)) | \
+               ((angle_rad <= lo + tolerance_rad) & (command_rad_s < 0))
+    return np.where(command_rad_s == 0, 0, np.where(at_limit, 2, 1)).astype(np.int64)
+
+
+def numpy_neck(regime: str, duration_s: float, seed: int, limits_deg=ICUB_NECK_YAW_DEG,
+               start_hold_s: float = 0.5) -> NeckTrajectory:
+    rng = np.random.default_rng(seed)
+    limits = (math.radians(limits_deg[0]), math.radians(limits_deg[1]))
+    time_s = np.arange(int(round(duration_s / STEP_S))) * STEP_S
+    movements = plan_movements(regime, duration_s, rng, limits_deg, start_hold_s)
+    reference, command = reference_and_command(movements, time_s, limits)
+    angle = np.clip(reference, *limits)
+    return NeckTrajectory(time_s, angle, command, phases(angle, command, limits), regime, "numpy", limits)
+
+
+NECK_MJCF = """<mujoco model="icub_neck_yaw">
+  <compiler angle="radian"/>
+  <option timestep="{dt}" integrator="implicitfast"/>
+  <worldbody>
+    <body name="neck">
+      <joint name="neck_yaw" type="hinge" axis="0 0 1" limited="true" range="{lo} {hi}" damping="0.05"
+             solreflimit="0.004 1"
+             armature="0.001"/>
+      <geom name="head" type="sphere" size="0.09" pos="0.02 0 0.05" mass="1.3"/>
+    </body>
+  </worldbody>
+  <actuator>
+    <position name="yaw_position" joint="neck_yaw" kp="{kp}" kv="{kv}"/>
+  </actuator>
+</mujoco>
+"""
+"""A head (1.3 kg sphere, 9 cm) on the yaw hinge with the iCub 2.x range, position-controlled.
+kp/kv make the joint follow the min-jerk reference within a few ms, like the iCub's PID."""
+
+
+def mujoco_neck(regime: str, duration_s: float, seed: int, limits_deg=ICUB_NECK_YAW_DEG,
+                kp: float = 100.0, kv: float = 2.0) -> NeckTrajectory:
+    """The same plan, simulated: MuJoCo's joint angle is the truth (lag, limit contact)."""
+    try:
+        import mujoco
+    except ImportError:  # pragma: no cover - the extra is installed in CI
+        from ..errors import InputError
+
+        raise InputError("the MuJoCo neck needs the `mujoco` extra: pip install 'ringc[mujoco]' "
+                         "(or use the NumPy generator)") from None
+    rng = np.random.default_rng(seed)
+    limits = (math.radians(limits_deg[0]), math.radians(limits_deg[1]))
+    time_s = np.arange(int(round(duration_s / STEP_S))) * STEP_S
+    reference, command = reference_and_command(plan_movements(regime, duration_s, rng, limits_deg), time_s, limits)
+    model = mujoco.MjModel.from_xml_string(NECK_MJCF.format(dt=STEP_S, lo=limits[0], hi=limits[1], kp=kp, kv=kv))
+    data = mujoco.MjData(model)
+    angle = np.zeros_like(time_s)
+    for i, target in enumerate(reference):
+        angle[i] = data.qpos[0]
+        data.ctrl[0] = target
+        mujoco.mj_step(model, data)
+    return NeckTrajectory(time_s, angle, command, phases(angle, command, limits), regime, "mujoco", limits)
+
+
+def neck_trajectory(regime: str, duration_s: float, seed: int, source: str = "auto") -> NeckTrajectory:
+    """`auto`: MuJoCo when installed, else NumPy."""
+    if source == "auto":
+        import importlib.util
+
+        source = "mujoco" if importlib.util.find_spec("mujoco") else "numpy"
+    return (mujoco_neck if source == "mujoco" else numpy_neck)(regime, duration_s, seed)
+
+
+def write_trajectory(path: str | Path, traj: NeckTrajectory) -> Path:
+    return write_columns(path, {"time": ("s", traj.time_s), "angle": ("deg", np.degrees(traj.angle_rad)),
+                                "velocity": ("deg/s", np.degrees(traj.command_rad_s)),
+                                "phase": ("index", traj.phase)})
+
+
+def read_trajectory(path: str | Path, regime: str = "file", limits_deg=ICUB_NECK_YAW_DEG) -> NeckTrajectory:
+    """A trajectory CSV (time, angle, velocity command); phases are recomputed from them."""
+    cols = read_columns(path, {"time": "time", "angle": "angle", "velocity": "angular velocity"})
+    limits = (math.radians(limits_deg[0]), math.radians(limits_deg[1]))
+    return NeckTrajectory(cols["time"], cols["angle"], cols["velocity"],
+                          phases(cols["angle"], cols["velocity"], limits), regime, str(path), limits)
