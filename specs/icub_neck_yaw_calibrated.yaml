@@ -1,12 +1,12 @@
 # Calibrated by `ringc calibrate specs/icub_neck_yaw.yaml`.
 # Fitted: g_sin by secant steps so that bump angular velocity = joint velocity, on cued bumps
-#   at v = 0.35, 0.7, 1.05, 1.4, 1.75, -1.05 rad/s (3 s each, line fit to the unwrapped PVA trace).
-#   gain 1.1290 -> 1.0119 (g_sin 0.13 -> 0.10848); intercept -0.0615 rad/s.
+#   at v = 0.35, 0.7, 1.05, 1.4, 1.75, -1.05 rad/s (3 s each, line fit to the unwrapped PVA trace; ring without joint limits).
+#   gain 1.1315 -> 1.0106 (g_sin 0.13 -> 0.107); intercept +0.0258 rad/s.
 #   (g_inh, g_cos) = (-16.46, 15.86) from a 3x3 grid: stable bump, peak 113 Hz nearest 100 Hz, 21 neurons above half-peak.
 format: ringc.spec
 version: 1
 name: icub_neck_yaw_calibrated
-description: Bounded ring, iCub 2.x neck yaw, the paper's gains with boundary attenuation
+description: The iCub neck-yaw ring (icub_neck_yaw.yaml) with g_sin fitted by `ringc calibrate`.
   and an out-of-range arc.
 ring:
   neurons: 120
@@ -22,7 +22,7 @@ ring:
 kernel:
   g_inh: -16.46
   g_cos: 15.86
-  g_sin: 0.10848424385589366
+  g_sin: 0.1069955480922618
   normalisation: 1/N
   charge_per_spike: 0.02 s
 joint_limits:

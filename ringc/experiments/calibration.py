@@ -5,7 +5,8 @@
    whose bump peak rate is nearest 100 Hz (the paper's best rate) wins, the
    narrower bump breaking ties.
 2. Gradient-based refinement of g_sin (secant steps on f(g) = gain(g) - 1):
-   the gain is the slope of bump angular velocity against joint velocity,
+   the gain is the least-squares factor from joint velocity to bump angular
+   velocity (through the origin, so gain 1 minimises sum((speed - v)^2)),
    measured at velocities spanning the range the trajectories use; the bump
    speed comes from a line fit to the unwrapped PVA trace.
 (The bump-quality runs are 1.5 s at v = 0 after the cue.)
@@ -79,13 +80,16 @@ def grid_search(spec, factors=(0.8, 1.0, 1.2), progress=None) -> tuple[GridPoint
 
 
 def velocity_gain(spec, velocities_rad_s, duration_s: float = 3.0) -> tuple[float, float, list[float]]:
-    """(gain, intercept rad/s, bump speeds): line fit of bump speed against joint velocity."""
+    """(gain, intercept rad/s of a line fit, bump speeds). The gain is the least-squares factor
+    through the origin, sum(speed v) / sum(v^2): gain 1 minimises sum((speed - v)^2), i.e. the
+    bump moves at the joint velocity over the sampled range, dead zone near 0 included."""
     speeds = []
     for v in velocities_rad_s:
         _, trace, settle = _run(spec, duration_s, velocity=v)
         speeds.append(bump_velocity(trace.time_s, trace.angle_rad, settle + 0.3, settle + duration_s).slope)
-    fit = line_fit(np.asarray(velocities_rad_s), np.asarray(speeds))
-    return fit.slope, fit.intercept, speeds
+    v, s = np.asarray(velocities_rad_s, float), np.asarray(speeds)
+    fit = line_fit(v, s)
+    return float((s * v).sum() / (v * v).sum()), fit.intercept, speeds
 
 
 def refine_g_sin(spec, velocities_rad_s, tolerance: float = 0.02, max_steps: int = 4, progress=None) -> dict:

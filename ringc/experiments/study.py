@@ -181,7 +181,7 @@ def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, 
                           "peak_rate_hz": mean_sd([r["peak_rate_hz"] for r in per[n]])} for n in sizes]}
 
 
-def rate(drives=(1.3, 1.6, 2.0, 2.5, 3.2, 4.0, 5.0), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
+def rate(drives=(1.1, 1.3, 1.6, 2.0, 2.5, 3.2, 4.0, 5.0), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
          regime: str = "wide", spec: Spec | None = None, source: str = "auto", workers: int | None = None) -> dict:
     base = spec or bundled_spec(NECK_SPEC)
     trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]

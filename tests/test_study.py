@@ -1,0 +1,107 @@
+"""The simulation study in its short form: trajectories, calibration, experiments, report.
+The full runs are the documented commands in README; these check the pipeline and the
+direction of each effect."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from helpers import NECK_SPEC, PAPER_SPEC
+from ringc.cli import main
+from ringc.experiments import study
+from ringc.experiments.calibration import calibrated_yaml, refine_g_sin, velocity_gain
+from ringc.spec import load_spec, parse_spec_text
+from ringc.trajectories.neck import (PHASES, mujoco_neck, neck_trajectory, numpy_neck, read_trajectory,
+                                     write_trajectory)
+
+LIMIT = math.radians(50.0)
+
+
+@pytest.mark.parametrize("make", [numpy_neck, mujoco_neck])
+def test_limited_motion_stays_inside_and_wide_motion_presses_on_the_limits(make):
+    limited, wide = make("limited", 8.0, 1), make("wide", 8.0, 1)
+    assert np.abs(limited.angle_rad).max() < LIMIT - math.radians(5)
+    assert (limited.phase == PHASES.index("limit")).sum() == 0
+    assert np.abs(wide.angle_rad).max() > LIMIT - math.radians(1)
+    assert np.abs(wide.angle_rad).max() < LIMIT + math.radians(1)      # the joint stops at its range
+    at_limit = wide.phase == PHASES.index("limit")
+    assert at_limit.sum() > 200 and np.all(wide.command_rad_s[at_limit] != 0)   # commands continue there
+    assert np.degrees(np.abs(wide.command_rad_s).max()) <= 100.0 + 1e-9         # Gazebo neck limit
+
+
+def test_target_commands_integrate_to_the_true_angle_inside_the_range():
+    traj = numpy_neck("limited", 8.0, 2)
+    integrated = np.cumsum(traj.command_rad_s) * 1e-3
+    assert abs(integrated[-1] - traj.angle_rad[-1]) < math.radians(0.5)
+    assert np.degrees(np.abs(integrated - traj.angle_rad).max()) > 1.0   # but not sample by sample: no ramps
+
+
+def test_mujoco_follows_the_minimum_jerk_reference_within_a_few_degrees():
+    a, b = numpy_neck("limited", 6.0, 4), mujoco_neck("limited", 6.0, 4)
+    assert np.degrees(np.abs(a.angle_rad - b.angle_rad).max()) < 5.0
+    assert np.array_equal(a.command_rad_s, b.command_rad_s)
+
+
+def test_trajectory_csv_round_trip(tmp_path):
+    traj = neck_trajectory("wide", 4.0, 3, source="numpy")
+    back = read_trajectory(write_trajectory(tmp_path / "neck.csv", traj))
+    assert np.allclose(back.angle_rad, traj.angle_rad) and np.allclose(back.command_rad_s, traj.command_rad_s)
+    assert np.array_equal(back.phase, traj.phase)
+    assert (tmp_path / "neck.csv").read_text().splitlines()[0].startswith("time [s],angle [deg],velocity [deg/s]")
+
+
+def test_g_sin_refinement_moves_the_gain_towards_one():
+    spec = load_spec(PAPER_SPEC)
+    velocities = (0.7, 1.4)
+    before, _, _ = velocity_gain(spec, velocities, duration_s=2.0)
+    refined = refine_g_sin(spec, velocities, max_steps=1)
+    assert abs(refined["best"]["gain"] - 1.0) < abs(before - 1.0)
+    assert refined["best"]["g_sin"] < spec.kernel.g_sin          # the uncalibrated gain is above 1
+    report = {"velocities_rad_s": list(velocities), "g_sin": refined}
+    calibrated = spec.model_copy(update={"kernel": spec.kernel.model_copy(update={"g_sin": refined["best"]["g_sin"]})})
+    text = calibrated_yaml(calibrated, report, "specs/paper_ring120.yaml")
+    assert text.startswith("# Calibrated by") and "gain" in text.splitlines()[3]
+    assert parse_spec_text(text).kernel.g_sin == refined["best"]["g_sin"]
+
+
+def test_ring360_tracks_the_instantaneous_velocity_within_5_deg():
+    result = study.ring360(trials=3, seed=0, workers=2)
+    assert result["mae_deg"]["n"] == 3 and result["mae_deg"]["mean"] < 5.0
+
+
+@pytest.fixture(scope="module")
+def neck_short():
+    return study.neck(trials=3, duration_s=6.0, spec=load_spec(NECK_SPEC), workers=2)
+
+
+def test_bounded_ring_beats_unbounded_in_wide_motion(neck_short):
+    wide = neck_short["regimes"]["wide"]
+    bounded = [r["mae_deg"] for r in wide["per_trial"]["bounded"]]
+    unbounded = [r["mae_deg"] for r in wide["per_trial"]["unbounded"]]
+    assert all(b < u for b, u in zip(bounded, unbounded))
+    assert wide["paired"]["n"] == 3 and 0.0 <= wide["paired"]["t_test_p"] <= 1.0
+    assert wide["phase_mae_deg"]["unbounded"]["limit"]["mean"] > wide["phase_mae_deg"]["bounded"]["limit"]["mean"]
+    assert len(wide["window_mae_deg"]["bounded"]) == 6
+
+
+def test_experiment_cli_writes_results_and_the_report(tmp_path, capsys):
+    out = tmp_path / "study"
+    assert main(["experiment", "ring360", "--trials", "2", "-o", str(out), "--workers", "1"]) == 0
+    result = json.loads((out / "ring360.json").read_text())
+    assert result["trials"] == 2 and result["seeds"] == [0, 1] and (out / "ring360.png").stat().st_size > 0
+    assert main(["report", str(out)]) == 0
+    md = (out / "report.md").read_text()
+    assert "| ring360 MAE | < 5 deg |" in md and (out / "report.html").read_text().startswith("<!doctype html>")
+    assert main(["report", str(tmp_path / "empty")]) == 2
+
+
+def test_size_and_rate_sweeps_run_and_report_their_axes():
+    sizes = study.size(sizes=(20, 60), trials=1, duration_s=4.0, spec=load_spec(NECK_SPEC), source="numpy", workers=2)
+    assert [r["neurons"] for r in sizes["per_size"]] == [20, 60]
+    rates = study.rate(drives=(1.3, 2.5), trials=1, duration_s=4.0, spec=load_spec(NECK_SPEC), source="numpy",
+                       workers=2)
+    low, high = rates["per_drive"]
+    assert low["peak_rate_hz"]["mean"] < high["peak_rate_hz"]["mean"]     # the drive sets the rate
