@@ -7,7 +7,6 @@ format: ringc.spec
 version: 1
 name: icub_neck_yaw_calibrated
 description: The iCub neck-yaw ring (icub_neck_yaw.yaml) with g_sin fitted by `ringc calibrate`.
-  and an out-of-range arc.
 ring:
   neurons: 120
   neuron:
