@@ -98,10 +98,14 @@ def test_experiment_cli_writes_results_and_the_report(tmp_path, capsys):
     assert main(["report", str(tmp_path / "empty")]) == 2
 
 
-def test_size_and_rate_sweeps_run_and_report_their_axes():
-    sizes = study.size(sizes=(20, 60), trials=1, duration_s=4.0, spec=load_spec(NECK_SPEC), source="numpy", workers=2)
-    assert [r["neurons"] for r in sizes["per_size"]] == [20, 60]
-    rates = study.rate(drives=(1.3, 2.5), trials=1, duration_s=4.0, spec=load_spec(NECK_SPEC), source="numpy",
-                       workers=2)
+def test_small_rings_and_low_rates_track_worse():
+    """The direction of the size and rate effects (full sweeps: README)."""
+    spec = load_spec(NECK_SPEC)
+    sizes = study.size(sizes=(20, 120), trials=2, duration_s=6.0, spec=spec, source="numpy", workers=2)
+    small, paper = sizes["per_size"]
+    assert (small["neurons"], paper["neurons"]) == (20, 120)
+    assert small["mae_deg"]["mean"] > paper["mae_deg"]["mean"]
+    rates = study.rate(drives=(1.3, 2.5), trials=2, duration_s=6.0, spec=spec, source="numpy", workers=2)
     low, high = rates["per_drive"]
     assert low["peak_rate_hz"]["mean"] < high["peak_rate_hz"]["mean"]     # the drive sets the rate
+    assert low["mae_deg"]["mean"] > high["mae_deg"]["mean"]

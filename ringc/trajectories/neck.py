@@ -62,6 +62,8 @@ def plan_movements(regime: str, duration_s: float, rng: np.random.Generator,
         previous = out[-1].target_rad if out else 0.0
         distance = abs(math.radians(target) - float(np.clip(previous, math.radians(lo), math.radians(hi))))
         duration = max(0.3, math.degrees(distance) / speed)
+        if t + duration > duration_s:
+            break   # every movement ends inside the trajectory
         out.append(Movement(t, duration, math.radians(target)))
         t += duration + rng.uniform(0.2, 1.0)
     return out
