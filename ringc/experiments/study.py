@@ -135,7 +135,7 @@ def ring360(trials: int = 20, seed: int = 0, duration_s: float = 1.0, spec: Spec
             workers: int | None = None) -> dict:
     """Unbounded ring over the full circle, driven by the instantaneous velocity; 100 ms cue + 900 ms."""
     spec = unbounded(spec or bundled_spec("paper_ring120.yaml"))
-    trajs = [numpy_neck("limited", duration_s, seed + t, limits_deg=(-170.0, 170.0), start_hold_s=spec.cue.duration)
+    trajs = [numpy_neck("ring360", duration_s, seed + t, limits_deg=(-1e6, 1e6), start_hold_s=spec.cue.duration)
              for t in range(trials)]
     results = run_trials([Trial(spec, tr, use_instantaneous_velocity=True) for tr in trajs], workers, "ring360")
     return {"experiment": "ring360", "spec": spec.name, "trials": trials, "seeds": [seed + t for t in range(trials)],

@@ -6,7 +6,8 @@ The paper feeds the network only the target velocity commands, D/T over each
 movement and 0 otherwise (no acceleration phases). Two regimes:
 - `limited`: every target lies inside the joint range;
 - `wide`: targets beyond the limits, so the joint stops at a limit while the
-  command continues (where the bounded ring should help).
+  command continues (where the bounded ring should help);
+- `ring360`: a full-circle joint that keeps moving (steps of 30-90 deg at 60-180 deg/s).
 Two generators give the same kind of trajectory: `numpy_neck` (the profile,
 clipped at the limits) and, with the `mujoco` extra, `mujoco_neck` (a head on a
 hinge with the iCub 2.x yaw limits, driven by a position actuator)."""
@@ -52,6 +53,15 @@ def plan_movements(regime: str, duration_s: float, rng: np.random.Generator,
     """Random targets and reference speeds (20-100 deg/s, the Gazebo neck limit), holds of 0.2-1 s."""
     lo, hi = limits_deg
     t, out, wide_side = start_hold_s, [], rng.choice([-1, 1])
+    if regime == "ring360":     # keeps moving: 30-90 deg steps at 60-180 deg/s, short holds, the last one cut
+        position = 0.0
+        while t < duration_s:
+            position += rng.choice([-1, 1]) * rng.uniform(30.0, 90.0)
+            duration = abs(out[-1].target_rad - math.radians(position) if out else math.radians(position))
+            duration = max(0.2, math.degrees(duration) / rng.uniform(60.0, 180.0))
+            out.append(Movement(t, duration, math.radians(position)))
+            t += duration + rng.uniform(0.05, 0.2)
+        return out
     while t < duration_s - 0.2:
         if regime == "limited":
             target = rng.uniform(lo + 10.0, hi - 10.0)
