@@ -5,7 +5,6 @@ Exit codes: 0 success, 1 a model that does not fit / a run that failed,
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
@@ -97,7 +96,7 @@ def cmd_run(args) -> int:
 
         print("\n".join(compare_lines(compare(args.spec, args.target if args.target != "brian2" else "dynapse1",
                                                args.placement, args.velocity, args.truth, args.duration,
-                                               args.seed, args.output, args.plot))))
+                                               args.seed, args.output))))
         return EXIT_OK
     if target_kind(args.target) == "dynapse1":
         return _run_chip(args)
@@ -141,31 +140,9 @@ def _run_chip(args) -> int:
         print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
         paths = chip_runs.write_protocol(args.protocol, result, session, out, args.plot) if out else []
     else:
-        from .experiments.tracking import read_truth
-        from .trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
-
-        spec = loaded.spec
-        if args.velocity is None and spec is None:
-            raise_input("give --velocity FILE (or a spec whose velocity section names one)")
-        duration = args.duration or (spec.simulation.duration if spec else None)
-        if duration is None:
-            raise_input("give --duration with --placement")
-        if args.velocity:
-            velocity = hold_on_grid(*read_velocity_csv(args.velocity), duration)
-        else:
-            velocity = velocity_signal(spec, args.spec, duration)
-        cue_angle = spec.cue.angle if spec else math.radians(session.record["cue_angle_deg"])
-        result = chip_runs.track(session, velocity, duration, cue_angle, read_truth(args.truth) if args.truth else None)
-        e = result["errors"]
-        print(f"{session.ring} on the emulated chip (mismatch seed {session.mismatch_seed}): {duration:g} s, "
-              f"{result['spikes']} spikes, {result['k_changes']} k changes")
-        print(f"  error vs truth: MAE {e['mae_deg']:.2f} deg, RMSE {e['rmse_deg']:.2f} deg, max {e['max_deg']:.2f} deg")
-        paths = []
-        if out:
-            from .fileio import write_json
-
-            out.mkdir(parents=True, exist_ok=True)
-            paths = [write_json(out / "tracking.json", chip_runs.public(result))]
+        result = chip_runs.track_files(loaded, session, args.spec, args.velocity, args.truth, args.duration)
+        print("\n".join(chip_runs.tracking_lines(session, result)))
+        paths = [chip_runs.write_tracking(result, out)] if out else []
     for path in paths:
         print(f"wrote {path}")
     return EXIT_OK

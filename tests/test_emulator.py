@@ -168,3 +168,20 @@ def test_run_and_calibrate_without_input_are_input_errors(capsys):
     assert main(["calibrate"]) == 2
     assert main(["run", "--target", "dynapse1", "--placement", "missing.json"]) == 2
     assert "missing.json" in capsys.readouterr().err
+
+
+def test_compare_prints_brian2_and_the_chip_side_by_side(placement, tmp_path, capsys):
+    from ringc.backends.dynapse1.placement_file import write_placement
+
+    calibrated = copy.deepcopy(placement)
+    calibrated["velocity"]["deg_per_s_per_connection"] = 430.0
+    path = write_placement(tmp_path / "placement.json", calibrated)
+    velocity = tmp_path / "v.csv"
+    velocity.write_text("time [s],velocity [deg/s]\n0,0\n1.2,60\n2.2,0\n")
+    capsys.readouterr()
+    assert main(["run", str(RING40_SPEC), "--compare", "--placement", str(path), "--velocity", str(velocity),
+                 "--duration", "3", "-o", str(tmp_path / "cmp")]) == 0
+    out = capsys.readouterr().out
+    assert "Brian2" in out and "DYNAP-SE1 emu" in out and "MAE (deg)" in out and "calibrated now" not in out
+    result = json.loads((tmp_path / "cmp" / "compare.json").read_text())
+    assert result["brian2"]["neurons"] == result["dynapse1"]["neurons"] == 40

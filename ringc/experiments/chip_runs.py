@@ -155,3 +155,32 @@ def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: floa
     errors = error_summary(trace.angle_rad[keep], true).as_degrees()
     return {"duration_s": duration_s, "spikes": int(len(run.events)), "k_changes": len(steps),
             "errors": errors, "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps}
+
+
+def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, truth_path, duration_s) -> dict:
+    """track() with the velocity from a CSV (or the spec), the truth from a CSV (or integrated)."""
+    from ..trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
+    from .tracking import read_truth
+
+    spec = loaded.spec
+    if velocity_path is None and spec is None:
+        raise InputError("give --velocity FILE (or a spec whose velocity section names one)")
+    duration_s = duration_s or (spec.simulation.duration if spec else None)
+    if duration_s is None:
+        raise InputError("give --duration with --placement")
+    velocity = (hold_on_grid(*read_velocity_csv(velocity_path), duration_s) if velocity_path
+                else velocity_signal(spec, spec_path, duration_s))
+    cue_angle = spec.cue.angle if spec else math.radians(session.record["cue_angle_deg"])
+    return track(session, velocity, duration_s, cue_angle, read_truth(truth_path) if truth_path else None)
+
+
+def tracking_lines(session: ChipSession, result: dict) -> list[str]:
+    e = result["errors"]
+    return [f"{session.ring} on the emulated chip (mismatch seed {session.mismatch_seed}): {result['duration_s']:g} s, "
+            f"{result['spikes']} spikes, {result['k_changes']} k changes",
+            f"  error vs truth: MAE {e['mae_deg']:.2f} deg, RMSE {e['rmse_deg']:.2f} deg, max {e['max_deg']:.2f} deg"]
+
+
+def write_tracking(result: dict, out_dir: Path) -> Path:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return write_json(out_dir / "tracking.json", public(result))

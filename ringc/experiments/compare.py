@@ -16,7 +16,7 @@ from .chip_runs import calibrate, load_chip, public, track
 from .tracking import Truth, read_truth, run_tracking
 
 
-def compare(spec_path, target: str, placement_path, velocity_path, truth_path, duration_s, seed, out_dir, plot) -> dict:
+def compare(spec_path, target: str, placement_path, velocity_path, truth_path, duration_s, seed, out_dir) -> dict:
     from ..spec import load_spec
     from ..trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
 
