@@ -209,6 +209,10 @@ def cmd_experiment(args) -> int:
         kwargs["source"] = args.source
     if args.trials is None:
         kwargs.pop("trials")
+    if args.calibrate_each:
+        if args.name != "size":
+            raise_input("--calibrate-each applies to `ringc experiment size`")
+        kwargs["calibrate_each"] = True
     result = study.EXPERIMENTS[args.name](**kwargs)
     print("\n".join(summary_lines(result)))
     for path in write_experiment(result, args.output, plot=True):
@@ -304,6 +308,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spec", type=Path, help="the spec to study (default: the bundled paper/neck spec)")
     p.add_argument("--source", choices=("auto", "mujoco", "numpy"), help="trajectory generator (default auto)")
     p.add_argument("--workers", type=int, help="parallel processes (default: every core)")
+    p.add_argument("--calibrate-each", action="store_true", help="size: refine g_sin for every N before its trials")
     p.set_defaults(func=cmd_experiment)
 
     p = sub.add_parser("report", help="assemble experiment results into report.md and report.html")

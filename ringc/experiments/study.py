@@ -167,17 +167,34 @@ def neck(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec |
     return out
 
 
+def _g_sin_for(spec: Spec) -> dict:
+    """g_sin refined for this spec (worker entry point for size(calibrate_each=True))."""
+    from .calibration import NECK_VELOCITIES_RAD_S, refine_g_sin
+
+    return refine_g_sin(unbounded(spec), NECK_VELOCITIES_RAD_S)["best"]
+
+
 def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
-         regime: str = "wide", spec: Spec | None = None, source: str = "auto", workers: int | None = None) -> dict:
+         regime: str = "wide", spec: Spec | None = None, source: str = "auto", workers: int | None = None,
+         calibrate_each: bool = False) -> dict:
+    """calibrate_each: refine g_sin for every N first (otherwise every N uses the spec's g_sin)."""
     base = spec or bundled_spec(NECK_SPEC)
     trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
-    jobs = [Trial(base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": n})}), tr)
-            for n in sizes for tr in trajs]
+    specs = {n: base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": n})}) for n in sizes}
+    calibration = {}
+    if calibrate_each:
+        with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, mp_context=get_context("fork")) as pool:
+            calibration = dict(zip(sizes, pool.map(_g_sin_for, [specs[n] for n in sizes])))
+        specs = {n: s.model_copy(update={"kernel": s.kernel.model_copy(update={"g_sin": calibration[n]["g_sin"]})})
+                 for n, s in specs.items()}
+    jobs = [Trial(specs[n], tr) for n in sizes for tr in trajs]
     results = run_trials(jobs, workers, "size")
     per = {n: results[i * trials:(i + 1) * trials] for i, n in enumerate(sizes)}
     return {"experiment": "size", "spec": base.name, "regime": regime, "trials": trials, "duration_s": duration_s,
             "seeds": [seed + t for t in range(trials)], "paper": PAPER["size"],
-            "per_size": [{"neurons": n, "mae_deg": mean_sd([r["mae_deg"] for r in per[n]]),
+            "calibrate_each": calibrate_each,
+            "per_size": [{"neurons": n, "g_sin": specs[n].kernel.g_sin, "gain": calibration.get(n, {}).get("gain"),
+                          "mae_deg": mean_sd([r["mae_deg"] for r in per[n]]),
                           "peak_rate_hz": mean_sd([r["peak_rate_hz"] for r in per[n]])} for n in sizes]}
 
 
