@@ -32,11 +32,24 @@ class HostSchedule:
         return sorted(self.k_steps)
 
 
-def lif_relay_rate_hz(current: float, tau_s: float = 0.01, refractory_s: float = 0.002) -> float:
-    """Rate of a LIF (threshold 1, reset 0) under constant current (threshold units)."""
+RELAY_TAU_S = 0.01           # the host's LIF relay neuron (the spec's verified LIF set)
+RELAY_REFRACTORY_S = 0.002
+
+
+def lif_relay_rate_hz(current: float, tau_s: float = RELAY_TAU_S, refractory_s: float = RELAY_REFRACTORY_S) -> float:
+    """Rate of a LIF (threshold 1, reset 0) under constant current (threshold units):
+    1 / (t_ref + tau ln(I / (I - 1))) above threshold, 0 below."""
     if current <= 1.0:
         return 0.0
     return 1.0 / (refractory_s + tau_s * math.log(current / (current - 1.0)))
+
+
+def lif_relay_current(rate_hz: float, tau_s: float = RELAY_TAU_S, refractory_s: float = RELAY_REFRACTORY_S) -> float:
+    """The constant current at which the relay fires at rate_hz (inverse of lif_relay_rate_hz)."""
+    if not 0 < rate_hz < 1.0 / refractory_s:
+        raise ValueError(f"a LIF relay with a {refractory_s * 1e3:g} ms refractory period fires at 0-"
+                         f"{1 / refractory_s:g} Hz (asked {rate_hz:g} Hz)")
+    return 1.0 / (1.0 - math.exp(-(1.0 / rate_hz - refractory_s) / tau_s))
 
 
 def regular_train(rate_hz: float, start_s: float, stop_s: float, tick_s: float) -> np.ndarray:
@@ -67,7 +80,7 @@ def cue_trains(placement: dict, ring: str, cue_angle_rad: float, start_s: float,
     gauss = np.exp(-0.5 * (wrap_angle(angles - cue_angle_rad) / width) ** 2)
     if kind == "relay":
         # the current whose LIF rate is the peak rate, scaled by the Gaussian
-        i_peak = 1.0 / (1.0 - math.exp(-(1.0 / peak - 0.002) / 0.01)) if peak < 500 else 50.0
+        i_peak = lif_relay_current(min(peak, 0.95 / RELAY_REFRACTORY_S))
         rates = np.array([lif_relay_rate_hz(i_peak * g) for g in gauss])
     else:
         rates = peak * gauss

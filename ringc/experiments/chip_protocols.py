@@ -76,7 +76,7 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
     return {
         "protocol": "drift", "cue_s": cue_s, "free_s": free_s, "window_s": window_s,
         "cued_populations": session.populations, "repetitions": repetitions,
-        "windows_s": [[cue_s + w * window_s - cue_s, cue_s + (w + 1) * window_s - cue_s] for w in range(n_windows)],
+        "windows_s": [[w * window_s, (w + 1) * window_s] for w in range(n_windows)],   # after cue offset
         "error_populations": errors,
         "median_error_populations": [float(np.nanmedian(e)) for e in errors],
         "pooled_median_error_populations": float(np.nanmedian(pooled)),
