@@ -22,8 +22,21 @@ def write_text(path: str | Path, text: str) -> Path:
     return write_bytes(path, text.encode("utf-8"))
 
 
+def strict_json_value(value):
+    """NaN and inf become null: JSON has no such numbers, and other tools' parsers reject them."""
+    if isinstance(value, float):
+        return value if np.isfinite(value) else None
+    if isinstance(value, np.generic):
+        return strict_json_value(value.item())
+    if isinstance(value, dict):
+        return {k: strict_json_value(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [strict_json_value(v) for v in value]
+    return value
+
+
 def write_json(path: str | Path, data) -> Path:
-    return write_text(path, json.dumps(data, indent=2, allow_nan=True) + "\n")
+    return write_text(path, json.dumps(strict_json_value(data), indent=2, allow_nan=False) + "\n")
 
 
 def write_npz(path: str | Path, **arrays: np.ndarray) -> Path:

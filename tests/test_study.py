@@ -109,3 +109,16 @@ def test_small_rings_and_low_rates_track_worse():
     low, high = rates["per_drive"]
     assert low["peak_rate_hz"]["mean"] < high["peak_rate_hz"]["mean"]     # the drive sets the rate
     assert low["mae_deg"]["mean"] > high["mae_deg"]["mean"]
+
+
+def test_results_json_is_strict_json(neck_short, tmp_path):
+    """No NaN in files: the limited regime has no `limit` phase, and says so with null."""
+    from ringc.experiments.study_outputs import write_experiment
+
+    (path,) = write_experiment(neck_short, tmp_path, plot=False)
+
+    def refuse(name):
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    data = json.loads(path.read_text(), parse_constant=refuse)
+    assert data["regimes"]["limited"]["phase_mae_deg"]["bounded"]["limit"]["mean"] is None
