@@ -20,10 +20,10 @@ def cmd_schema(args) -> int:
     return EXIT_OK
 
 
-def _print_report(placement: dict, board, violations, fmt: str) -> int:
+def _print_report(placement: dict, board, violations, fmt: str, report: dict | None = None) -> int:
     from .backends.dynapse1.report import build_report, report_json, report_text
 
-    report = build_report(placement, board, violations)
+    report = report or build_report(placement, board, violations)
     print(report_json(report) if fmt == "json" else report_text(report), end="")
     return EXIT_OK if report["fits"] else EXIT_FAILED
 
@@ -73,9 +73,12 @@ def cmd_compile(args) -> int:
         from . import compile_loaded
         from .backends.dynapse1.emit import emit_placement
 
+        from .backends.dynapse1.report import build_report
+
         compiled = compile_loaded(spec, args.spec, args.target)
-        paths = emit_placement(compiled, args.output)
-        status = _print_report(compiled.placement, compiled.board, compiled.violations, "text")
+        report = build_report(compiled.placement, compiled.board, compiled.violations)
+        paths = emit_placement(compiled, args.output, report)
+        status = _print_report(compiled.placement, compiled.board, compiled.violations, "text", report)
     else:
         paths = backend.emit_module(build_ir(spec), velocity_signal(spec, args.spec), args.output,
                                     spec_origin=str(args.spec))

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..backends.dynapse1.routing import sent_tags
+
 SYN_INDEX = {"AMPA": 0, "NMDA": 1, "GABA_A": 2, "GABA_B": 3}
 
 
@@ -36,16 +38,8 @@ class Router:
         self.n_sources = self.n_neurons + len(self.generator_ids)
         self.index = {(r["chip"], r["core"], r["neuron"]): i for i, r in enumerate(neurons)}
         arriving: dict[tuple[int, int], dict[int, list[int]]] = defaultdict(lambda: defaultdict(list))
-        for i, r in enumerate(neurons):
-            for s in r["sram"]:
-                tag = s["virtual_core"] * 256 + r["neuron"]
-                for core in range(4):
-                    if s["core_mask"] >> core & 1:
-                        arriving[s["target_chip"], core][tag].append(i)
-        for j, g in enumerate(placement["spike_generators"]):
-            for core in range(4):
-                if g["core_mask"] >> core & 1:
-                    arriving[g["target_chip"], core][g["tag"]].append(self.n_neurons + j)
+        for chip, core, tag, source in sent_tags(neurons, placement["spike_generators"]):
+            arriving[chip, core][tag].append(source)
         self.arriving = arriving
         self.velocity = placement["velocity"]["connections"]
         slots = defaultdict(set)

@@ -147,9 +147,6 @@ class Board(_Strict):
     def chip(self, chip_id: int) -> Chip:
         return next(c for c in self.chips if c.id == chip_id)
 
-    def usable_sram_ids(self) -> list[int]:
-        return [i for i in range(self.sram_per_neuron) if i not in self.reserved_sram][: self.usable_sram_per_neuron]
-
     def coarse_fine_to_current_A(self, coarse: int, fine: int) -> float:
         """I = I_max(coarse) * fine / (fine_steps - 1), samna convention (coarse 7 = largest) [facts 2.2]."""
         return self.coarse_max_current_A[coarse] * fine / (self.fine_steps - 1)

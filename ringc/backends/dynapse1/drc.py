@@ -1,17 +1,16 @@
 """Design-rule check of a placement (the dict of placement.json).
 
 Each rule is one small function over the raw tables; `drc()` runs them all and
-collects every violation. The routing semantics are DESIGN.md's: a spike of
-neuron n goes, for each SRAM entry, to the cores in `core_mask` on
-`target_chip` with tag virtual_core*256 + n; every CAM entry in those cores
-with that tag delivers one pulse of its synapse type. FPGA generator g sends
-tag g to its target chip and core mask (facts 1.2-1.6, 6)."""
+collects every violation. Tags reach cores as routing.sent_tags says; every
+CAM entry in a core holding an arriving tag delivers one pulse of its
+synapse type (DESIGN.md, facts 1.2-1.6, 6)."""
 from __future__ import annotations
 
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 
 from .board import BIAS_NAMES, Board, bias_problem, hop_target
+from .routing import sent_tags
 from .violations import ERROR, WARNING, Violation, hw_name
 
 Key = tuple  # (chip, core, neuron)
@@ -52,16 +51,10 @@ def build_tables(placement: dict, board: Board) -> Tables:
     t = Tables(board=board, placement=placement)
     for r in placement["neurons"]:
         t.records.setdefault(key_of(r), r)
-    cores_of_mask = [[c for c in range(board.cores_per_chip) if mask >> c & 1] for mask in range(16)]
-    for r in placement["neurons"]:
-        k = key_of(r)
-        for s in r["sram"]:
-            tag = s["virtual_core"] * 256 + r["neuron"]
-            for core in cores_of_mask[s["core_mask"] & 15]:
-                t.arriving.setdefault((s["target_chip"], core), {}).setdefault(tag, []).append(k)
-    for g in placement["spike_generators"]:
-        for core in cores_of_mask[g["core_mask"] & 15]:
-            t.arriving.setdefault((g["target_chip"], core), {}).setdefault(g["tag"], []).append(f"gen:{g['id']}")
+    neurons, generators = placement["neurons"], placement["spike_generators"]
+    names = [key_of(r) for r in neurons] + [f"gen:{g['id']}" for g in generators]
+    for chip, core, tag, source in sent_tags(neurons, generators, board.cores_per_chip):
+        t.arriving.setdefault((chip, core), {}).setdefault(tag, []).append(names[source])
     for v in placement["velocity"]["connections"]:
         t.velocity_slots.setdefault(tuple(v["neuron"]), set()).add(v["cam_slot"])
     for c in placement["connections"]:

@@ -15,10 +15,11 @@ from .placement_file import write_placement
 from .report import build_report, report_json, report_text
 
 
-def emit_placement(compiled: Compiled, out_dir: str | Path) -> list[Path]:
+def emit_placement(compiled: Compiled, out_dir: str | Path, report: dict | None = None) -> list[Path]:
+    """report: the resource report if the caller already built it (it is not built twice)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    report = build_report(compiled.placement, compiled.board, compiled.violations)
+    report = report or build_report(compiled.placement, compiled.board, compiled.violations)
     return [
         write_placement(out / "placement.json", compiled.placement),
         write_text(out / "report.txt", report_text(report)),

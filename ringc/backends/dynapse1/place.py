@@ -60,11 +60,6 @@ def _role_groups(plan: RingPlan) -> list[tuple[str, list[int]]]:
     return list(groups.items())
 
 
-def _take(core: Core, count: int, skip: set[int] = frozenset()) -> list[int] | None:
-    ids = [n for n in core.free if n not in skip][:count]
-    return ids if len(ids) == count else None
-
-
 def _try_single_chip(plan: RingPlan, cores: dict, chip: int) -> dict | None:
     """Population -> (core, ids) on one chip, sharing cores with equal biases; None if it does not fit."""
     m = plan.neurons_per_population

@@ -18,13 +18,10 @@ import numpy as np
 from .board import Board, hops
 from .place import Placed
 from .plan import RingPlan
+from .routing import sent_tags
 
 FORMAT = "ringc.dynapse1.placement"
 VERSION = 1
-
-
-def tag_of(virtual_core: int, neuron: int) -> int:
-    return int(virtual_core) * 256 + int(neuron)
 
 
 def _neuron_records(plan: RingPlan, placed: Placed) -> list[dict]:
@@ -56,13 +53,11 @@ def _static_connections(plan: RingPlan, placed: Placed, records: list[dict]) -> 
     return out
 
 
-def _arriving_tags(records: list[dict]) -> dict[tuple[int, int], set[int]]:
+def _arriving_tags(neurons: list[dict], generators: list[dict]) -> dict[tuple[int, int], set[int]]:
+    """(chip, core) -> the tags something sends into it."""
     out: dict[tuple[int, int], set[int]] = {}
-    for r in records:
-        for s in r["sram"]:
-            for core in range(4):
-                if s["core_mask"] >> core & 1:
-                    out.setdefault((s["target_chip"], core), set()).add(tag_of(s["virtual_core"], r["neuron"]))
+    for chip, core, tag, _ in sent_tags(neurons, generators):
+        out.setdefault((chip, core), set()).add(tag)
     return out
 
 
@@ -108,14 +103,14 @@ def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Place
         for j, chip, core in np.unique(np.stack([pres, p.chip[posts], p.core[posts]], axis=1), axis=0).tolist():
             targets.setdefault(base + j, set()).add((chip, core))
     _fill_sram(board, records, targets, virtual)
-    arriving = _arriving_tags(records)
+    arriving = _arriving_tags(records, [])
     taken_generator_tags: set[int] = set()
     for plan in plans:
         if plan.name not in placed:
             continue
         generators += _cue_generators(board, plan, placed[plan.name], records, offsets[plan.name], arriving,
                                       taken_generator_tags, connections)
-    for core_key, tags in _generator_arrivals(generators).items():
+    for core_key, tags in _arriving_tags([], generators).items():
         arriving.setdefault(core_key, set()).update(tags)
     for plan in plans:
         if plan.name not in placed:
@@ -175,15 +170,6 @@ def _cue_generators(board, plan, placed, records, base, arriving, taken, connect
             records[base + i]["cam"].extend([{"tag": tag, "syn": plan.options.cue.synapse}] * slots)
             connections.append({"pre": f"gen:{tag}", "post": [chip, core, int(placed.neuron[i])],
                                 "syn": plan.options.cue.synapse, "count": slots})
-    return out
-
-
-def _generator_arrivals(generators: list[dict]) -> dict:
-    out: dict = {}
-    for g in generators:
-        for core in range(4):
-            if g["core_mask"] >> core & 1:
-                out.setdefault((g["target_chip"], core), set()).add(g["tag"])
     return out
 
 
