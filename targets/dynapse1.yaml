@@ -79,6 +79,14 @@ default_biases:
   PULSE_PWLK_P: [4, 106]
   R2R_P: [3, 85]
 
+# Current level per bias [3.1]: every bias generator output is High or Low
+# (cAER bias lines end in true/false). Stock cAER/libcaer sets put the leak
+# biases in Low; ringc does the same. A Low bias gives low_current_factor
+# times the table's current: Rockpool's SE1 model scales IF_TAU1_N by 1e-4,
+# the only published figure (rough, like the table itself).
+low_current_biases: [IF_TAU1_N, IF_AHTAU_N]
+low_current_factor: 1.0e-4
+
 # Which weight bias scales each synapse type [2.1].
 weight_bias:
   AMPA: PS_WEIGHT_EXC_F_N

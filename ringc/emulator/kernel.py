@@ -1,16 +1,28 @@
 """The analog layer, one 0.1 ms step at a time (compiled with Numba).
 
-Per neuron (facts 3.2-3.3, DSIM / Rockpool SE1 simulator, current mode):
-- each of the four DPI synapses decays, I_s <- I_s exp(-dt/tau_s); a pulse adds syn_jump;
+Per neuron, the standard DPI equations in current mode (Chicca et al. 2014,
+Proc. IEEE 102(9); as in teili's DPI neuron, DSIM and Rockpool's SE1 model;
+facts 3.1-3.4):
+- each of the four DPI synapses decays, I_s <- I_s exp(-dt/tau_s); a pulse adds
+  syn_jump = (1 - exp(-t_pulse/tau_s)) Igain_s Iw / Itau_s, the DPI's charge in its
+  linear regime (I_s >> Igain_s, as Rockpool's SE1 simulator and DSIM model it);
 - Iin = Idc + I_AMPA + I_NMDA / (1 + Inmda_thr / Imem) - I_GABA_B, clipped at 0
   (NMDA gated by the membrane, GABA_B subtractive);
-- tau dImem/dt = -Imem (1 + (I_GABA_A + I_ahp) / Itau) + (Igain/Itau) Iin + Ifb
-  (GABA_A and adaptation shunt the leak; Ifb = g / (1 + exp(-(Imem - th)/norm))
-  is the positive feedback), Imem >= Io;
+- the soma, with Ig = Igain (IF_THR_N), Ia = Ifb_gain / (1 + exp(-(Imem - Ifb_th) / Ifb_norm))
+  the positive feedback, Ishunt = I_GABA_A, Iahp the adaptation:
+      tau (1 + Ig/Imem) dImem/dt = (Ig/Itau)(Iin + Ia - Ishunt - Iahp) - Ig
+                                   - (1 + (Ishunt + Iahp - Ia)/Itau) Imem,
+  so the feedback multiplies (Imem + Ig)/Itau and shunt and adaptation act on the
+  input as well as on the leak. It is integrated in log space,
+  Imem <- Imem exp(dt dImem/dt / Imem) (exact while Imem << Ig, where Imem grows
+  exponentially from reset; first-order accurate above), in sub-steps where
+  ln(Imem) moves by more than 0.1 in one step; Imem >= Io;
 - analog noise: Imem gets sqrt(2 dt / tau) sigma z per step, z ~ N(0, 1) approximately
   (an OU process of stationary SD sigma about the deterministic trajectory), from a
-  xorshift64* generator seeded per run segment;
-- Imem > Ispkthr: a spike; Imem = Ireset, refractory for t_ref, I_ahp += jump.
+  xorshift64* generator seeded per run segment (an emulator choice: the chip's noise
+  has no published figure);
+- Imem > Ispkthr: a spike; Imem = Ireset, refractory for t_ref (Imem held at reset),
+  I_ahp += jump.
 A spike at step n reaches its targets' synapses at step n + 1 (routing takes
 well under 1 ms on the chip, facts 1.7); FPGA events act in their own step."""
 from __future__ import annotations
@@ -43,6 +55,33 @@ def _normal(state):
     for _ in range(4):
         total += _xorshift(state) * UNIT
     return (total - 2.0) * 1.7320508075688772
+
+
+@numba.njit(inline="always")
+def _log_drift(im, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm):
+    """d ln(Imem)/dt of the standard DPI soma (module docstring); ishunt = GABA_A + adaptation."""
+    ig = gain_ratio * itau
+    ia = 0.0
+    if im > fb_th - 30.0 * fb_norm:   # below, the sigmoid is < 1e-13 of its gain
+        ia = fb_gain / (1.0 + math.exp(-(im - fb_th) / fb_norm))
+    drift = gain_ratio * (iin + ia - ishunt) - ig - (1.0 + (ishunt - ia) / itau) * im
+    return drift / (tau * (im + ig))
+
+
+@numba.njit(inline="always")
+def _soma_step(im, dt, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm):
+    """One step of Imem in log space; split into sub-steps where ln(Imem) would change by
+    more than 0.1 (the fast exponential rise after a reset under strong input)."""
+    y = dt * _log_drift(im, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm)
+    if -0.01 < y < 0.01:
+        return im * (1.0 + y * (1.0 + y * (0.5 + y * 0.16666666666666666)))
+    if -0.1 < y < 0.1:
+        return im * math.exp(y)
+    n_sub = int(min(abs(y) / 0.1, 1000.0)) + 1
+    h = dt / n_sub
+    for _ in range(n_sub):
+        im *= math.exp(h * _log_drift(im, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm))
+    return im
 
 
 @numba.njit(cache=True, nogil=True)
@@ -88,11 +127,9 @@ def run_segment(n_steps, first_step, dt, noise_seed, noise_A, imem, isyn, iahp, 
             iin = idc[i] + isyn[AMPA, i] + inmda - isyn[GABA_B, i]
             if iin < 0.0:
                 iin = 0.0
-            leak = imem[i] * (1.0 + (isyn[GABA_A, i] + iahp[i]) / itau_mem[i])
-            ifb = 0.0
-            if imem[i] > fb_th - 30.0 * fb_norm:   # below, the sigmoid is < 1e-13 of its gain
-                ifb = fb_gain / (1.0 + math.exp(-(imem[i] - fb_th) / fb_norm))
-            imem[i] += dt / tau_mem[i] * (-leak + gain_ratio[i] * iin + ifb)
+            im = _soma_step(imem[i], dt, tau_mem[i], itau_mem[i], gain_ratio[i], iin, isyn[GABA_A, i] + iahp[i],
+                            fb_gain, fb_th, fb_norm)
+            imem[i] = im
             if noise_A > 0.0:
                 imem[i] += noise_A * math.sqrt(2.0 * dt / tau_mem[i]) * _normal(rng)
             if imem[i] < io:

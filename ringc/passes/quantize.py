@@ -18,7 +18,8 @@ that synapse type (facts 1.1, 6.2). For every post neuron the pass
    post neuron, so every pre neuron carries a similar load).
 
 Velocity connections: for each post neuron and direction (+1 uses W_asym_pos,
--1 uses -W_asym_neg, only excitatory parts), K ranked connections are dealt to
+-1 uses -W_asym_neg, only excitatory parts, within `velocity.reach` of the post
+neuron if the spec sets one), K ranked connections are dealt to
 pre populations by the D'Hondt rule on their summed coupling, so the first k
 connections approximate the sin profile at any k. Rank r is present while
 |k(t)| >= r with the matching sign. The report compares the realised profile
@@ -129,7 +130,18 @@ def kernel_profile_error(ideal: np.ndarray, realised: np.ndarray) -> dict:
             "correlation": corr, "max_abs_error": float(np.abs(diff).max())}
 
 
-def quantize(ir: nx.DiGraph, cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign") -> nx.DiGraph:
+def within_reach(coupling: np.ndarray, angles: np.ndarray, reach_rad: float | None) -> np.ndarray:
+    """The [post, pre] coupling with every pair farther apart than reach_rad set to 0
+    (None: the whole sin kernel). A bump moves by what reaches its flanks: coupling far
+    ahead of it lands on neurons the bump inhibits below threshold and does nothing."""
+    if reach_rad is None:
+        return coupling
+    distance = np.abs(np.angle(np.exp(1j * (angles[:, None] - angles[None, :]))))
+    return np.where(distance <= reach_rad + 1e-9, coupling, 0.0)
+
+
+def quantize(ir: nx.DiGraph, cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign",
+             velocity_reach_rad: float | None = None) -> nx.DiGraph:
     out = ir.copy()
     for pre_node, post_node, edge in out.edges(data=True):
         if edge["kind"] != "recurrent":
@@ -150,8 +162,10 @@ def quantize(ir: nx.DiGraph, cam_budget: int, max_velocity_connections: int, ker
         c_exc, c_inh = counts_at(scale, exc, inh)
         unit = peak / scale if scale else 0.0
         realised = (c_exc - c_inh) * unit
-        velocity = (velocity_connections(edge["W_asym_pos"], population, m, max_velocity_connections, +1)
-                    + velocity_connections(-edge["W_asym_neg"], population, m, max_velocity_connections, -1))
+        ahead = within_reach(edge["W_asym_pos"], angles, velocity_reach_rad)
+        behind = within_reach(-edge["W_asym_neg"], angles, velocity_reach_rad)
+        velocity = (velocity_connections(ahead, population, m, max_velocity_connections, +1)
+                    + velocity_connections(behind, population, m, max_velocity_connections, -1))
         # velocity coupling per unit of v (rad/s) that one post neuron receives from ahead-exciting pres
         coupling_per_rad_s = float(population_sums(np.maximum(edge["W_asym_pos"], 0.0), population,
                                                    populations).sum(axis=1).max())
@@ -168,6 +182,7 @@ def quantize(ir: nx.DiGraph, cam_budget: int, max_velocity_connections: int, ker
     return out
 
 
-def quantize_pass(cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign"):
+def quantize_pass(cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign",
+                  velocity_reach_rad: float | None = None):
     return functools.partial(quantize, cam_budget=cam_budget, max_velocity_connections=max_velocity_connections,
-                             kernel_split=kernel_split)
+                             kernel_split=kernel_split, velocity_reach_rad=velocity_reach_rad)

@@ -180,6 +180,8 @@ class Dynapse1Velocity(Strict):
     max_connections: int = Field(8, ge=0, le=63, description="CAM slots reserved per ring neuron (ranks 1..K)")
     synapse: SynapseType = Field("NMDA", description="its own type, so its weight bias is its own")
     weight: float = Field(1.0, gt=0.0, description="one connection's weight, in recurrent unit weights")
+    reach: Angle | None = Field(None, gt=0.0, description="deal connections only from pre neurons within this "
+                                "angle of the post neuron (default: the whole sin kernel)")
 
 
 class Dynapse1Cue(Strict):

@@ -105,6 +105,8 @@ class Board(_Strict):
     fine_steps: int = 256
     coarse_convention: Literal["samna_7_is_max"] = "samna_7_is_max"
     default_biases: dict[str, BiasValue]
+    low_current_biases: list[str] = []
+    low_current_factor: float = Field(1e-4, gt=0.0, le=1.0)
     weight_bias: dict[str, str]
     layout: Layout
     mismatch_cv: float = Field(0.2, ge=0.0, le=1.0)
@@ -130,6 +132,9 @@ class Board(_Strict):
             problem = bias_problem(self, name, value)
             if problem:
                 problems.append(f"default_biases.{name}: {problem}")
+        unknown_low = [n for n in self.low_current_biases if n not in BIAS_NAMES]
+        if unknown_low:
+            problems.append(f"low_current_biases: unknown bias names {unknown_low}")
         if set(self.layout.synapse_capacitance_F) != set(SYNAPSE_NAMES):
             problems.append(f"layout.synapse_capacitance_F must name exactly {', '.join(SYNAPSE_NAMES)}")
         if problems:
@@ -150,6 +155,13 @@ class Board(_Strict):
     def coarse_fine_to_current_A(self, coarse: int, fine: int) -> float:
         """I = I_max(coarse) * fine / (fine_steps - 1), samna convention (coarse 7 = largest) [facts 2.2]."""
         return self.coarse_max_current_A[coarse] * fine / (self.fine_steps - 1)
+
+    def high_current(self, bias_name: str) -> bool:
+        """The bias generator's current level: High, or Low (scaled by low_current_factor) [facts 3.1]."""
+        return bias_name not in self.low_current_biases
+
+    def level_factor(self, bias_name: str) -> float:
+        return 1.0 if self.high_current(bias_name) else self.low_current_factor
 
 
 def bias_problem(board: Board, name: str, value) -> str | None:

@@ -4,7 +4,8 @@ cAER / CortexControl (format: cAER modules/netparser/README, facts 4.3).
 - connections: `U<chip>-C<core>-N<neuron>-<type>-<cam_slots>->U<chip>-C<core>-N<neuron>`,
   type 0 GABA_B, 1 GABA_A, 2 NMDA, 3 AMPA; source chip U04 = FPGA input, whose
   C/N give the tag written into the CAM.
-- biases: `U<chip>-C<core>-<NAME>-<coarse>-<fine>-true`. netparser numbers
+- biases: `U<chip>-C<core>-<NAME>-<coarse>-<fine>-<true|false>` (the last field:
+  High current level, from the board's `low_current_biases`). netparser numbers
   coarse values the other way round from samna (0 = largest), so coarse is
   written as 7 - coarse. Velocity connections are not in the file: the host adds
   them at run time (placement.json `velocity`)."""
@@ -31,6 +32,6 @@ def connections_text(placement: dict, board: Board) -> str:
 
 def biases_text(placement: dict, board: Board) -> str:
     top = len(board.coarse_max_current_A) - 1
-    lines = [f"U{c['chip']}-C{c['core']}-{name}-{top - coarse}-{fine}-true"
+    lines = [f"U{c['chip']}-C{c['core']}-{name}-{top - coarse}-{fine}-{str(board.high_current(name)).lower()}"
              for c in placement["cores"] for name, (coarse, fine) in sorted(c["biases"].items())]
     return "\n".join(lines) + "\n"

@@ -45,7 +45,7 @@ def dynapse1_passes(options: Dynapse1Options, board: Board):
     return (("coarsen", coarsen_pass(options.populations, options.neurons_per_population)),
             ("kernels", kernels), ("boundary", boundary),
             ("quantize", quantize_pass(max(cam_budget(board, options), 0), options.velocity.max_connections,
-                                       options.kernel_split)))
+                                       options.kernel_split, options.velocity.reach)))
 
 
 def compile_placement(specs: list[Spec] | Spec, board: Board, spec_files: list[str] | None = None) -> Compiled:
