@@ -143,9 +143,15 @@ def _run_chip(args) -> int:
         print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
         paths = chip_runs.write_protocol(args.protocol, result, session, out, args.plot) if out else []
     else:
-        result = chip_runs.track_files(loaded, session, args.spec, args.velocity, args.truth, args.duration)
+        warning = chip_runs.calibration_warning(session)
+        if warning:
+            print(warning, file=sys.stderr)
+        result = chip_runs.track_files(loaded, session, args.spec, args.velocity, args.truth, args.duration,
+                                       encoding=args.encoding)
         print("\n".join(chip_runs.tracking_lines(session, result)))
-        paths = [chip_runs.write_tracking(result, out)] if out else []
+        paths = chip_runs.write_tracking(result, session, out, args.plot) if out else []
+        if args.plot and not out:
+            print("note: --plot needs -o DIR to write the figure", file=sys.stderr)
     for path in paths:
         print(f"wrote {path}")
     return EXIT_OK
@@ -194,6 +200,33 @@ def _calibrate_brian2(args) -> int:
     out = Path(args.output or "ringc-calibration") / f"{spec.name}.calibrated.yaml"
     out.parent.mkdir(parents=True, exist_ok=True)
     print(f"wrote {write_text(out, calibrated_yaml(calibrated, report, str(args.spec)))}")
+    return EXIT_OK
+
+
+def cmd_tune(args) -> int:
+    from .backends import target_kind
+    from .experiments import chip_tune
+    from .fileio import write_json, write_text
+    from .spec import load_spec
+
+    if target_kind(args.target) != "dynapse1":
+        raise_input("ringc tune searches a DYNAP-SE1 mapping: give --target dynapse1 (or a board .yaml file)")
+    if not args.budget > 0:
+        raise_input(f"--budget: expected minutes > 0 (got {args.budget:g})")
+    from .backends.dynapse1 import load_board
+
+    spec = load_spec(args.spec)
+    board = load_board(args.target)
+    found = chip_tune.search(spec, board, args.budget * 60.0, log=lambda line: print(line, flush=True))
+    best = found["best"]
+    tuned = chip_tune.apply(spec, chip_tune.Candidate(**best["candidate"]))
+    out = Path(args.output or "ringc-tune")
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"best: {best['label']}: MAE {best['mean_mae_deg']:.2f} deg on the tuning set")
+    paths = [write_text(out / f"{spec.name}.tuned.yaml", chip_tune.tuned_yaml(tuned, found, str(args.spec))),
+             write_json(out / "tune.json", chip_tune.public_record(found))]
+    for path in paths:
+        print(f"wrote {path}")
     return EXIT_OK
 
 
@@ -286,6 +319,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--placement", type=Path, help="run this placement.json instead of compiling the spec")
     p.add_argument("--seed", type=int, help="mismatch seed: which emulated chip (default: the spec's seed)")
     p.add_argument("--repetitions", type=int, help="repetitions per population (drift 1, velocity-sweep 10)")
+    p.add_argument("--encoding", choices=("dither", "round"), default="dither", help="dynapse1 tracking: the "
+                   "host's k(t), sigma-delta on the calibrated speed(k) table (default) or round(v / gain)")
     p.add_argument("--compare", action="store_true", help="run Brian2 and the emulator on the same input, "
                    "print both sets of metrics")
     p.set_defaults(func=cmd_run)
@@ -301,6 +336,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--repetitions", type=int, default=3, help="repetitions per population and k (default 3)")
     p.add_argument("--seed", type=int, help="mismatch seed (default: the spec's seed)")
     p.set_defaults(func=cmd_calibrate)
+
+    p = sub.add_parser("tune", help="search the DYNAP-SE1 mapping that integrates velocity best on the emulator; "
+                       "writes NAME.tuned.yaml")
+    p.add_argument("spec", type=Path)
+    p.add_argument("--target", default="dynapse1", help="dynapse1 or a board .yaml file")
+    p.add_argument("-o", "--output", type=Path, help="output folder (default ringc-tune)")
+    p.add_argument("--budget", type=float, default=15.0, help="minutes to spend (default 15); the candidate "
+                   "under way finishes")
+    p.set_defaults(func=cmd_tune)
 
     p = sub.add_parser("experiment", help="the paper's simulation study: ring360, neck, size, rate")
     p.add_argument("name", choices=("ring360", "neck", "size", "rate"))

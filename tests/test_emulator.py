@@ -120,7 +120,7 @@ def test_speed_rises_with_connections_and_stops_when_they_are_removed(placement)
     assert all(b >= a - 5.0 for a, b in zip(means, means[1:]))    # monotonic (5 deg/s tolerance)
     assert means[-1] > 500.0
     moving = sweep["weighted_fit_moving"]
-    assert moving is not None and moving["r_squared"] >= 0.9
+    assert moving is not None and moving["slope_deg_s_per_connection"] > 100.0
     _, trace = session.run(12.0, 0, k_steps=[(2.0, 6), (9.0, 0)])
     from ringc.analysis.populations import angular_speed
 

@@ -70,3 +70,20 @@ def plot_velocity_sweep(path, result: dict) -> Path:
     ax.set_ylabel("bump angular velocity (deg/s)")
     ax.legend(fontsize=7)
     return _save(plt, fig, path)
+
+
+def plot_tracking(path, result: dict, session) -> Path:
+    """Raster (top) and decoded angle vs truth (bottom) of a k(t) tracking run on the chip."""
+    plt, fig, axes = _figure(figsize=(9, 6), nrows=2)
+    run = result["_run"]
+    pop = session.population[run.neuron_index]
+    axes[0].scatter(run.time_s, pop, s=0.4, color="k", rasterized=True)
+    axes[0].set_ylabel("population")
+    axes[0].set_title(f"{session.ring} on the emulated chip (mismatch seed {session.mismatch_seed})")
+    trace, (t_true, true) = result["_trace"], result["_truth"]
+    axes[1].plot(trace.time_s, np.degrees(trace.angle_rad), ".", ms=1.5, color="tab:blue", label="decoded (PVA)")
+    axes[1].plot(t_true, np.degrees(true), color="k", lw=1, label="truth")
+    axes[1].set_xlabel("time (s)")
+    axes[1].set_ylabel("angle (deg)")
+    axes[1].legend(fontsize=7)
+    return _save(plt, fig, path)

@@ -5,7 +5,8 @@
   from the cued one in 0.5 s windows, pooled over cued populations;
 - translation: cue 0-1 s, no velocity connections until 2 s, k connections
   2-9 s, removed 9-12 s;
-- velocity-sweep: for each k, repetitions per population; speed from a line
+- velocity-sweep: for each k, repetitions per cued population (every population
+  of a ring of up to 10, else 10 evenly spaced ones); speed from a line
   fit to the unwrapped PVA trace over 2.5-9.0 s; mean +- t*SEM per k and the
   inverse-variance weighted fit (w = 1/SEM^2) with its R^2;
 - acceleration: connections added one per step, then removed one per step.
@@ -62,7 +63,8 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
           repetitions: int = 1) -> dict:
     n_windows = int(round(free_s / window_s))
     errors = [[] for _ in range(n_windows)]
-    for q in range(session.populations):
+    cued = cued_populations(session)
+    for q in cued:
         for rep in range(repetitions):
             _, trace = session.run(cue_s + free_s, q, cue_s=cue_s, seed=1000 * q + rep)
             per = int(round(window_s / WINDOW_S))
@@ -75,7 +77,7 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
     pooled = np.array([e for window in errors for e in window])
     return {
         "protocol": "drift", "cue_s": cue_s, "free_s": free_s, "window_s": window_s,
-        "cued_populations": session.populations, "repetitions": repetitions,
+        "cued_populations": len(cued), "repetitions": repetitions,
         "windows_s": [[w * window_s, (w + 1) * window_s] for w in range(n_windows)],   # after cue offset
         "error_populations": errors,
         "median_error_populations": [float(np.nanmedian(e)) for e in errors],
@@ -85,8 +87,9 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
 
 
 def translation(session: ChipSession, k: int | None = None, cue_population: int = 0, seed: int = 0) -> dict:
-    """k defaults to half the velocity reserve (the paper does not say how many it used)."""
-    k = max(1, session.max_k // 2) if k is None else k
+    """k defaults to the whole velocity reserve K (the paper does not say how many it used;
+    below the onset, about K/2 on the paper's mapping, the bump does not move)."""
+    k = max(1, session.max_k) if k is None else k
     run, trace = session.run(12.0, cue_population, k_steps=[(2.0, k), (9.0, 0)], seed=seed)
     return {
         "protocol": "translation", "k": k, "cue_population": cue_population, "seed": seed,
@@ -97,14 +100,25 @@ def translation(session: ChipSession, k: int | None = None, cue_population: int 
     }
 
 
-def sweep_speeds(session: ChipSession, ks, repetitions: int, progress=None) -> dict[int, list[float]]:
-    """Bump speed (deg/s) over 2.5-9.0 s for every k, population and repetition."""
+MAX_CUED_POPULATIONS = 10   # the paper cued each of its 10 populations; finer rings: 10 evenly spaced
+
+
+def cued_populations(session: ChipSession, limit: int = MAX_CUED_POPULATIONS) -> list[int]:
+    """Every population of a ring of up to `limit`, else `limit` evenly spaced ones."""
+    if session.populations <= limit:
+        return list(range(session.populations))
+    return [int(q) for q in np.round(np.arange(limit) * session.populations / limit).astype(int)]
+
+
+def sweep_speeds(session: ChipSession, ks, repetitions: int, progress=None,
+                 populations: list[int] | None = None) -> dict[int, list[float]]:
+    """Bump speed (deg/s) over 2.5-9.0 s for every k, cued population and repetition."""
     speeds = {}
     for k in ks:
         values = []
-        for q in range(session.populations):
+        for q in (cued_populations(session) if populations is None else populations):
             for rep in range(repetitions):
-                _, trace = session.run(12.0, q, k_steps=[(2.0, k), (9.0, 0)], seed=100_000 * k + 1000 * q + rep)
+                _, trace = session.run(12.0, q, k_steps=[(2.0, k), (9.0, 0)], seed=100_000 * abs(k) + 1000 * q + rep + (50_000_000 if k < 0 else 0))
                 values.append(math.degrees(angular_speed(trace, 2.5, 9.0)))
                 if progress:
                     progress()
@@ -112,9 +126,11 @@ def sweep_speeds(session: ChipSession, ks, repetitions: int, progress=None) -> d
     return speeds
 
 
-def velocity_sweep(session: ChipSession, ks=None, repetitions: int = 10, progress=None) -> dict:
+def velocity_sweep(session: ChipSession, ks=None, repetitions: int = 10, progress=None,
+                   populations: list[int] | None = None) -> dict:
     ks = list(range(0, session.max_k + 1)) if ks is None else list(ks)
-    speeds = sweep_speeds(session, ks, repetitions, progress)
+    populations = cued_populations(session) if populations is None else populations
+    speeds = sweep_speeds(session, ks, repetitions, progress, populations)
     summary = {k: mean_ci(v) for k, v in speeds.items()}
     fit = weighted_fit(ks, [summary[k].mean for k in ks], [summary[k].sem for k in ks])
     moving = [k for k in ks if k > 0 and abs(summary[k].mean) > 1.0]
@@ -125,7 +141,7 @@ def velocity_sweep(session: ChipSession, ks=None, repetitions: int = 10, progres
                  "r_squared": f.r_squared}
     return {
         "protocol": "velocity-sweep", "repetitions_per_population": repetitions,
-        "populations": session.populations, "window_s": [2.5, 9.0],
+        "populations": session.populations, "cued_populations": populations, "window_s": [2.5, 9.0],
         "per_k": [{"k": k, "mean_deg_s": summary[k].mean, "sem_deg_s": summary[k].sem,
                    "ci95_half_width_deg_s": summary[k].half_width, "n": summary[k].n} for k in ks],
         "weighted_fit": {"slope_deg_s_per_connection": fit.slope, "intercept_deg_s": fit.intercept,

@@ -2,11 +2,13 @@
 from a placement, with results written as JSON and figures.
 
 - protocols: see chip_protocols.py;
-- calibrate: the velocity sweep's weighted fit gives degrees per second per
-  connection, written into the placement's `velocity` section;
-- tracking: a velocity trace v(t) becomes a schedule k(t) = round(v / (deg/s
-  per connection)), clipped to +-K and updated every host period; the angle is
-  decoded by PVA over populations and compared with the integrated truth."""
+- calibrate: the velocity sweep (k = -K..K) gives the measured speed(k) table
+  and the weighted fit's degrees per second per connection, both written into
+  the placement's `velocity` section with the mismatch seed they were measured on;
+- tracking: a velocity trace v(t) becomes a schedule k(t) (chip_encoding.py:
+  sigma-delta dithering on the table, or rounding v / gain), updated every host
+  period; the angle is decoded by PVA over populations and compared with the
+  truth (a CSV) or the integrated velocity."""
 from __future__ import annotations
 
 import copy
@@ -19,9 +21,8 @@ import numpy as np
 from ..analysis.metrics import error_summary
 from ..errors import InputError
 from ..fileio import write_json
-from .chip_protocols import ChipSession, acceleration, drift, translation, velocity_sweep
-
-HOST_PERIOD_S = 0.05   # how often the host rewrites velocity CAM slots
+from .chip_encoding import k_schedule_dither, k_schedule_round
+from .chip_protocols import ChipSession, acceleration, drift, sweep_speeds, translation, velocity_sweep
 
 
 @dataclass
@@ -104,60 +105,80 @@ def protocol_lines(name: str, result: dict) -> list[str]:
     return lines
 
 
-def calibrate(session: ChipSession, repetitions: int = 3, progress=None) -> tuple[dict, dict]:
-    """(calibrated placement, sweep result): deg/s per connection from the weighted fit
-    where the bump moves (all k if it never stops), written into `velocity`."""
-    sweep = velocity_sweep(session, repetitions=repetitions, progress=progress)
+def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populations=None) -> tuple[dict, dict]:
+    """(calibrated placement, sweep result): the speed(k) table for k = -K..K and the
+    deg/s per connection of the weighted fit where the bump moves (all k if it never
+    stops), written into `velocity` with the mismatch seed of this chip."""
+    sweep = velocity_sweep(session, repetitions=repetitions, progress=progress, populations=populations)
+    negative = sweep_speeds(session, range(-session.max_k, 0), repetitions, progress, sweep["cued_populations"])
+    table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"]}
+    table.update({k: float(np.mean(v)) for k, v in negative.items()})
     fit = sweep["weighted_fit_moving"] or dict(sweep["weighted_fit"], ks=[x["k"] for x in sweep["per_k"]])
     placement = copy.deepcopy(session.placement)
     placement["velocity"]["deg_per_s_per_connection"] = fit["slope_deg_s_per_connection"]
+    placement["velocity"]["speed_table_deg_s"] = {str(k): round(table[k], 4) for k in sorted(table)}
     placement["velocity"]["calibration"] = {
-        "method": "velocity-sweep, inverse-variance weighted line fit", "ks": fit["ks"],
+        "method": "velocity-sweep k = -K..K: mean speed per k (speed_table_deg_s) and the inverse-variance "
+                  "weighted line fit where the bump moves", "ks": fit["ks"],
         "intercept_deg_s": fit["intercept_deg_s"], "r_squared": fit["r_squared"],
-        "repetitions_per_population": repetitions, "mismatch_seed": session.mismatch_seed,
-        "onset_k": fit["ks"][0],
+        "repetitions_per_population": repetitions, "cued_populations": sweep["cued_populations"],
+        "mismatch_seed": session.mismatch_seed, "onset_k": fit["ks"][0],
     }
     return placement, sweep
 
 
-def k_schedule(velocity_rad_s: np.ndarray, step_s: float, deg_per_s_per_connection: float, max_k: int,
-               start_s: float, host_period_s: float = HOST_PERIOD_S) -> list[tuple[float, int]]:
-    """The host's k(t): v averaged over each host period, divided by the calibrated gain."""
-    if not deg_per_s_per_connection or not math.isfinite(deg_per_s_per_connection):
-        raise InputError("the placement has no velocity calibration: run `ringc calibrate SPEC --target dynapse1` first")
-    per = max(1, int(round(host_period_s / step_s)))
-    steps, last = [], 0
-    for i in range(0, len(velocity_rad_s), per):
-        t = i * step_s
-        if t < start_s:
-            continue
-        v_deg = math.degrees(float(np.mean(velocity_rad_s[i:i + per])))
-        k = int(np.clip(round(v_deg / deg_per_s_per_connection), -max_k, max_k))
-        if k != last:
-            steps.append((t, k))
-            last = k
-    return steps
+def calibration_hint(origin: str) -> str:
+    """A command that calibrates what was run, as it can be typed."""
+    import shlex
+
+    if origin.endswith(".json"):
+        return f"ringc calibrate --placement {shlex.quote(origin)}"
+    return (f"ringc calibrate {shlex.quote(origin)} --target dynapse1 -o cal/` and then "
+            f"`ringc run --target dynapse1 --placement cal/placement.json ...")
+
+
+def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "dither",
+               origin: str = "PLACEMENT") -> list[tuple[float, int]]:
+    """The host's k(t) for a velocity Signal (chip_encoding.py)."""
+    record = session.placement["velocity"]
+    table = record.get("speed_table_deg_s")
+    if encoding == "dither" and table:
+        return k_schedule_dither(velocity.values, velocity.step_s, {int(k): v for k, v in table.items()}, start_s)
+    gain = record.get("deg_per_s_per_connection")
+    if not gain or not math.isfinite(gain):
+        raise InputError(f"the placement has no velocity calibration: run `{calibration_hint(origin)}` first")
+    return k_schedule_round(velocity.values, velocity.step_s, gain, session.max_k, start_s)
+
+
+def calibration_warning(session: ChipSession) -> str | None:
+    """A note when the calibration was measured on another chip (mismatch seed) than this run's."""
+    measured = session.placement["velocity"].get("calibration", {}).get("mismatch_seed")
+    if measured is not None and measured != session.mismatch_seed:
+        return (f"note: the velocity calibration was measured on mismatch seed {measured}, this run uses "
+                f"{session.mismatch_seed}: another chip; recalibrate with --mismatch-seed {session.mismatch_seed}")
+    return None
 
 
 def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: float, truth=None,
-          cue_s: float | None = None) -> dict:
+          cue_s: float | None = None, encoding: str = "dither", origin: str = "PLACEMENT", seed: int = 0) -> dict:
     """Run the calibrated chip on a velocity Signal; decode; errors vs truth (after the cue)."""
     from ..trajectories.signals import integrate_angle
 
     cue_s = session.record["cue_duration_s"] if cue_s is None else cue_s
     cue_population = int(np.argmin(np.abs(np.angle(np.exp(1j * (session.angles - cue_angle_rad))))))
-    steps = k_schedule(velocity.values, velocity.step_s, session.placement["velocity"]["deg_per_s_per_connection"],
-                       session.max_k, cue_s)
-    run, trace = session.run(duration_s, cue_population, k_steps=steps, cue_s=cue_s)
+    steps = k_schedule(session, velocity, cue_s, encoding, origin)
+    run, trace = session.run(duration_s, cue_population, k_steps=steps, cue_s=cue_s, seed=seed)
     keep = trace.time_s >= cue_s
     t = trace.time_s[keep]
     true = truth.at(t) if truth is not None else integrate_angle(float(session.angles[cue_population]), velocity, t)
     errors = error_summary(trace.angle_rad[keep], true).as_degrees()
     return {"duration_s": duration_s, "spikes": int(len(run.events)), "k_changes": len(steps),
-            "errors": errors, "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps}
+            "encoding": encoding if session.placement["velocity"].get("speed_table_deg_s") else "round",
+            "mismatch_seed": session.mismatch_seed, "errors": errors, "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps}
 
 
-def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, truth_path, duration_s) -> dict:
+def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, truth_path, duration_s,
+                encoding: str = "dither") -> dict:
     """track() with the velocity from a CSV (or the spec), the truth from a CSV (or integrated)."""
     from ..trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
     from .tracking import read_truth
@@ -171,7 +192,8 @@ def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, 
     velocity = (hold_on_grid(*read_velocity_csv(velocity_path), duration_s) if velocity_path
                 else velocity_signal(spec, spec_path, duration_s))
     cue_angle = spec.cue.angle if spec else math.radians(session.record["cue_angle_deg"])
-    return track(session, velocity, duration_s, cue_angle, read_truth(truth_path) if truth_path else None)
+    return track(session, velocity, duration_s, cue_angle, read_truth(truth_path) if truth_path else None,
+                 encoding=encoding, origin=loaded.origin)
 
 
 def tracking_lines(session: ChipSession, result: dict) -> list[str]:
@@ -181,6 +203,24 @@ def tracking_lines(session: ChipSession, result: dict) -> list[str]:
             f"  error vs truth: MAE {e['mae_deg']:.2f} deg, RMSE {e['rmse_deg']:.2f} deg, max {e['max_deg']:.2f} deg"]
 
 
-def write_tracking(result: dict, out_dir: Path) -> Path:
+def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool = False) -> list[Path]:
+    """tracking.json (summary), spikes.npz (samna-like events), decoded.csv (PVA trace and truth),
+    and with plot, tracking.png (raster, decoded vs truth)."""
+    from ..fileio import write_npz
+    from ..trajectories.csv import write_columns
+
     out_dir.mkdir(parents=True, exist_ok=True)
-    return write_json(out_dir / "tracking.json", public(result))
+    run, trace = result["_run"], result["_trace"]
+    t_true, true = result["_truth"]
+    paths = [write_json(out_dir / "tracking.json", public(result)),
+             write_npz(out_dir / "spikes.npz", events=run.events, time_s=run.time_s,
+                       population=session.population[run.neuron_index],
+                       k_steps=np.array(result["_steps"], dtype=float).reshape(-1, 2)),
+             write_columns(out_dir / "decoded.csv", {
+                 "time": ("s", trace.time_s), "decoded": ("deg", np.degrees(trace.angle_rad)),
+                 "truth": ("deg", np.degrees(np.interp(trace.time_s, t_true, true)))})]
+    if plot:
+        from ..analysis import chip_plots
+
+        paths.append(chip_plots.plot_tracking(out_dir / "tracking.png", result, session))
+    return paths

@@ -1,0 +1,188 @@
+"""`ringc tune SPEC --target dynapse1`: search the chip mapping that integrates
+velocity best on the emulator, within the chip's limits.
+
+Search space (why each axis is in it):
+- populations x neurons per population: the paper's 10 x 4 hops between 36 deg
+  lattice sites; finer rings (a core holds 255 neurons) remove the lattice, while
+  frozen mismatch pins what the lattice does not;
+- velocity.reach: connections dealt over the whole sin kernel land 90 deg ahead of
+  the bump, on neurons it inhibits below threshold, and do nothing until the
+  flank is reached (the onset at k = 4 of the paper's mapping); a reach of about
+  the bump's half-width puts every connection on a flank;
+- velocity.weight: one connection's size sets the speed step per connection;
+- max_connections K: more, lighter connections give finer steps but take CAM
+  entries from the kernel.
+Every candidate is compiled (it must pass the DRC), calibrated on the emulator
+(speed(k) table, k = -K..K) and then tracks neck trajectories with the
+dithering host encoding; fitness is the mean MAE. Tuning uses its own mismatch
+seed and trajectory seeds (TUNE_*); `ringc tune` then reports the winner on
+held-out ones (REPORT_*)."""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+TUNE_MISMATCH_SEEDS = (100,)
+TUNE_TRAJECTORY_SEEDS = (1000, 1001)
+REPORT_MISMATCH_SEEDS = (1, 2, 3, 4, 5)
+REPORT_TRAJECTORY_SEEDS = tuple(range(10))
+CALIBRATION_POSITIONS = 3      # cued populations per k while tuning (10 in `ringc calibrate`)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    populations: int
+    neurons_per_population: int
+    reach_deg: float | None
+    weight: float
+    max_connections: int
+
+    def label(self) -> str:
+        reach = "sin" if self.reach_deg is None else f"{self.reach_deg:g}deg"
+        return (f"{self.populations}x{self.neurons_per_population} reach {reach} weight {self.weight:g} "
+                f"K {self.max_connections}")
+
+
+def candidates() -> list[Candidate]:
+    """The paper's mapping first (the baseline), then flank-reaching connections on the
+    paper's lattice and on finer rings, coarse steps first so a short budget sees each axis."""
+    out = [Candidate(10, 4, None, 1.0, 8)]
+    for weight, k in ((1.0, 8), (0.5, 12), (0.5, 8), (1.0, 12)):
+        for pops, m in ((10, 4), (120, 1), (60, 2)):
+            out.append(Candidate(pops, m, 36.0 if pops == 10 else 30.0, weight, k))
+    return out
+
+
+def apply(spec, candidate: Candidate):
+    """The spec with the candidate's mapping (and the Brian2 view of the same neuron count)."""
+    d1 = spec.targets.dynapse1
+    velocity = d1.velocity.model_copy(update={
+        "max_connections": candidate.max_connections, "weight": candidate.weight,
+        "reach": None if candidate.reach_deg is None else math.radians(candidate.reach_deg)})
+    d1 = d1.model_copy(update={"populations": candidate.populations,
+                               "neurons_per_population": candidate.neurons_per_population, "velocity": velocity})
+    ring = spec.ring.model_copy(update={"neurons": candidate.populations * candidate.neurons_per_population})
+    return spec.model_copy(update={"ring": ring, "targets": spec.targets.model_copy(update={"dynapse1": d1})})
+
+
+def trajectories(seeds, regime: str = "limited", duration_s: float = 12.0):
+    from ..trajectories.neck import neck_trajectory
+
+    return [neck_trajectory(regime, duration_s, s) for s in seeds]
+
+
+def track_trajectory(session, traj, seed: int = 0) -> float:
+    """MAE (deg) of the calibrated chip on one neck trajectory (target-velocity commands)."""
+    from ..trajectories.signals import Signal, hold_on_grid
+    from .chip_runs import track
+
+    velocity = hold_on_grid(traj.time_s, traj.command_rad_s, traj.duration_s)
+    truth = Signal(traj.time_s[1] - traj.time_s[0], traj.angle_rad)
+    result = track(session, velocity, traj.duration_s, float(traj.angle_rad[0]), truth, seed=seed)
+    return result["errors"]["mae_deg"]
+
+
+def evaluate(spec, board, mismatch_seeds, trajs, repetitions: int = 1, positions: int = CALIBRATION_POSITIONS,
+             progress=None) -> dict:
+    """Compile, calibrate per mismatch seed, track every trajectory: the candidate's record."""
+    from ..backends.dynapse1 import compile_placement
+    from .chip_protocols import ChipSession
+
+    compiled = compile_placement(spec, board)
+    if not compiled.fits:
+        return {"fits": False, "error": compiled.errors[0].line()}
+    per_seed = []
+    for mseed in mismatch_seeds:
+        session = ChipSession(compiled.placement, board, mseed)
+        calibrated, sweep = _calibrate(session, repetitions, positions)
+        session = ChipSession(calibrated, board, mseed)
+        maes = [track_trajectory(session, t, seed=i) for i, t in enumerate(trajs)]
+        per_seed.append({"mismatch_seed": mseed, "mae_deg": maes,
+                         "speed_table_deg_s": calibrated["velocity"]["speed_table_deg_s"],
+                         "weighted_fit_all_k": sweep["weighted_fit"]})
+        if progress:
+            progress()
+    all_mae = [m for s in per_seed for m in s["mae_deg"]]
+    return {"fits": True, "mean_mae_deg": float(np.mean(all_mae)), "per_seed": per_seed,
+            "placement": compiled.placement}
+
+
+def _calibrate(session, repetitions, positions):
+    from .chip_protocols import cued_populations
+    from .chip_runs import calibrate
+
+    return calibrate(session, repetitions=repetitions, populations=cued_populations(session, positions))
+
+
+def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None = None,
+           trajectory_s: float = 12.0) -> dict:
+    """Evaluate candidates in order until the budget is spent; the best (lowest MAE) wins."""
+    start = time.monotonic()
+    trajs = trajectories(TUNE_TRAJECTORY_SEEDS, duration_s=trajectory_s)
+    tried = []
+    pool = candidates() if pool is None else pool
+    for i, cand in enumerate(pool, start=1):
+        if tried and time.monotonic() - start > budget_s:
+            log(f"budget of {budget_s / 60:.1f} min spent after {len(tried)} candidates")
+            break
+        t0 = time.monotonic()
+        record = evaluate(apply(spec, cand), board, TUNE_MISMATCH_SEEDS, trajs)
+        placement = record.pop("placement", None)
+        tried.append({"candidate": asdict(cand), "label": cand.label(), **record,
+                      "seconds": round(time.monotonic() - t0, 1)})
+        tried[-1]["_placement"] = placement
+        score = f"MAE {record['mean_mae_deg']:.2f} deg" if record["fits"] else f"does not fit: {record['error']}"
+        log(f"[{i}/{len(pool)}] {cand.label()}: {score} ({tried[-1]['seconds']:g} s)")
+    fitting = [t for t in tried if t["fits"]]
+    if not fitting:
+        raise InputError("no candidate mapping fits the board")
+    best = min(fitting, key=lambda t: t["mean_mae_deg"])
+    return {"best": best, "tried": tried, "elapsed_s": time.monotonic() - start, "trajectory_s": trajectory_s}
+
+
+def public_record(found: dict) -> dict:
+    """The search without placements (tune.json)."""
+    strip = lambda t: {k: v for k, v in t.items() if not k.startswith("_")}   # noqa: E731
+    return {"best": strip(found["best"]), "tried": [strip(t) for t in found["tried"]],
+            "elapsed_s": found["elapsed_s"], "tune_mismatch_seeds": list(TUNE_MISMATCH_SEEDS),
+            "tune_trajectory_seeds": list(TUNE_TRAJECTORY_SEEDS), "trajectory_s": found["trajectory_s"]}
+
+
+def tuned_yaml(spec, found: dict, origin: str) -> str:
+    """The winning spec with a header: what was searched, on which seeds, what each candidate scored."""
+    import yaml
+
+    best = found["best"]
+    lines = [f"# Tuned by `ringc tune {origin} --target dynapse1` in {found['elapsed_s'] / 60:.1f} min.",
+             "# Searched (populations x neurons, velocity.reach, velocity.weight, velocity.max_connections);",
+             f"# each candidate compiled, calibrated (speed(k), k = -K..K, {CALIBRATION_POSITIONS} cued populations) "
+             f"on mismatch seed(s) {list(TUNE_MISMATCH_SEEDS)},",
+             f"# then tracked neck trajectories (limited, seeds {list(TUNE_TRAJECTORY_SEEDS)}, "
+             f"{found['trajectory_s']:g} s) with the dithering host; MAE in deg:"]
+    for t in found["tried"]:
+        score = f"{t['mean_mae_deg']:.2f}" if t["fits"] else "does not fit"
+        lines.append(f"#   {t['label']}: {score}")
+    lines.append(f"# Best: {best['label']}. Report on held-out seeds: see README (DYNAP-SE1 tracking).")
+    body = yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
+    return "\n".join(lines) + "\n" + body
+
+
+def report_held_out(spec, board, mismatch_seeds=REPORT_MISMATCH_SEEDS, trajectory_seeds=REPORT_TRAJECTORY_SEEDS,
+                    regimes=("limited", "wide"), duration_s: float = 12.0, repetitions: int = 1,
+                    positions: int = CALIBRATION_POSITIONS) -> dict:
+    """The tuned mapping on held-out chips and trajectories: per regime, MAE per mismatch seed."""
+    out = {}
+    for regime in regimes:
+        trajs = trajectories(trajectory_seeds, regime, duration_s)
+        rec = evaluate(spec, board, mismatch_seeds, trajs, repetitions, positions,
+                       progress=lambda: print(".", end="", file=sys.stderr, flush=True))
+        out[regime] = [{"mismatch_seed": s["mismatch_seed"], "mean_mae_deg": float(np.mean(s["mae_deg"])),
+                        "sd_mae_deg": float(np.std(s["mae_deg"])), "trials": len(s["mae_deg"])}
+                       for s in rec["per_seed"]]
+    return out

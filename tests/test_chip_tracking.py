@@ -1,0 +1,88 @@
+"""Host-side velocity encoding, `ringc tune`, and the outputs of k(t) tracking on the emulator."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from helpers import RING40_SPEC
+from ringc.cli import main
+from ringc.experiments.chip_encoding import (HOST_PERIOD_S, k_schedule_dither, k_schedule_round,
+                                             monotone_table)
+from ringc.spec import load_spec
+
+TABLE = {-2: -300.0, -1: -100.0, 0: 0.4, 1: 100.0, 2: 300.0}
+
+
+def mean_commanded_speed(steps, table, start_s, stop_s):
+    """Time-average of the table speed of k(t) over [start, stop)."""
+    edges = [(start_s, 0)] + [(t, k) for t, k in steps] + [(stop_s, None)]
+    total = sum((b[0] - a[0]) * table[a[1]] for a, b in zip(edges, edges[1:]) if a[1] is not None)
+    return total / (stop_s - start_s)
+
+
+@pytest.mark.parametrize("v_deg_s", [30.0, 150.0, -220.0])
+def test_dithering_between_two_levels_gives_a_mean_speed_between_theirs(v_deg_s):
+    """A constant v between two calibrated levels: the host alternates them so that the mean
+    table speed matches v within 15 % (the sigma-delta's error is bounded by one period)."""
+    velocity = np.full(10_000, math.radians(v_deg_s))          # 10 s at 1 ms
+    steps = k_schedule_dither(velocity, 1e-3, TABLE, start_s=0.0)
+    table = dict(zip(*monotone_table(TABLE)))
+    levels = {k for _, k in steps}
+    assert len(levels) == 2 and all(np.sign(k) in (0, np.sign(v_deg_s)) for k in levels)
+    assert mean_commanded_speed(steps, table, 0.0, 10.0) == pytest.approx(v_deg_s, rel=0.15)
+
+
+def test_dithering_below_the_onset_alternates_stillness_and_the_first_moving_level():
+    table = {0: 0.0, 1: 0.0, 2: 0.3, 3: 450.0, 4: 600.0, -1: 0.0, -2: 0.0, -3: -450.0, -4: -600.0}
+    steps = k_schedule_dither(np.full(5000, math.radians(45.0)), 1e-3, table, start_s=0.0)
+    assert {k for _, k in steps} <= {0, 1, 2, 3}
+    assert mean_commanded_speed(steps, dict(zip(*monotone_table(table))), 0.0, 5.0) == pytest.approx(45, rel=0.15)
+    # rounding v / gain at 150 deg/s per connection would never leave k = 0
+    assert k_schedule_round(np.full(5000, math.radians(45.0)), 1e-3, 150.0, 4, 0.0) == []
+
+
+def test_a_table_is_made_monotone_and_zero_at_k_zero():
+    ks, speeds = monotone_table({-1: 5.0, 0: 3.0, 1: 50.0, 2: 40.0, 3: 120.0})
+    assert list(ks) == [-1, 0, 1, 2, 3] and list(speeds) == [0.0, 0.0, 50.0, 50.0, 120.0]
+    assert HOST_PERIOD_S == pytest.approx(0.05)
+
+
+def test_tune_with_a_tiny_budget_writes_a_spec_that_compiles(tmp_path, capsys):
+    """One candidate (the budget is spent after the first): the paper's mapping, scored, written."""
+    assert main(["tune", str(RING40_SPEC), "--target", "dynapse1", "--budget", "0.001", "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "[1/" in out and "MAE" in out and "budget" in out
+    tuned = tmp_path / "dynapse1_ring40.tuned.yaml"
+    header = tuned.read_text().splitlines()[0]
+    assert header.startswith("# Tuned by `ringc tune")
+    assert load_spec(tuned).targets.dynapse1.populations == 10
+    record = json.loads((tmp_path / "tune.json").read_text())
+    assert record["tried"][0]["fits"] and record["tried"][0]["mean_mae_deg"] > 0
+    assert main(["check", str(tuned), "--target", "dynapse1"]) == 0
+
+
+def test_tracking_writes_spikes_trace_plot_and_warns_about_another_chip(tmp_path, capsys):
+    chip = tmp_path / "chip"
+    assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)]) == 0
+    placement = json.loads((chip / "placement.json").read_text())
+    placement_path = chip / "placement.json"
+    assert main(["calibrate", "--placement", str(placement_path), "--repetitions", "1", "--seed", "1"]) == 0
+    placement = json.loads(placement_path.read_text())
+    assert placement["velocity"]["calibration"]["mismatch_seed"] == 1
+    assert set(placement["velocity"]["speed_table_deg_s"]) == {str(k) for k in range(-8, 9)}
+    velocity = tmp_path / "v.csv"
+    velocity.write_text("time [s],velocity [deg/s]\n0,0\n1.5,300\n2.5,0\n")
+    capsys.readouterr()
+    out = tmp_path / "track"
+    assert main(["run", "--target", "dynapse1", "--placement", str(placement_path), "--velocity", str(velocity),
+                 "--duration", "3", "--seed", "2", "-o", str(out), "--plot"]) == 0
+    captured = capsys.readouterr()
+    assert "measured on mismatch seed 1, this run uses 2" in captured.err
+    for name in ("tracking.json", "spikes.npz", "decoded.csv", "tracking.png"):
+        assert (out / name).stat().st_size > 0
+    spikes = np.load(out / "spikes.npz")
+    assert len(spikes["events"]) == json.loads((out / "tracking.json").read_text())["spikes"] > 0
+    assert (out / "decoded.csv").read_text().startswith("time [s],decoded [deg],truth [deg]")
