@@ -9,6 +9,11 @@
    velocity (through the origin, so gain 1 minimises sum((speed - v)^2)),
    measured at velocities spanning the range the trajectories use; the bump
    speed comes from a line fit to the unwrapped PVA trace.
+3. The transfer curve, not only its slope: bump speed measured at network inputs
+   from 0.05 to 2.5 rad/s (constant-velocity runs, so no evaluation trajectory is
+   used), made monotone, mirrored for v < 0 (the kernel is antisymmetric), and
+   inverted into `kernel.velocity_map`: the network is fed input(v), so the dead
+   zone near v = 0 and the residual gain error are precompensated.
 (The bump-quality runs are 1.5 s at v = 0 after the cue.)
 The calibrated spec is written with a header saying what was fitted, on what
 and with which residual."""
@@ -112,11 +117,38 @@ def refine_g_sin(spec, velocities_rad_s, tolerance: float = 0.02, max_steps: int
     return {"start": history[0], "best": best, "steps": history}
 
 
+MAP_INPUTS_RAD_S = (0.05, 0.1, 0.175, 0.25, 0.35, 0.5, 0.7, 1.0, 1.4, 1.75, 2.5)
+"""Network inputs at which the transfer curve is measured (dense near 0, where the dead zone is)."""
+
+
+def transfer_curve(spec, inputs_rad_s=MAP_INPUTS_RAD_S, duration_s: float = 3.0) -> list[float]:
+    """Bump speed (rad/s) at each constant network input, no precompensation."""
+    plain = spec.model_copy(update={"kernel": spec.kernel.model_copy(update={"velocity_map": None})})
+    return velocity_gain(plain, inputs_rad_s, duration_s)[2]
+
+
+def velocity_map(inputs_rad_s, speeds_rad_s) -> dict:
+    """The inverse of the measured curve as a spec velocity map: joint (= wanted bump) velocity ->
+    input. Speeds are made increasing (a running maximum; points that add nothing are dropped)
+    and mirrored for negative velocities."""
+    joint, given, top = [], [], 0.0
+    for v, speed in sorted(zip(inputs_rad_s, speeds_rad_s)):
+        if speed > top + 1e-4:
+            joint.append(float(speed))
+            given.append(float(v))
+            top = speed
+    if not joint:
+        raise ValueError("the bump did not move at any calibration input")
+    return {"joint_rad_s": [-x for x in joint[::-1]] + [0.0] + joint,
+            "input_rad_s": [-x for x in given[::-1]] + [0.0] + given}
+
+
 NECK_VELOCITIES_RAD_S = (0.35, 0.7, 1.05, 1.4, 1.75, -1.05)
 """The neck trajectories' command range: 20-100 deg/s, both directions."""
 
 
-def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, progress=None) -> tuple[object, dict]:
+def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, progress=None,
+                   transfer: bool = True) -> tuple[object, dict]:
     """(calibrated Spec, report). Measurements run on the ring without joint limits (the
     kernel is the same; limits only attenuate near them, and a 3 s sweep would reach them);
     the fitted gains go back into the spec as given."""
@@ -127,9 +159,16 @@ def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, prog
         report["grid"] = {"points": [p.__dict__ for p in points], "best": best.__dict__}
         spec = spec.model_copy(update={"kernel": spec.kernel.model_copy(update={"g_inh": best.g_inh,
                                                                                  "g_cos": best.g_cos})})
+    spec = spec.model_copy(update={"kernel": spec.kernel.model_copy(update={"velocity_map": None})})
     refined = refine_g_sin(spec, velocities_rad_s, progress=progress)
     report["g_sin"] = refined
     kernel = spec.kernel.model_copy(update={"g_sin": refined["best"]["g_sin"]})
+    if transfer:
+        speeds = transfer_curve(spec.model_copy(update={"kernel": kernel}))
+        report["transfer"] = {"inputs_rad_s": list(MAP_INPUTS_RAD_S), "speeds_rad_s": speeds}
+        from ..spec.models import VelocityMap
+
+        kernel = kernel.model_copy(update={"velocity_map": VelocityMap(**velocity_map(MAP_INPUTS_RAD_S, speeds))})
     return original.model_copy(update={"kernel": kernel}), report
 
 
@@ -145,5 +184,10 @@ def calibrated_yaml(spec, report: dict, origin: str) -> str:
         b = report["grid"]["best"]
         lines.append(f"#   (g_inh, g_cos) = ({b['g_inh']:.4g}, {b['g_cos']:.4g}) from a 3x3 grid: stable bump, peak "
                      f"{b['peak_rate_hz']:.0f} Hz nearest 100 Hz, {b['width_neurons']} neurons above half-peak.")
+    if "transfer" in report:
+        t = report["transfer"]
+        pairs = ", ".join(f"{v:g}->{sp:.3f}" for v, sp in zip(t["inputs_rad_s"], t["speeds_rad_s"]))
+        lines.append("#   kernel.velocity_map: the inverse of the bump speed measured at constant inputs (rad/s,")
+        lines.append(f"#   input->speed, 3 s each, mirrored for v < 0): {pairs}.")
     body = yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
     return "\n".join(lines) + "\n" + body

@@ -21,6 +21,7 @@ import numpy as np
 from scipy import stats
 
 from ..spec import Spec, load_spec
+from ..spec.models import VelocityMap
 from ..trajectories.neck import PHASES, NeckTrajectory, neck_trajectory, numpy_neck
 
 NECK_SPEC = "icub_neck_yaw.yaml"
@@ -167,26 +168,32 @@ def neck(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec |
     return out
 
 
-def _g_sin_for(spec: Spec) -> dict:
-    """g_sin refined for this spec (worker entry point for size(calibrate_each=True))."""
-    from .calibration import NECK_VELOCITIES_RAD_S, refine_g_sin
+def _calibration_for(spec: Spec) -> dict:
+    """g_sin refined for this spec and its velocity map (worker entry point for
+    size(calibrate_each=True)): calibrate_spec without the (g_inh, g_cos) grid."""
+    from .calibration import calibrate_spec
 
-    return refine_g_sin(unbounded(spec), NECK_VELOCITIES_RAD_S)["best"]
+    calibrated, report = calibrate_spec(spec, grid=False)
+    vmap = calibrated.kernel.velocity_map
+    return {**report["g_sin"]["best"], "velocity_map": vmap.model_dump() if vmap else None}
 
 
 def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
          regime: str = "wide", spec: Spec | None = None, source: str = "auto", workers: int | None = None,
          calibrate_each: bool = False) -> dict:
-    """calibrate_each: refine g_sin for every N first (otherwise every N uses the spec's g_sin)."""
+    """calibrate_each: refine g_sin and measure the velocity map for every N first (otherwise
+    every N uses the spec's g_sin and map)."""
     base = spec or bundled_spec(NECK_SPEC)
     trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
     specs = {n: base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": n})}) for n in sizes}
     calibration = {}
     if calibrate_each:
         with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, mp_context=get_context("fork")) as pool:
-            calibration = dict(zip(sizes, pool.map(_g_sin_for, [specs[n] for n in sizes])))
-        specs = {n: s.model_copy(update={"kernel": s.kernel.model_copy(update={"g_sin": calibration[n]["g_sin"]})})
-                 for n, s in specs.items()}
+            calibration = dict(zip(sizes, pool.map(_calibration_for, [specs[n] for n in sizes])))
+        specs = {n: s.model_copy(update={"kernel": s.kernel.model_copy(update={
+            "g_sin": calibration[n]["g_sin"],
+            "velocity_map": VelocityMap(**calibration[n]["velocity_map"]) if calibration[n]["velocity_map"] else None})})
+            for n, s in specs.items()}
     jobs = [Trial(specs[n], tr) for n in sizes for tr in trajs]
     results = run_trials(jobs, workers, "size")
     per = {n: results[i * trials:(i + 1) * trials] for i, n in enumerate(sizes)}

@@ -51,8 +51,11 @@ def lower(spec: Spec) -> nx.DiGraph:
                 amplitude=cue.amplitude, width_rad=cue.width)
     ir.add_edge(f"{ring}.cue", ring, kind="current",
                 current=cue_current(angles, cue.angle, cue.amplitude, cue.width))
+    vmap = spec.kernel.velocity_map
     ir.add_node(f"{ring}.velocity", kind="velocity", unit="rad/s",
-                source=spec.velocity.model_dump(mode="json"))
+                source=spec.velocity.model_dump(mode="json"),
+                precompensation=None if vmap is None else {"joint_rad_s": list(vmap.joint_rad_s),
+                                                           "input_rad_s": list(vmap.input_rad_s)})
     scale = spec.kernel.charge_per_spike / neuron.tau_syn * (1.0 / n if spec.kernel.normalisation == "1/N" else 1.0)
     ir.add_edge(ring, ring, kind="recurrent", modulator=f"{ring}.velocity",
                 g_inh=spec.kernel.g_inh, g_cos=spec.kernel.g_cos, g_sin=spec.kernel.g_sin,

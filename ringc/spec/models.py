@@ -6,6 +6,8 @@ verified LIF set of `shared/reference/ring-models.md` section 4.1."""
 from __future__ import annotations
 
 import math
+
+import numpy as np
 from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -49,6 +51,29 @@ class Ring(Strict):
     neuron: Neuron = Neuron()
 
 
+class VelocityMap(Strict):
+    """Velocity precompensation (written by `ringc calibrate`): the network is fed
+    input(v), interpolated in this table, instead of the joint velocity v, so that the
+    bump's measured speed-vs-input curve (dead zone near 0, gain error) is inverted.
+    Beyond the table's ends the last point's ratio input/joint continues."""
+
+    joint_rad_s: list[float] = Field(min_length=2, description="bump (= joint) velocities, increasing, rad/s")
+    input_rad_s: list[float] = Field(min_length=2, description="the network input that gives each, rad/s")
+
+    @model_validator(mode="after")
+    def _monotone(self) -> "VelocityMap":
+        joint, given = np.asarray(self.joint_rad_s), np.asarray(self.input_rad_s)
+        if joint.shape != given.shape:
+            raise ValueError(f"joint_rad_s and input_rad_s must have the same length (got {joint.size} and {given.size})")
+        if not (np.all(np.isfinite(joint)) and np.all(np.isfinite(given))):
+            raise ValueError("velocity map values must be finite")
+        if np.any(np.diff(joint) <= 0) or np.any(np.diff(given) < 0):
+            raise ValueError("joint_rad_s must increase and input_rad_s must not decrease")
+        if joint[0] * joint[-1] >= 0:
+            raise ValueError("the velocity map must span both directions (joint_rad_s from < 0 to > 0)")
+        return self
+
+
 class Kernel(Strict):
     """W_sym = g_inh + g_cos cos(dtheta), W_asym = g_sin sin(dtheta), dtheta = theta_post - theta_pre."""
 
@@ -58,6 +83,7 @@ class Kernel(Strict):
     normalisation: Literal["1/N", "none"] = Field("1/N", description="weights divided by N as in Noorman et al. 2024")
     charge_per_spike: Time = Field(
         0.020, gt=0.0, description="kappa: each spike adds (kappa / tau_syn) * W / N to I_syn (ring-models 4.1)")
+    velocity_map: VelocityMap | None = Field(None, description="velocity precompensation (ringc calibrate)")
 
 
 class Attenuation(Strict):

@@ -37,4 +37,8 @@ def network_inputs(ir: nx.DiGraph) -> tuple[dict, dict]:
         "W_asym_pos": np.asarray(edge["W_asym_pos"], dtype=float),
         "W_asym_neg": np.asarray(edge["W_asym_neg"], dtype=float),
     }
+    vmap = ir.nodes[f"{ring}.velocity"].get("precompensation")
+    if vmap:
+        arrays["velocity_map_joint_rad_s"] = np.asarray(vmap["joint_rad_s"], dtype=float)
+        arrays["velocity_map_input_rad_s"] = np.asarray(vmap["input_rad_s"], dtype=float)
     return params, arrays

@@ -12,6 +12,9 @@ Model (threshold units, ring-models section 4.1):
     I_syn += spike_scale * (W_sym + v+(t) W_asym_pos + v-(t) W_asym_neg)[post, pre]
 with v+ = max(v, 0), v- = min(v, 0) the joint velocity in rad/s and
 spike_scale = kappa / tau_syn / N. Brian2's i is presynaptic, j postsynaptic.
+With a velocity map (arrays velocity_map_joint_rad_s / velocity_map_input_rad_s,
+measured by `ringc calibrate`), v is replaced by the input interpolated at v
+(precompensate): the bump's speed-vs-input curve is inverted.
 """
 import numpy as np
 import brian2 as b2
@@ -34,10 +37,25 @@ w_asym_neg : 1 (constant)
 ON_PRE = "I_syn_post += spike_scale*(w_sym + velocity_pos(t)*w_asym_pos + velocity_neg(t)*w_asym_neg)"
 
 
+def precompensate(velocity_rad_per_s, joint_rad_s=None, input_rad_s=None):
+    """The network input for joint velocities v: linear interpolation in the map, and beyond its
+    ends the end point's ratio input/joint (no map: v unchanged)."""
+    values = np.asarray(velocity_rad_per_s, dtype=float)
+    if joint_rad_s is None or len(joint_rad_s) == 0:
+        return values
+    joint, given = np.asarray(joint_rad_s, dtype=float), np.asarray(input_rad_s, dtype=float)
+    out = np.interp(values, joint, given)
+    high, low = values > joint[-1], values < joint[0]
+    out[high] = values[high] * given[-1] / joint[-1]
+    out[low] = values[low] * given[0] / joint[0]
+    return out
+
+
 class RingHandles:
     """What a user needs after building: the Network and the objects in it."""
 
-    def __init__(self, network, neurons, synapses, spikes, namespace, velocity_step_s):
+    def __init__(self, network, neurons, synapses, spikes, namespace, velocity_step_s, velocity_map=(None, None)):
+        self.velocity_map = velocity_map
         self.network = network
         self.neurons = neurons
         self.synapses = synapses
@@ -52,6 +70,7 @@ class RingHandles:
         values = np.asarray(velocity_rad_per_s, dtype=float)
         if values.ndim != 1 or values.size == 0:
             raise ValueError("velocity must be a non-empty 1-D array of rad/s samples")
+        values = precompensate(values, *self.velocity_map)
         self.namespace["velocity_pos"] = b2.TimedArray(np.maximum(values, 0.0), dt=step_s * b2.second)
         self.namespace["velocity_neg"] = b2.TimedArray(np.minimum(values, 0.0), dt=step_s * b2.second)
         self.velocity_step_s = step_s
@@ -62,7 +81,8 @@ def build_network(params, arrays, velocity_rad_per_s, velocity_step_s, name="rin
 
     params: n, tau_m_s, tau_syn_s, refractory_s, threshold, reset, noise_sigma,
             initial_v ('reset' | 'uniform'), spike_scale, cue_start_s, cue_stop_s, dt_s, seed
-    arrays: preferred_angle_rad, drive, cue_current [n]; W_sym, W_asym_pos, W_asym_neg [post, pre]
+    arrays: preferred_angle_rad, drive, cue_current [n]; W_sym, W_asym_pos, W_asym_neg [post, pre];
+            optional velocity_map_joint_rad_s, velocity_map_input_rad_s (precompensate)
     """
     n = int(params["n"])
     namespace = {
@@ -100,7 +120,8 @@ def build_network(params, arrays, velocity_rad_per_s, velocity_step_s, name="rin
     synapses.w_asym_neg = np.asarray(arrays["W_asym_neg"])[post, pre]
     spikes = b2.SpikeMonitor(neurons, name=f"{name}_spikes")
     network = b2.Network(neurons, synapses, spikes, name=f"{name}_network")
-    handles = RingHandles(network, neurons, synapses, spikes, namespace, velocity_step_s)
+    velocity_map = (arrays.get("velocity_map_joint_rad_s"), arrays.get("velocity_map_input_rad_s"))
+    handles = RingHandles(network, neurons, synapses, spikes, namespace, velocity_step_s, velocity_map)
     handles.set_velocity(velocity_rad_per_s, velocity_step_s)
     b2.seed(int(params["seed"]))
     return handles
