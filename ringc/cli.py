@@ -187,7 +187,7 @@ def _calibrate_brian2(args) -> int:
     from .spec import load_spec
 
     spec = load_spec(args.spec)
-    calibrated, report = calibrate_spec(spec, grid=not args.no_grid)
+    calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map)
     start, best = report["g_sin"]["start"], report["g_sin"]["best"]
     if "grid" in report:
         b = report["grid"]["best"]
@@ -332,6 +332,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "spec), dynapse1 or a board .yaml file (deg/s per velocity connection, writes the placement)")
     p.add_argument("--placement", type=Path, help="calibrate this placement.json (updated in place unless -o)")
     p.add_argument("--no-grid", action="store_true", help="brian2: refine g_sin only, keep g_inh and g_cos")
+    p.add_argument("--velocity-map", action="store_true", help="brian2: also measure the bump's speed-vs-input "
+                   "curve and write its inverse as kernel.velocity_map (precompensation)")
     p.add_argument("-o", "--output", type=Path, help="folder for the calibrated placement.json (default ringc-calibration)")
     p.add_argument("--repetitions", type=int, default=3, help="repetitions per population and k (default 3)")
     p.add_argument("--seed", type=int, help="mismatch seed (default: the spec's seed)")

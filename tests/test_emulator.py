@@ -160,7 +160,8 @@ def test_tracking_without_calibration_is_a_clear_input_error(tmp_path, capsys):
     velocity = tmp_path / "v.csv"
     velocity.write_text("time [s],velocity [deg/s]\n0,0\n1.5,20\n")
     assert main(["run", str(RING40_SPEC), "--target", "dynapse1", "--velocity", str(velocity), "--duration", "2"]) == 2
-    assert "ringc calibrate" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"ringc calibrate {RING40_SPEC} --target dynapse1 -o cal" in err and "--placement cal/placement.json" in err
 
 
 def test_run_and_calibrate_without_input_are_input_errors(capsys):

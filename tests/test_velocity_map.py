@@ -51,3 +51,14 @@ def test_a_doubling_map_is_the_plain_ring_at_twice_the_input_and_reaches_the_gen
     paths = emit_module(build_ir(doubled), velocity_signal(doubled), tmp_path, "test")
     weights = np.load(next(p for p in paths if p.suffix == ".npz"))
     assert list(weights["velocity_map_input_rad_s"]) == DOUBLE["input_rad_s"]
+
+
+def test_transfer_curve_rises_with_the_input_and_inverts_to_a_valid_map(paper_spec):
+    from ringc.experiments.calibration import transfer_curve
+
+    inputs = (0.5, 1.5)
+    speeds = transfer_curve(paper_spec, inputs, duration_s=1.5, cue_offsets=(0.0,))
+    assert 0.2 < speeds[0] < speeds[1]
+    table = VelocityMap(**velocity_map(inputs, speeds))
+    assert table.input_rad_s[-1] == 1.5 and table.joint_rad_s[-1] == pytest.approx(speeds[1])
+    assert velocity_map(inputs, [0.0, 0.0]) is None      # a bump that never moves: no map

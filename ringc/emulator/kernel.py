@@ -33,7 +33,7 @@ import numba
 import numpy as np
 
 AMPA, NMDA, GABA_A, GABA_B = 0, 1, 2, 3
-UNIT = 1.0 / 18446744073709551616.0   # 2**-64
+HALF_UNIT = 1.0 / 4294967296.0   # 2**-32
 
 
 @numba.njit(inline="always")
@@ -49,11 +49,13 @@ def _xorshift(state):
 
 @numba.njit(inline="always")
 def _normal(state):
-    """Approximately N(0, 1): the sum of four uniforms, centred and scaled (Irwin-Hall, var 4/12).
-    Four cheap draws cost less than one exact normal, and analog noise needs no exact tails."""
+    """Approximately N(0, 1): the sum of four uniforms, centred and scaled (Irwin-Hall, var 4/12),
+    the four taken as the 32-bit halves of two draws. Cheap draws cost less than one exact
+    normal, and analog noise needs no exact tails."""
     total = 0.0
-    for _ in range(4):
-        total += _xorshift(state) * UNIT
+    for _ in range(2):
+        x = _xorshift(state)
+        total += (x >> numba.uint64(32)) * HALF_UNIT + (x & numba.uint64(0xFFFFFFFF)) * HALF_UNIT
     return (total - 2.0) * 1.7320508075688772
 
 
@@ -62,25 +64,34 @@ def _log_drift(im, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm):
     """d ln(Imem)/dt of the standard DPI soma (module docstring); ishunt = GABA_A + adaptation."""
     ig = gain_ratio * itau
     ia = 0.0
-    if im > fb_th - 30.0 * fb_norm:   # below, the sigmoid is < 1e-13 of its gain
+    if im > fb_th - 14.0 * fb_norm:   # below, the sigmoid is < 1e-6 of its gain (< 1e-16 A here)
         ia = fb_gain / (1.0 + math.exp(-(im - fb_th) / fb_norm))
     drift = gain_ratio * (iin + ia - ishunt) - ig - (1.0 + (ishunt - ia) / itau) * im
     return drift / (tau * (im + ig))
 
 
 @numba.njit(inline="always")
+def _exp_small(y):
+    """exp(y) for |y| <= 0.1 to 5th order (relative error < 2e-9), cheaper than math.exp."""
+    return 1.0 + y * (1.0 + y * (0.5 + y * (0.16666666666666666 + y * (0.041666666666666664
+                                                                         + y * 0.008333333333333333))))
+
+
+@numba.njit(inline="always")
 def _soma_step(im, dt, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm):
     """One step of Imem in log space; split into sub-steps where ln(Imem) would change by
-    more than 0.1 (the fast exponential rise after a reset under strong input)."""
+    more than 0.1 and Imem comes near Ig (the end of the fast rise after a reset)."""
     y = dt * _log_drift(im, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm)
-    if -0.01 < y < 0.01:
-        return im * (1.0 + y * (1.0 + y * (0.5 + y * 0.16666666666666666)))
-    if -0.1 < y < 0.1:
-        return im * math.exp(y)
+    if -0.1 <= y <= 0.1:
+        return im * _exp_small(y)
+    grown = im * math.exp(y)
+    if y > 0.0 and grown < 0.05 * gain_ratio * itau:
+        return grown    # far below Ig the log-drift is constant, (Iin/Itau - 1)/tau: one step is exact
     n_sub = int(min(abs(y) / 0.1, 1000.0)) + 1
     h = dt / n_sub
     for _ in range(n_sub):
-        im *= math.exp(h * _log_drift(im, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm))
+        y_sub = h * _log_drift(im, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm)
+        im *= _exp_small(y_sub) if -0.1 <= y_sub <= 0.1 else math.exp(y_sub)
     return im
 
 
@@ -96,6 +107,9 @@ def run_segment(n_steps, first_step, dt, noise_seed, noise_A, imem, isyn, iahp, 
     rng = np.empty(1, dtype=np.uint64)
     rng[0] = numba.uint64(noise_seed) * numba.uint64(6364136223846793005) + numba.uint64(1442695040888963407)
     spiking = np.empty(n, dtype=np.int64)
+    noise_step = np.empty(n)
+    for i in range(n):
+        noise_step[i] = noise_A * math.sqrt(2.0 * dt / tau_mem[i])
     k_in = 0
     n_in = input_step.shape[0]
     for step in range(first_step, first_step + n_steps):
@@ -127,11 +141,14 @@ def run_segment(n_steps, first_step, dt, noise_seed, noise_A, imem, isyn, iahp, 
             iin = idc[i] + isyn[AMPA, i] + inmda - isyn[GABA_B, i]
             if iin < 0.0:
                 iin = 0.0
-            im = _soma_step(imem[i], dt, tau_mem[i], itau_mem[i], gain_ratio[i], iin, isyn[GABA_A, i] + iahp[i],
-                            fb_gain, fb_th, fb_norm)
-            imem[i] = im
+            ishunt = isyn[GABA_A, i] + iahp[i]
+            if iin == 0.0 and ishunt == 0.0 and imem[i] <= io:
+                imem[i] = io      # no input: the drift is -Ig - Imem < 0, Imem stays clipped at Io
+            else:
+                imem[i] = _soma_step(imem[i], dt, tau_mem[i], itau_mem[i], gain_ratio[i], iin, ishunt,
+                                     fb_gain, fb_th, fb_norm)
             if noise_A > 0.0:
-                imem[i] += noise_A * math.sqrt(2.0 * dt / tau_mem[i]) * _normal(rng)
+                imem[i] += noise_step[i] * _normal(rng)
             if imem[i] < io:
                 imem[i] = io
             if imem[i] > ispkthr[i]:

@@ -9,9 +9,9 @@
    velocity (through the origin, so gain 1 minimises sum((speed - v)^2)),
    measured at velocities spanning the range the trajectories use; the bump
    speed comes from a line fit to the unwrapped PVA trace.
-3. The transfer curve, not only its slope: bump speed measured at network inputs
+3. (`--velocity-map`) The transfer curve, not only its slope: bump speed measured at network inputs
    from 0.05 to 2.5 rad/s (constant-velocity runs, so no evaluation trajectory is
-   used), made monotone, mirrored for v < 0 (the kernel is antisymmetric), and
+   used; two cues half a neuron apart), made monotone, mirrored for v < 0 (the kernel is antisymmetric), and
    inverted into `kernel.velocity_map`: the network is fed input(v), so the dead
    zone near v = 0 and the residual gain error are precompensated.
 (The bump-quality runs are 1.5 s at v = 0 after the cue.)
@@ -121,16 +121,28 @@ MAP_INPUTS_RAD_S = (0.05, 0.1, 0.175, 0.25, 0.35, 0.5, 0.7, 1.0, 1.4, 1.75, 2.5)
 """Network inputs at which the transfer curve is measured (dense near 0, where the dead zone is)."""
 
 
-def transfer_curve(spec, inputs_rad_s=MAP_INPUTS_RAD_S, duration_s: float = 3.0) -> list[float]:
-    """Bump speed (rad/s) at each constant network input, no precompensation."""
+def transfer_curve(spec, inputs_rad_s=MAP_INPUTS_RAD_S, duration_s: float = 4.0,
+                   cue_offsets=(0.0, 0.5)) -> list[float]:
+    """Bump speed (rad/s) at each constant network input, no precompensation: the mean over
+    cues at CUE_DEG + offset x (one neuron's spacing), so the lattice phase averages out."""
     plain = spec.model_copy(update={"kernel": spec.kernel.model_copy(update={"velocity_map": None})})
-    return velocity_gain(plain, inputs_rad_s, duration_s)[2]
+    spacing_deg = 360.0 / spec.ring.neurons
+    per_cue = []
+    for offset in cue_offsets:
+        cue = plain.cue.model_copy(update={"angle": math.radians(CUE_DEG + offset * spacing_deg)})
+        shifted = plain.model_copy(update={"cue": cue})
+        speeds = []
+        for v in inputs_rad_s:
+            result, trace, settle = _run(shifted, duration_s, velocity=v)
+            speeds.append(bump_velocity(trace.time_s, trace.angle_rad, settle + 0.5, settle + duration_s).slope)
+        per_cue.append(speeds)
+    return [float(x) for x in np.mean(per_cue, axis=0)]
 
 
-def velocity_map(inputs_rad_s, speeds_rad_s) -> dict:
+def velocity_map(inputs_rad_s, speeds_rad_s) -> dict | None:
     """The inverse of the measured curve as a spec velocity map: joint (= wanted bump) velocity ->
     input. Speeds are made increasing (a running maximum; points that add nothing are dropped)
-    and mirrored for negative velocities."""
+    and mirrored for negative velocities. None if the bump never moved (nothing to invert)."""
     joint, given, top = [], [], 0.0
     for v, speed in sorted(zip(inputs_rad_s, speeds_rad_s)):
         if speed > top + 1e-4:
@@ -138,7 +150,7 @@ def velocity_map(inputs_rad_s, speeds_rad_s) -> dict:
             given.append(float(v))
             top = speed
     if not joint:
-        raise ValueError("the bump did not move at any calibration input")
+        return None
     return {"joint_rad_s": [-x for x in joint[::-1]] + [0.0] + joint,
             "input_rad_s": [-x for x in given[::-1]] + [0.0] + given}
 
@@ -148,7 +160,7 @@ NECK_VELOCITIES_RAD_S = (0.35, 0.7, 1.05, 1.4, 1.75, -1.05)
 
 
 def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, progress=None,
-                   transfer: bool = True) -> tuple[object, dict]:
+                   transfer: bool = False) -> tuple[object, dict]:
     """(calibrated Spec, report). Measurements run on the ring without joint limits (the
     kernel is the same; limits only attenuate near them, and a 3 s sweep would reach them);
     the fitted gains go back into the spec as given."""
@@ -168,7 +180,8 @@ def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, prog
         report["transfer"] = {"inputs_rad_s": list(MAP_INPUTS_RAD_S), "speeds_rad_s": speeds}
         from ..spec.models import VelocityMap
 
-        kernel = kernel.model_copy(update={"velocity_map": VelocityMap(**velocity_map(MAP_INPUTS_RAD_S, speeds))})
+        table = velocity_map(MAP_INPUTS_RAD_S, speeds)
+        kernel = kernel.model_copy(update={"velocity_map": VelocityMap(**table) if table else None})
     return original.model_copy(update={"kernel": kernel}), report
 
 
@@ -188,6 +201,6 @@ def calibrated_yaml(spec, report: dict, origin: str) -> str:
         t = report["transfer"]
         pairs = ", ".join(f"{v:g}->{sp:.3f}" for v, sp in zip(t["inputs_rad_s"], t["speeds_rad_s"]))
         lines.append("#   kernel.velocity_map: the inverse of the bump speed measured at constant inputs (rad/s,")
-        lines.append(f"#   input->speed, 3 s each, mirrored for v < 0): {pairs}.")
+        lines.append(f"#   input->speed, 4 s each, mean of 2 cues half a neuron apart, mirrored for v < 0): {pairs}.")
     body = yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
     return "\n".join(lines) + "\n" + body

@@ -128,13 +128,13 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
 
 
 def calibration_hint(origin: str) -> str:
-    """A command that calibrates what was run, as it can be typed."""
+    """What to type to calibrate what was run (commands that work as printed)."""
     import shlex
 
     if origin.endswith(".json"):
-        return f"ringc calibrate --placement {shlex.quote(origin)}"
-    return (f"ringc calibrate {shlex.quote(origin)} --target dynapse1 -o cal/` and then "
-            f"`ringc run --target dynapse1 --placement cal/placement.json ...")
+        return f"run `ringc calibrate --placement {shlex.quote(origin)}` first"
+    return (f"run `ringc calibrate {shlex.quote(origin)} --target dynapse1 -o cal` first, then give "
+            f"`--placement cal/placement.json` instead of the spec")
 
 
 def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "dither",
@@ -146,7 +146,7 @@ def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "
         return k_schedule_dither(velocity.values, velocity.step_s, {int(k): v for k, v in table.items()}, start_s)
     gain = record.get("deg_per_s_per_connection")
     if not gain or not math.isfinite(gain):
-        raise InputError(f"the placement has no velocity calibration: run `{calibration_hint(origin)}` first")
+        raise InputError(f"the placement has no velocity calibration: {calibration_hint(origin)}")
     return k_schedule_round(velocity.values, velocity.step_s, gain, session.max_k, start_s)
 
 

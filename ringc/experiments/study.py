@@ -173,7 +173,7 @@ def _calibration_for(spec: Spec) -> dict:
     size(calibrate_each=True)): calibrate_spec without the (g_inh, g_cos) grid."""
     from .calibration import calibrate_spec
 
-    calibrated, report = calibrate_spec(spec, grid=False)
+    calibrated, report = calibrate_spec(spec, grid=False, transfer=True)
     vmap = calibrated.kernel.velocity_map
     return {**report["g_sin"]["best"], "velocity_map": vmap.model_dump() if vmap else None}
 
