@@ -223,8 +223,10 @@ def cmd_tune(args) -> int:
     out = Path(args.output or "ringc-tune")
     out.mkdir(parents=True, exist_ok=True)
     print(f"best: {best['label']}: MAE {best['mean_mae_deg']:.2f} deg on the tuning set")
-    paths = [write_text(out / f"{spec.name}.tuned.yaml", chip_tune.tuned_yaml(tuned, found, str(args.spec))),
-             write_json(out / "tune.json", chip_tune.public_record(found))]
+    held_out = chip_tune.report_held_out(tuned, board, log=print) if args.report else None
+    record = dict(chip_tune.public_record(found), held_out=held_out)
+    paths = [write_text(out / f"{spec.name}.tuned.yaml", chip_tune.tuned_yaml(tuned, found, str(args.spec), held_out)),
+             write_json(out / "tune.json", record)]
     for path in paths:
         print(f"wrote {path}")
     return EXIT_OK
@@ -344,8 +346,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", type=Path)
     p.add_argument("--target", default="dynapse1", help="dynapse1 or a board .yaml file")
     p.add_argument("-o", "--output", type=Path, help="output folder (default ringc-tune)")
-    p.add_argument("--budget", type=float, default=15.0, help="minutes to spend (default 15); the candidate "
-                   "under way finishes")
+    p.add_argument("--budget", type=float, default=15.0, help="minutes to spend searching (default 15); the "
+                   "candidate under way finishes")
+    p.add_argument("--no-report", dest="report", action="store_false", help="skip the report on held-out chips "
+                   "(seeds 1-5) and trajectories (seeds 0-9), limited and wide: about 2 min for a 40-neuron ring")
     p.set_defaults(func=cmd_tune)
 
     p = sub.add_parser("experiment", help="the paper's simulation study: ring360, neck, size, rate")

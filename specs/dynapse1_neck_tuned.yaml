@@ -15,8 +15,11 @@
 #   10x4 reach 36deg weight 1 K 12: 54.38
 #   120x1 reach 30deg weight 1 K 12: 94.64
 #   60x2 reach 30deg weight 1 K 12: 88.66
-# Best: 10x4 reach 36deg weight 0.5 K 12. Report on held-out seeds: see README (DYNAP-SE1 tracking).
-# Shipped copy: name and description set by hand; everything else as ringc tune wrote it.
+# Best: 10x4 reach 36deg weight 0.5 K 12.
+# Held out (limited, trajectory seeds [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]): MAE per chip seed 1: 35.8, seed 2: 130.4, seed 3: 38.6, seed 4: 37.2, seed 5: 72.3 deg
+# Held out (wide, trajectory seeds [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]): MAE per chip seed 1: 60.3, seed 2: 110.0, seed 3: 47.4, seed 4: 50.8, seed 5: 77.7 deg
+# Shipped copy: name and description set by hand; the held-out lines come from chip_tune.report_held_out run
+# after the search (ringc tune now runs it itself unless --no-report); everything else as ringc tune wrote it.
 format: ringc.spec
 version: 1
 name: dynapse1_neck_tuned

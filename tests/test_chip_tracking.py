@@ -52,7 +52,8 @@ def test_a_table_is_made_monotone_and_zero_at_k_zero():
 
 def test_tune_with_a_tiny_budget_writes_a_spec_that_compiles(tmp_path, capsys):
     """One candidate (the budget is spent after the first): the paper's mapping, scored, written."""
-    assert main(["tune", str(RING40_SPEC), "--target", "dynapse1", "--budget", "0.001", "-o", str(tmp_path)]) == 0
+    assert main(["tune", str(RING40_SPEC), "--target", "dynapse1", "--budget", "0.001", "-o", str(tmp_path),
+                 "--no-report"]) == 0
     out = capsys.readouterr().out
     assert "[1/" in out and "MAE" in out and "budget" in out
     tuned = tmp_path / "dynapse1_ring40.tuned.yaml"
@@ -86,3 +87,13 @@ def test_tracking_writes_spikes_trace_plot_and_warns_about_another_chip(tmp_path
     spikes = np.load(out / "spikes.npz")
     assert len(spikes["events"]) == json.loads((out / "tracking.json").read_text())["spikes"] > 0
     assert (out / "decoded.csv").read_text().startswith("time [s],decoded [deg],truth [deg]")
+
+
+def test_held_out_report_calibrates_each_chip_and_scores_each_regime():
+    from ringc.backends.dynapse1 import load_board
+    from ringc.experiments.chip_tune import report_held_out
+
+    report = report_held_out(load_spec(RING40_SPEC), load_board(), mismatch_seeds=(3,), trajectory_seeds=(0,),
+                             regimes=("limited",), duration_s=3.0)
+    (row,) = report["limited"]
+    assert row["mismatch_seed"] == 3 and row["trials"] == 1 and 0 < row["mean_mae_deg"] < 180

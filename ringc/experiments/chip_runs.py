@@ -155,7 +155,8 @@ def calibration_warning(session: ChipSession) -> str | None:
     measured = session.placement["velocity"].get("calibration", {}).get("mismatch_seed")
     if measured is not None and measured != session.mismatch_seed:
         return (f"note: the velocity calibration was measured on mismatch seed {measured}, this run uses "
-                f"{session.mismatch_seed}: another chip; recalibrate with --mismatch-seed {session.mismatch_seed}")
+                f"{session.mismatch_seed}: another chip; recalibrate with `ringc calibrate --placement P "
+                f"--seed {session.mismatch_seed}`")
     return None
 
 

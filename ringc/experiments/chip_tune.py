@@ -154,7 +154,7 @@ def public_record(found: dict) -> dict:
             "tune_trajectory_seeds": list(TUNE_TRAJECTORY_SEEDS), "trajectory_s": found["trajectory_s"]}
 
 
-def tuned_yaml(spec, found: dict, origin: str) -> str:
+def tuned_yaml(spec, found: dict, origin: str, held_out: dict | None = None) -> str:
     """The winning spec with a header: what was searched, on which seeds, what each candidate scored."""
     import yaml
 
@@ -168,20 +168,28 @@ def tuned_yaml(spec, found: dict, origin: str) -> str:
     for t in found["tried"]:
         score = f"{t['mean_mae_deg']:.2f}" if t["fits"] else "does not fit"
         lines.append(f"#   {t['label']}: {score}")
-    lines.append(f"# Best: {best['label']}. Report on held-out seeds: see README (DYNAP-SE1 tracking).")
+    lines.append(f"# Best: {best['label']}.")
+    for regime, rows in (held_out or {}).items():
+        lines.append(f"# Held out ({regime}, trajectory seeds {list(REPORT_TRAJECTORY_SEEDS)}): MAE per chip "
+                     + ", ".join(f"seed {r['mismatch_seed']}: {r['mean_mae_deg']:.1f}" for r in rows) + " deg")
     body = yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
     return "\n".join(lines) + "\n" + body
 
 
 def report_held_out(spec, board, mismatch_seeds=REPORT_MISMATCH_SEEDS, trajectory_seeds=REPORT_TRAJECTORY_SEEDS,
                     regimes=("limited", "wide"), duration_s: float = 12.0, repetitions: int = 1,
-                    positions: int = CALIBRATION_POSITIONS) -> dict:
-    """The tuned mapping on held-out chips and trajectories: per regime, MAE per mismatch seed."""
+                    positions: int = CALIBRATION_POSITIONS, log=None) -> dict:
+    """The tuned mapping on held-out chips and trajectories: per regime, MAE per mismatch seed
+    (each chip calibrated on its own seed first)."""
     out = {}
     for regime in regimes:
         trajs = trajectories(trajectory_seeds, regime, duration_s)
         rec = evaluate(spec, board, mismatch_seeds, trajs, repetitions, positions,
                        progress=lambda: print(".", end="", file=sys.stderr, flush=True))
+        if log:
+            print(file=sys.stderr)
+            log(f"held-out {regime}: MAE per chip (seeds {list(mismatch_seeds)}): "
+                + ", ".join(f"{np.mean(x['mae_deg']):.1f}" for x in rec["per_seed"]) + " deg")
         out[regime] = [{"mismatch_seed": s["mismatch_seed"], "mean_mae_deg": float(np.mean(s["mae_deg"])),
                         "sd_mae_deg": float(np.std(s["mae_deg"])), "trials": len(s["mae_deg"])}
                        for s in rec["per_seed"]]
