@@ -97,3 +97,29 @@ def test_held_out_report_calibrates_each_chip_and_scores_each_regime():
                              regimes=("limited",), duration_s=3.0)
     (row,) = report["limited"]
     assert row["mismatch_seed"] == 3 and row["trials"] == 1 and 0 < row["mean_mae_deg"] < 180
+
+
+def test_dithered_k_moves_a_linear_chip_ring_between_two_levels():
+    """On a chip ring whose speed(k) is linear (120 x 1, reach 30 deg, weight 0.1, no mismatch),
+    a constant v between the k = 1 and k = 2 levels gives a bump speed between theirs, within
+    15 % of v. (On the mismatched chips the bump does not follow: README, DYNAP-SE1 emulator.)"""
+    from ringc.analysis.populations import angular_speed
+    from ringc.backends.dynapse1 import compile_placement, load_board
+    from ringc.experiments import chip_tune
+    from ringc.experiments.chip_protocols import ChipSession, sweep_speeds
+    from ringc.experiments.chip_runs import track
+    from ringc.trajectories.signals import Signal
+
+    spec = chip_tune.apply(load_spec(RING40_SPEC), chip_tune.Candidate(120, 1, 30.0, 0.1, 2))
+    board = load_board().model_copy(update={"mismatch_cv": 0.0})
+    placement = compile_placement(spec, board).placement
+    levels = {k: float(np.mean(v)) for k, v in sweep_speeds(ChipSession(placement, board, 1), [1, 2], 1,
+                                                              populations=[0, 60]).items()}
+    placement["velocity"]["speed_table_deg_s"] = {"0": 0.0, "1": levels[1], "2": levels[2],
+                                                  "-1": -levels[1], "-2": -levels[2]}
+    v_deg_s = (levels[1] + levels[2]) / 2
+    result = track(ChipSession(placement, board, 1), Signal(1e-3, np.full(8000, math.radians(v_deg_s))), 8.0, 0.0)
+    speed = math.degrees(angular_speed(result["_trace"], 2.0, 8.0))
+    assert 10.0 < levels[1] < levels[2]
+    assert levels[1] < speed < levels[2]
+    assert speed == pytest.approx(v_deg_s, rel=0.15)
