@@ -86,7 +86,7 @@ def _soma_step(im, dt, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_no
         return im * _exp_small(y)
     grown = im * math.exp(y)
     if y > 0.0 and grown < 0.05 * gain_ratio * itau:
-        return grown    # far below Ig the log-drift is constant, (Iin/Itau - 1)/tau: one step is exact
+        return grown    # far below Ig the log-drift is (Iin/Itau - 1)/tau to within 5 %: one exp step
     n_sub = int(min(abs(y) / 0.1, 1000.0)) + 1
     h = dt / n_sub
     for _ in range(n_sub):
