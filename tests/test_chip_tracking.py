@@ -123,3 +123,17 @@ def test_dithered_k_moves_a_linear_chip_ring_between_two_levels():
     assert 10.0 < levels[1] < levels[2]
     assert levels[1] < speed < levels[2]
     assert speed == pytest.approx(v_deg_s, rel=0.15)
+
+
+def test_a_non_finite_speed_table_in_a_placement_is_a_located_input_error(tmp_path, capsys):
+    chip = tmp_path / "chip"
+    assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)]) == 0
+    path = chip / "placement.json"
+    text = path.read_text().replace('"deg_per_s_per_connection":null',
+                                    '"deg_per_s_per_connection":null,"speed_table_deg_s":{"0":0.0,"1":NaN}')
+    assert "NaN" in text
+    path.write_text(text)
+    capsys.readouterr()
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "placement.json" in err and "speed_table_deg_s" in err

@@ -38,12 +38,17 @@ def plot_drift(path, result: dict) -> Path:
     return _save(plt, fig, path)
 
 
-def plot_raster(path, run, session, title: str, k_steps=()) -> Path:
-    plt, fig, ax = _figure(figsize=(9, 3.5))
+def _raster(ax, run, session) -> None:
+    """Spikes by population, the neurons of a population stacked within its row."""
     pop = session.population[run.neuron_index]
     m = session.record["neurons_per_population"]
     local = np.array([r["neuron"] for r in session.placement["neurons"]])[run.neuron_index] % m
     ax.scatter(run.time_s, pop + local / m, s=0.4, color="k", rasterized=True)
+
+
+def plot_raster(path, run, session, title: str, k_steps=()) -> Path:
+    plt, fig, ax = _figure(figsize=(9, 3.5))
+    _raster(ax, run, session)
     for t, k in k_steps:
         ax.axvline(t, color="tab:red", lw=0.6, ls=":")
         ax.text(t, session.populations + 0.1, f"k={k}", fontsize=7, color="tab:red")
@@ -75,9 +80,7 @@ def plot_velocity_sweep(path, result: dict) -> Path:
 def plot_tracking(path, result: dict, session) -> Path:
     """Raster (top) and decoded angle vs truth (bottom) of a k(t) tracking run on the chip."""
     plt, fig, axes = _figure(figsize=(9, 6), nrows=2)
-    run = result["_run"]
-    pop = session.population[run.neuron_index]
-    axes[0].scatter(run.time_s, pop, s=0.4, color="k", rasterized=True)
+    _raster(axes[0], result["_run"], session)
     axes[0].set_ylabel("population")
     axes[0].set_title(f"{session.ring} on the emulated chip (mismatch seed {session.mismatch_seed})")
     trace, (t_true, true) = result["_trace"], result["_truth"]

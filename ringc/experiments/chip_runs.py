@@ -138,16 +138,18 @@ def calibration_hint(origin: str) -> str:
 
 
 def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "dither",
-               origin: str = "PLACEMENT") -> list[tuple[float, int]]:
-    """The host's k(t) for a velocity Signal (chip_encoding.py)."""
+               origin: str = "PLACEMENT") -> tuple[list[tuple[float, int]], str]:
+    """(the host's k(t) for a velocity Signal, the encoding used: dithering needs a table,
+    without one the placement's gain is rounded; chip_encoding.py)."""
     record = session.placement["velocity"]
     table = record.get("speed_table_deg_s")
     if encoding == "dither" and table:
-        return k_schedule_dither(velocity.values, velocity.step_s, {int(k): v for k, v in table.items()}, start_s)
+        return k_schedule_dither(velocity.values, velocity.step_s, {int(k): v for k, v in table.items()},
+                                 start_s), "dither"
     gain = record.get("deg_per_s_per_connection")
     if not gain or not math.isfinite(gain):
         raise InputError(f"the placement has no velocity calibration: {calibration_hint(origin)}")
-    return k_schedule_round(velocity.values, velocity.step_s, gain, session.max_k, start_s)
+    return k_schedule_round(velocity.values, velocity.step_s, gain, session.max_k, start_s), "round"
 
 
 def calibration_warning(session: ChipSession) -> str | None:
@@ -167,14 +169,14 @@ def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: floa
 
     cue_s = session.record["cue_duration_s"] if cue_s is None else cue_s
     cue_population = int(np.argmin(np.abs(np.angle(np.exp(1j * (session.angles - cue_angle_rad))))))
-    steps = k_schedule(session, velocity, cue_s, encoding, origin)
+    steps, used = k_schedule(session, velocity, cue_s, encoding, origin)
     run, trace = session.run(duration_s, cue_population, k_steps=steps, cue_s=cue_s, seed=seed)
     keep = trace.time_s >= cue_s
     t = trace.time_s[keep]
     true = truth.at(t) if truth is not None else integrate_angle(float(session.angles[cue_population]), velocity, t)
     errors = error_summary(trace.angle_rad[keep], true).as_degrees()
     return {"duration_s": duration_s, "spikes": int(len(run.events)), "k_changes": len(steps),
-            "encoding": encoding if session.placement["velocity"].get("speed_table_deg_s") else "round",
+            "encoding": used,
             "mismatch_seed": session.mismatch_seed, "errors": errors, "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps}
 
 

@@ -88,29 +88,30 @@ def track_trajectory(session, traj, seed: int = 0) -> float:
     return result["errors"]["mae_deg"]
 
 
-def evaluate(spec, board, mismatch_seeds, trajs, repetitions: int = 1, positions: int = CALIBRATION_POSITIONS,
-             progress=None) -> dict:
-    """Compile, calibrate per mismatch seed, track every trajectory: the candidate's record."""
+def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int = 1,
+             positions: int = CALIBRATION_POSITIONS, progress=None) -> dict:
+    """Compile, calibrate each mismatch seed once, track every trajectory of every set on it.
+    Returns, per set, the MAE per seed (`per_seed`) and their mean (`mean_mae_deg`)."""
     from ..backends.dynapse1 import compile_placement
     from .chip_protocols import ChipSession
 
     compiled = compile_placement(spec, board)
     if not compiled.fits:
         return {"fits": False, "error": compiled.errors[0].line()}
-    per_seed = []
+    per_set = {name: [] for name in trajs_by_set}
     for mseed in mismatch_seeds:
-        session = ChipSession(compiled.placement, board, mseed)
-        calibrated, sweep = _calibrate(session, repetitions, positions)
+        calibrated, sweep = _calibrate(ChipSession(compiled.placement, board, mseed), repetitions, positions)
         session = ChipSession(calibrated, board, mseed)
-        maes = [track_trajectory(session, t, seed=i) for i, t in enumerate(trajs)]
-        per_seed.append({"mismatch_seed": mseed, "mae_deg": maes,
-                         "speed_table_deg_s": calibrated["velocity"]["speed_table_deg_s"],
-                         "weighted_fit_all_k": sweep["weighted_fit"]})
+        for name, trajs in trajs_by_set.items():
+            per_set[name].append({"mismatch_seed": mseed,
+                                  "mae_deg": [track_trajectory(session, t, seed=i) for i, t in enumerate(trajs)],
+                                  "speed_table_deg_s": calibrated["velocity"]["speed_table_deg_s"],
+                                  "weighted_fit_all_k": sweep["weighted_fit"]})
         if progress:
             progress()
-    all_mae = [m for s in per_seed for m in s["mae_deg"]]
-    return {"fits": True, "mean_mae_deg": float(np.mean(all_mae)), "per_seed": per_seed,
-            "placement": compiled.placement}
+    return {"fits": True, "placement": compiled.placement,
+            "sets": {name: {"mean_mae_deg": float(np.mean([m for s in rows for m in s["mae_deg"]])),
+                            "per_seed": rows} for name, rows in per_set.items()}}
 
 
 def _calibrate(session, repetitions, positions):
@@ -132,8 +133,10 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
             log(f"budget of {budget_s / 60:.1f} min spent after {len(tried)} candidates")
             break
         t0 = time.monotonic()
-        record = evaluate(apply(spec, cand), board, TUNE_MISMATCH_SEEDS, trajs)
+        record = evaluate(apply(spec, cand), board, TUNE_MISMATCH_SEEDS, {"limited": trajs})
         placement = record.pop("placement", None)
+        if record["fits"]:
+            record.update(record.pop("sets")["limited"])
         tried.append({"candidate": asdict(cand), "label": cand.label(), **record,
                       "seconds": round(time.monotonic() - t0, 1)})
         tried[-1]["_placement"] = placement
@@ -180,17 +183,18 @@ def report_held_out(spec, board, mismatch_seeds=REPORT_MISMATCH_SEEDS, trajector
                     regimes=("limited", "wide"), duration_s: float = 12.0, repetitions: int = 1,
                     positions: int = CALIBRATION_POSITIONS, log=None) -> dict:
     """The tuned mapping on held-out chips and trajectories: per regime, MAE per mismatch seed
-    (each chip calibrated on its own seed first)."""
+    (each chip calibrated once, on its own seed, then tracking every regime)."""
+    trajs = {regime: trajectories(trajectory_seeds, regime, duration_s) for regime in regimes}
+    rec = evaluate(spec, board, mismatch_seeds, trajs, repetitions, positions,
+                   progress=lambda: print(".", end="", file=sys.stderr, flush=True))
+    if log:
+        print(file=sys.stderr)
     out = {}
     for regime in regimes:
-        trajs = trajectories(trajectory_seeds, regime, duration_s)
-        rec = evaluate(spec, board, mismatch_seeds, trajs, repetitions, positions,
-                       progress=lambda: print(".", end="", file=sys.stderr, flush=True))
+        rows = rec["sets"][regime]["per_seed"]
         if log:
-            print(file=sys.stderr)
             log(f"held-out {regime}: MAE per chip (seeds {list(mismatch_seeds)}): "
-                + ", ".join(f"{np.mean(x['mae_deg']):.1f}" for x in rec["per_seed"]) + " deg")
+                + ", ".join(f"{np.mean(x['mae_deg']):.1f}" for x in rows) + " deg")
         out[regime] = [{"mismatch_seed": s["mismatch_seed"], "mean_mae_deg": float(np.mean(s["mae_deg"])),
-                        "sd_mae_deg": float(np.std(s["mae_deg"])), "trials": len(s["mae_deg"])}
-                       for s in rec["per_seed"]]
+                        "sd_mae_deg": float(np.std(s["mae_deg"])), "trials": len(s["mae_deg"])} for s in rows]
     return out

@@ -31,6 +31,8 @@ import functools
 import networkx as nx
 import numpy as np
 
+from ..ir.lower import wrap_angle
+
 
 def population_sums(w_post_pre: np.ndarray, population: np.ndarray, populations: int) -> np.ndarray:
     """[post neuron, pre population] sums of a [post, pre] matrix."""
@@ -136,7 +138,7 @@ def within_reach(coupling: np.ndarray, angles: np.ndarray, reach_rad: float | No
     ahead of it lands on neurons the bump inhibits below threshold and does nothing."""
     if reach_rad is None:
         return coupling
-    distance = np.abs(np.angle(np.exp(1j * (angles[:, None] - angles[None, :]))))
+    distance = np.abs(wrap_angle(angles[:, None] - angles[None, :]))
     return np.where(distance <= reach_rad + 1e-9, coupling, 0.0)
 
 

@@ -95,7 +95,8 @@ class Velocity(_S):
     deg_per_s_per_connection: float | None = None
     calibration: dict | None = None     # how deg_per_s_per_connection was measured (ringc calibrate)
     # measured mean bump speed per k = -K..K (keys are k as text, JSON objects have string keys)
-    speed_table_deg_s: dict[Annotated[str, Field(pattern=r"^-?[0-9]+$")], float] | None = None
+    speed_table_deg_s: dict[Annotated[str, Field(pattern=r"^-?[0-9]+$")],
+                            Annotated[float, Field(allow_inf_nan=False)]] | None = None
 
 
 class Connection(_S):
