@@ -1,25 +1,24 @@
-# Tuned by `ringc tune specs/dynapse1_ring40.yaml --target dynapse1` in 7.6 min.
+# Tuned by `ringc tune specs/dynapse1_ring40.yaml --target dynapse1` in 4.1 min.
 # Searched (populations x neurons, velocity.reach, velocity.weight, velocity.max_connections);
 # each candidate compiled, calibrated (speed(k), k = -K..K, 3 cued populations) on mismatch seed(s) [100],
 # then tracked neck trajectories (limited, seeds [1000, 1001], 12 s) with the dithering host; MAE in deg:
-#   10x4 reach sin weight 1 K 8: 90.27
-#   10x4 reach 36deg weight 1 K 8: 71.18
-#   120x1 reach 30deg weight 1 K 8: 118.05
-#   60x2 reach 30deg weight 1 K 8: 94.25
-#   10x4 reach 36deg weight 0.5 K 12: 48.73
-#   120x1 reach 30deg weight 0.5 K 12: 126.83
-#   60x2 reach 30deg weight 0.5 K 12: 87.01
-#   10x4 reach 36deg weight 0.5 K 8: 51.96
-#   120x1 reach 30deg weight 0.5 K 8: 115.12
-#   60x2 reach 30deg weight 0.5 K 8: 84.40
-#   10x4 reach 36deg weight 1 K 12: 54.38
-#   120x1 reach 30deg weight 1 K 12: 94.64
-#   60x2 reach 30deg weight 1 K 12: 88.66
-# Best: 10x4 reach 36deg weight 0.5 K 12.
-# Held out (limited, trajectory seeds [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]): MAE per chip seed 1: 35.8, seed 2: 130.4, seed 3: 38.6, seed 4: 37.2, seed 5: 72.3 deg
-# Held out (wide, trajectory seeds [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]): MAE per chip seed 1: 60.3, seed 2: 110.0, seed 3: 47.4, seed 4: 50.8, seed 5: 77.7 deg
-# Shipped copy: name and description set by hand; the held-out lines come from chip_tune.report_held_out run
-# after the search (ringc tune now runs it itself unless --no-report); everything else as ringc tune wrote it.
+#   10x4 reach sin weight 1 K 8: 71.31
+#   10x4 reach 36deg weight 1 K 8: 55.81
+#   120x1 reach 30deg weight 1 K 8: 116.18
+#   60x2 reach 30deg weight 1 K 8: 87.11
+#   10x4 reach 36deg weight 0.5 K 12: 55.94
+#   120x1 reach 30deg weight 0.5 K 12: 126.85
+#   60x2 reach 30deg weight 0.5 K 12: 101.70
+#   10x4 reach 36deg weight 0.5 K 8: 52.57
+#   120x1 reach 30deg weight 0.5 K 8: 94.55
+#   60x2 reach 30deg weight 0.5 K 8: 81.05
+#   10x4 reach 36deg weight 1 K 12: 59.82
+#   120x1 reach 30deg weight 1 K 12: 106.10
+#   60x2 reach 30deg weight 1 K 12: 93.21
+# Best: 10x4 reach 36deg weight 0.5 K 8.
+# Held out (limited, trajectory seeds [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]): MAE per chip seed 1: 34.0, seed 2: 122.7, seed 3: 37.7, seed 4: 36.1, seed 5: 78.1 deg
+# Held out (wide, trajectory seeds [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]): MAE per chip seed 1: 55.9, seed 2: 109.1, seed 3: 49.8, seed 4: 45.1, seed 5: 82.1 deg
+# Shipped copy: name and description set by hand; everything else as ringc tune wrote it.
 format: ringc.spec
 version: 1
 name: dynapse1_neck_tuned
@@ -42,6 +41,7 @@ kernel:
   g_sin: 0.13
   normalisation: 1/N
   charge_per_spike: 0.02 s
+  velocity_map: null
 joint_limits: null
 cue:
   angle: 1.5707963267948966 rad
@@ -69,7 +69,7 @@ targets:
     inhibitory_synapse: GABA_B
     kernel_split: sign
     velocity:
-      max_connections: 12
+      max_connections: 8
       synapse: NMDA
       weight: 0.5
       reach: 0.6283185307179586 rad
