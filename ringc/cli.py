@@ -1,14 +1,40 @@
 """`ringc` command line: argument parsing and exit codes only.
 
 Exit codes: 0 success, 1 a model that does not fit / a run that failed,
-2 bad input (every problem printed as FILE:LINE:COL: path: message)."""
+2 bad input (every problem printed as FILE:LINE:COL: path: message), 3 a bug
+in ringc, 130/143 interrupted (SIGINT/SIGTERM); see guard.py."""
 from __future__ import annotations
 
 import argparse
 import sys
 from pathlib import Path
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+from .guard import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK  # noqa: F401  (exit codes live with the guard)
+
+
+def _number(kind, low, high, what: str):
+    """An argparse type: a finite number in [low, high]; the message names the range."""
+    import math
+
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what} (got {text!r})") from None
+        if not (math.isfinite(value) and low <= value <= high):
+            raise argparse.ArgumentTypeError(f"expected {what} (got {text!r})")
+        return value
+
+    parse.__name__ = what
+    return parse
+
+
+SECONDS = _number(float, 1e-3, 1e6, "seconds, a number from 0.001 to 1e6")
+SEED = _number(int, 0, 2**32 - 1, "a seed, an integer from 0 to 4294967295")
+REPETITIONS = _number(int, 1, 1000, "repetitions, an integer from 1 to 1000")
+TRIALS = _number(int, 1, 100_000, "trials, an integer from 1 to 100000")
+WORKERS = _number(int, 1, 1024, "workers, an integer from 1 to 1024")
+MINUTES = _number(float, 1e-4, 10_000, "minutes, a number from 0.0001 to 10000")
 
 
 def cmd_schema(args) -> int:
@@ -175,7 +201,6 @@ def cmd_calibrate(args) -> int:
           f"(k {cal['ks'][0]}..{cal['ks'][-1]}, weighted R^2 {cal['r_squared']:.3f}, mismatch seed {session.mismatch_seed})")
     print("\n".join(chip_runs.protocol_lines("velocity-sweep", sweep)[1:]))
     target = Path(args.placement) if args.placement and not args.output else Path(args.output or "ringc-calibration") / "placement.json"
-    target.parent.mkdir(parents=True, exist_ok=True)
     for path in (write_placement(target, placement), write_json(target.with_name("calibration.json"), sweep)):
         print(f"wrote {path}")
     return EXIT_OK
@@ -198,7 +223,6 @@ def _calibrate_brian2(args) -> int:
     print(f"velocity gain after:  {best['gain']:.4f} (g_sin {best['g_sin']:.5g}), gain error "
           f"{100 * (best['gain'] - 1):+.1f}%, intercept {best['intercept_rad_s']:+.4f} rad/s")
     out = Path(args.output or "ringc-calibration") / f"{spec.name}.calibrated.yaml"
-    out.parent.mkdir(parents=True, exist_ok=True)
     print(f"wrote {write_text(out, calibrated_yaml(calibrated, report, str(args.spec)))}")
     return EXIT_OK
 
@@ -211,8 +235,6 @@ def cmd_tune(args) -> int:
 
     if target_kind(args.target) != "dynapse1":
         raise_input("ringc tune searches a DYNAP-SE1 mapping: give --target dynapse1 (or a board .yaml file)")
-    if not args.budget > 0:
-        raise_input(f"--budget: expected minutes > 0 (got {args.budget:g})")
     from .backends.dynapse1 import load_board
 
     spec = load_spec(args.spec)
@@ -221,7 +243,6 @@ def cmd_tune(args) -> int:
     best = found["best"]
     tuned = chip_tune.apply(spec, chip_tune.Candidate(**best["candidate"]))
     out = Path(args.output or "ringc-tune")
-    out.mkdir(parents=True, exist_ok=True)
     print(f"best: {best['label']}: MAE {best['mean_mae_deg']:.2f} deg on the tuning set")
     held_out = chip_tune.report_held_out(tuned, board, log=print) if args.report else None
     record = dict(chip_tune.public_record(found), held_out=held_out)
@@ -278,6 +299,7 @@ def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
     parser.add_argument("--version", action="version", version=f"ringc {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("demo", help="compile the default spec, track a known velocity profile, print MAE, save a plot")
@@ -312,15 +334,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
     p.add_argument("--velocity", type=Path, help="CSV 'time [s],velocity [deg/s]' replacing the spec's velocity")
     p.add_argument("--truth", type=Path, help="CSV 'time [s],angle [deg]' with the true joint angle")
-    p.add_argument("--duration", type=float, help="simulated seconds (default: the spec's)")
+    p.add_argument("--duration", type=SECONDS, help="simulated seconds (default: the spec's)")
     p.add_argument("-o", "--output", type=Path, help="output folder for NPZ/CSV/JSON (and the plot)")
     p.add_argument("--plot", action="store_true", help="write figures (run.png like Fig. 2a; protocols like Fig. 3)")
     p.add_argument("--target", default="brian2", help="brian2, dynapse1 (the emulator) or a board .yaml file")
     p.add_argument("--protocol", choices=("drift", "translation", "velocity-sweep", "acceleration"),
                    help="a hardware protocol of the paper (needs --target dynapse1)")
     p.add_argument("--placement", type=Path, help="run this placement.json instead of compiling the spec")
-    p.add_argument("--seed", type=int, help="mismatch seed: which emulated chip (default: the spec's seed)")
-    p.add_argument("--repetitions", type=int, help="repetitions per population (drift 1, velocity-sweep 10)")
+    p.add_argument("--seed", type=SEED, help="mismatch seed: which emulated chip (default: the spec's seed)")
+    p.add_argument("--repetitions", type=REPETITIONS, help="repetitions per population (drift 1, velocity-sweep 10)")
     p.add_argument("--encoding", choices=("dither", "round"), default="dither", help="dynapse1 tracking: the "
                    "host's k(t), sigma-delta on the calibrated speed(k) table (default) or round(v / gain)")
     p.add_argument("--compare", action="store_true", help="run Brian2 and the emulator on the same input, "
@@ -337,8 +359,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--velocity-map", action="store_true", help="brian2: also measure the bump's speed-vs-input "
                    "curve and write its inverse as kernel.velocity_map (precompensation)")
     p.add_argument("-o", "--output", type=Path, help="folder for the calibrated placement.json (default ringc-calibration)")
-    p.add_argument("--repetitions", type=int, default=3, help="repetitions per population and k (default 3)")
-    p.add_argument("--seed", type=int, help="mismatch seed (default: the spec's seed)")
+    p.add_argument("--repetitions", type=REPETITIONS, default=3, help="repetitions per population and k (default 3)")
+    p.add_argument("--seed", type=SEED, help="mismatch seed (default: the spec's seed)")
     p.set_defaults(func=cmd_calibrate)
 
     p = sub.add_parser("tune", help="search the DYNAP-SE1 mapping that integrates velocity best on the emulator; "
@@ -346,7 +368,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", type=Path)
     p.add_argument("--target", default="dynapse1", help="dynapse1 or a board .yaml file")
     p.add_argument("-o", "--output", type=Path, help="output folder (default ringc-tune)")
-    p.add_argument("--budget", type=float, default=15.0, help="minutes to spend searching (default 15); the "
+    p.add_argument("--budget", type=MINUTES, default=15.0, help="minutes to spend searching (default 15); the "
                    "candidate under way finishes")
     p.add_argument("--no-report", dest="report", action="store_false", help="skip the report on held-out chips "
                    "(seeds 1-5) and trajectories (seeds 0-9), limited and wide: about 2 min for a 40-neuron ring")
@@ -355,12 +377,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("experiment", help="the paper's simulation study: ring360, neck, size, rate")
     p.add_argument("name", choices=("ring360", "neck", "size", "rate"))
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-study"), help="results folder (default ringc-study)")
-    p.add_argument("--trials", type=int, help="trials per condition (defaults: ring360/neck 20, size/rate 5)")
-    p.add_argument("--seed", type=int, default=0, help="base seed; trial t uses seed + t")
-    p.add_argument("--duration", type=float, help="seconds per trial (ring360 1, others 12)")
+    p.add_argument("--trials", type=TRIALS, help="trials per condition (defaults: ring360/neck 20, size/rate 5)")
+    p.add_argument("--seed", type=SEED, default=0, help="base seed; trial t uses seed + t")
+    p.add_argument("--duration", type=SECONDS, help="seconds per trial (ring360 1, others 12)")
     p.add_argument("--spec", type=Path, help="the spec to study (default: the bundled paper/neck spec)")
     p.add_argument("--source", choices=("auto", "mujoco", "numpy"), help="trajectory generator (default auto)")
-    p.add_argument("--workers", type=int, help="parallel processes (default: every core)")
+    p.add_argument("--workers", type=WORKERS, help="parallel processes (default: every core)")
     p.add_argument("--calibrate-each", action="store_true", help="size: refine g_sin for every N before its trials")
     p.set_defaults(func=cmd_experiment)
 
@@ -371,28 +393,21 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .errors import BackendError, InputError, RingcError
+    from .guard import guarded
 
     args = build_parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except InputError as exc:
-        for problem in exc.problems:
-            print(f"error: {problem}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except BackendError as exc:
-        print(f"error [{exc.code}]: {exc}", file=sys.stderr)
-        return EXIT_FAILED
-    except RingcError as exc:
-        print(f"internal error [{exc.code}]: {exc} (please report this)", file=sys.stderr)
-        return EXIT_FAILED
-    except KeyboardInterrupt:
-        return 130
-    except BrokenPipeError:   # `ringc ir ... | head`: the reader left; stay quiet like other tools
-        import os
+    return guarded(_checked_then_run, args, debug=args.debug)
 
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return EXIT_FAILED
+
+def _checked_then_run(args) -> int:
+    """Output paths are checked before any work (one clear error, exit 2)."""
+    from .fileio import check_output_dir, check_output_file
+
+    if getattr(args, "output", None) is not None:
+        check_output_dir(args.output)
+    elif args.command == "calibrate" and args.placement is not None:
+        check_output_file(args.placement)           # calibrated in place
+    return args.func(args)
 
 
 if __name__ == "__main__":

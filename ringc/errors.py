@@ -65,3 +65,30 @@ class BackendError(RingcError):
     """A target could not build or run the network."""
 
     code = "RINGC-E300"
+
+
+class Interrupted(RingcError):
+    """The user (SIGINT, Ctrl-C) or the system (SIGTERM) stopped a command. Nothing
+    it was computing is written: a partial run would look complete."""
+
+    code = "RINGC-E400"
+    EXIT = {"SIGINT": 130, "SIGTERM": 143}
+
+    def __init__(self, signal_name: str = "SIGINT", detail: str = ""):
+        self.signal_name = signal_name
+        self.exit_code = self.EXIT.get(signal_name, 130)
+        super().__init__(f"interrupted by {signal_name}{': ' + detail if detail else ''}; "
+                         "nothing was written (earlier results are untouched)")
+
+
+class ResourceError(InputError):
+    """The work asked for exceeds a configured limit (memory, time); the message says
+    what it would cost and which option raises the limit."""
+
+    code = "RINGC-E103"
+
+
+class OutputError(InputError):
+    """An output path cannot be written (read-only, a file where a folder is wanted, disk full)."""
+
+    code = "RINGC-E104"

@@ -1,21 +1,149 @@
-"""Atomic output: write to a temporary name beside the target, then rename, so
-no output file is ever left half-written."""
+"""Output that is either all written or not at all.
+
+Every file ringc writes goes through `write_bytes`. Each is first written to a
+temporary name unique to the process (beside the target, so the final rename is
+atomic on the same filesystem). Inside `transaction()` (the CLI opens one per
+command) nothing reaches its final name until the command succeeds: then every
+file is renamed in place while holding a lock on each output folder, so two
+commands writing into one folder leave one complete, consistent set. If the
+command fails or is interrupted, its temporary files and the folders it created
+are removed and earlier results stay as they were."""
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import io
 import json
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
+class _Transaction:
+    def __init__(self) -> None:
+        self.staged: list[tuple[Path, Path]] = []    # (temporary, final)
+        self.created_dirs: list[Path] = []
+
+    def commit(self) -> None:
+        folders = sorted({final.parent for _, final in self.staged})
+        with contextlib.ExitStack() as locks:
+            for folder in folders:
+                locks.enter_context(_folder_lock(folder))
+            for tmp, final in self.staged:
+                os.replace(tmp, final)
+        self.staged.clear()
+
+    def rollback(self) -> None:
+        for tmp, _ in self.staged:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+        for folder in reversed(self.created_dirs):
+            with contextlib.suppress(OSError):
+                folder.rmdir()        # only if empty: never removes a user's files
+        self.staged.clear()
+
+
+_active: _Transaction | None = None
+
+
+@contextlib.contextmanager
+def transaction():
+    """All writes inside reach their final names together at the end, or none do."""
+    global _active
+    if _active is not None:          # nested: the outer one decides
+        yield _active
+        return
+    _active = _Transaction()
+    try:
+        yield _active
+        _active.commit()
+    except BaseException:
+        _active.rollback()
+        raise
+    finally:
+        _active = None
+
+
+@contextlib.contextmanager
+def _folder_lock(folder: Path):
+    """flock on the folder itself (Linux allows it on a directory): no lock file is left behind."""
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
+def make_dir(path: str | Path) -> Path:
+    """mkdir -p that remembers what it created, so a failed command removes it again."""
+    path = Path(path)
+    missing = []
+    probe = path
+    while not probe.exists() and probe != probe.parent:
+        missing.append(probe)
+        probe = probe.parent
+    path.mkdir(parents=True, exist_ok=True)
+    if _active is not None:
+        _active.created_dirs += reversed(missing)
+    return path
+
+
+def check_output_dir(path: str | Path, what: str = "output folder") -> None:
+    """Before any work: the folder exists and is writable, or can be created."""
+    from .errors import OutputError
+
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise OutputError(f"{path}: expected an {what} (it is a file); give another -o")
+    probe = path
+    while not probe.exists():
+        if probe == probe.parent:
+            break
+        probe = probe.parent
+    if not probe.is_dir():
+        raise OutputError(f"{path}: cannot create the {what}: {probe} is a file")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise OutputError(f"{path}: cannot write the {what}: {probe} is not writable")
+
+
+def check_output_file(path: str | Path) -> None:
+    from .errors import OutputError
+
+    path = Path(path)
+    if path.is_dir():
+        raise OutputError(f"{path}: expected a file to write (it is a folder)")
+    check_output_dir(path.parent, "folder")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise OutputError(f"{path}: cannot overwrite it (read-only)")
+
 
 def write_bytes(path: str | Path, data: bytes) -> Path:
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
+    make_dir(path.parent)
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    tmp = Path(name)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    if _active is not None:
+        _active.staged.append((tmp, path))
+    else:
+        os.replace(tmp, path)
     return path
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def write_text(path: str | Path, text: str) -> Path:

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..analysis.metrics import error_summary
 from ..errors import InputError
-from ..fileio import write_json
+from ..fileio import write_json, make_dir
 from .chip_encoding import k_schedule_dither, k_schedule_round
 from .chip_protocols import ChipSession, acceleration, drift, sweep_speeds, translation, velocity_sweep
 
@@ -70,7 +70,7 @@ def run_protocol(name: str, session: ChipSession, repetitions: int | None = None
 def write_protocol(name: str, result: dict, session: ChipSession, out_dir: Path, plot: bool) -> list[Path]:
     from ..analysis import chip_plots
 
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_dir(out_dir)
     paths = [write_json(out_dir / f"{name}.json", public(result))]
     if plot:
         if name == "drift":
@@ -114,6 +114,12 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
     table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"]}
     table.update({k: float(np.mean(v)) for k, v in negative.items()})
     fit = sweep["weighted_fit_moving"] or dict(sweep["weighted_fit"], ks=[x["k"] for x in sweep["per_k"]])
+    measured = [fit["slope_deg_s_per_connection"], *table.values()]
+    if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in measured):
+        from ..errors import BackendError
+
+        raise BackendError("the calibration measured no finite bump speed (no bump held, or nothing ran); "
+                           "the placement is left as it was")
     placement = copy.deepcopy(session.placement)
     placement["velocity"]["deg_per_s_per_connection"] = fit["slope_deg_s_per_connection"]
     placement["velocity"]["speed_table_deg_s"] = {str(k): round(table[k], 4) for k in sorted(table)}
@@ -212,7 +218,7 @@ def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool
     from ..fileio import write_npz
     from ..trajectories.csv import write_columns
 
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_dir(out_dir)
     run, trace = result["_run"], result["_trace"]
     t_true, true = result["_truth"]
     paths = [write_json(out_dir / "tracking.json", public(result)),

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fileio import write_json
+from ..fileio import write_json, make_dir
 from ..trajectories.signals import integrate_angle
 from .chip_protocols import ChipSession
 from .chip_runs import calibrate, load_chip, public, track
@@ -45,7 +45,7 @@ def compare(spec_path, target: str, placement_path, velocity_path, truth_path, d
         "dynapse1": {"neurons": len(loaded.placement["neurons"]), "spikes": chip["spikes"], **chip["errors"]},
     }
     if out_dir:
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        make_dir(Path(out_dir))
         write_json(Path(out_dir) / "compare.json", public(result))
     return result
 

@@ -12,6 +12,7 @@ from ..trajectories.csv import write_columns
 from ..trajectories.generators import demo_profile
 from ..trajectories.signals import integrate_angle
 from .tracking import Truth, run_tracking, summary_lines, write_outputs
+from ..fileio import make_dir
 
 
 def default_spec_path() -> Path:
@@ -31,7 +32,7 @@ def run_demo(out_dir: str | Path) -> int:
     tracking = run_tracking(spec, velocity=velocity, truth=truth, duration_s=duration, progress=sys.stderr.isatty())
     print("\n".join(summary_lines(tracking)))
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    make_dir(out)
     write_columns(out / "velocity.csv", {"time": ("s", np.arange(len(velocity.values)) * velocity.step_s),
                                          "velocity": ("rad/s", velocity.values)})
     write_columns(out / "truth.csv", {"time": ("s", truth.time_s), "angle": ("deg", np.degrees(truth.angle_rad))})

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from ..guard import end_pool, worker_init
 from ..spec import Spec, load_spec
 from ..spec.models import VelocityMap
 from ..trajectories.neck import PHASES, NeckTrajectory, neck_trajectory, numpy_neck
@@ -86,24 +87,36 @@ def run_trial(trial: Trial) -> dict:
     }
 
 
-def run_trials(trials: list[Trial], workers: int | None = None, label: str = "", progress: bool = True) -> list[dict]:
-    """Trials in parallel (fork: each worker builds its own Brian2 network); progress on stderr."""
+def pool_map(func, items: list, workers: int | None = None):
+    """`map(func, items)` over forked worker processes (each builds its own Brian2
+    network), in order. If the caller stops early (Ctrl-C, SIGTERM, an error) the
+    workers are ended at once, none is left running."""
     workers = workers or os.cpu_count() or 1
-    out = []
-    if workers == 1 or len(trials) == 1:
-        iterator = map(run_trial, trials)
-        pool = None
-    else:
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork"))
-        iterator = pool.map(run_trial, trials)
+    if workers == 1 or len(items) <= 1:
+        yield from map(func, items)
+        return
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=get_context("fork"),
+                               initializer=worker_init)
     try:
-        for i, result in enumerate(iterator, start=1):
+        yield from pool.map(func, items)
+    except BaseException:
+        end_pool(pool)
+        raise
+    finally:
+        pool.shutdown()
+
+
+def run_trials(trials: list[Trial], workers: int | None = None, label: str = "", progress: bool = True) -> list[dict]:
+    """Trials in parallel; progress on stderr."""
+    out = []
+    results = pool_map(run_trial, trials, workers)
+    try:
+        for i, result in enumerate(results, start=1):
             out.append(result)
             if progress and sys.stderr.isatty():
                 print(f"\r{label} {i}/{len(trials)} trials", end="", file=sys.stderr, flush=True)
     finally:
-        if pool:
-            pool.shutdown()
+        results.close()
         if progress and sys.stderr.isatty():
             print(file=sys.stderr)
     return out
@@ -188,8 +201,7 @@ def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, 
     specs = {n: base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": n})}) for n in sizes}
     calibration = {}
     if calibrate_each:
-        with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, mp_context=get_context("fork")) as pool:
-            calibration = dict(zip(sizes, pool.map(_calibration_for, [specs[n] for n in sizes])))
+        calibration = dict(zip(sizes, pool_map(_calibration_for, [specs[n] for n in sizes], workers)))
         specs = {n: s.model_copy(update={"kernel": s.kernel.model_copy(update={
             "g_sin": calibration[n]["g_sin"],
             "velocity_map": VelocityMap(**calibration[n]["velocity_map"]) if calibration[n]["velocity_map"] else None})})

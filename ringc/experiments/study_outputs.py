@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fileio import write_bytes, write_json, write_text
+from ..fileio import write_bytes, write_json, write_text, make_dir
 
 
 def public(value):
@@ -90,7 +90,7 @@ def figures(result: dict, out: Path) -> list[Path]:
 
 def write_experiment(result: dict, out_dir: str | Path, plot: bool = True) -> list[Path]:
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    make_dir(out)
     paths = [write_json(out / f"{result['experiment']}.json", public(result))]
     return paths + (figures(result, out) if plot else [])
 

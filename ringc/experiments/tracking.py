@@ -10,7 +10,7 @@ import numpy as np
 from .. import _as_spec, compile_loaded
 from ..analysis.metrics import bump_health, bump_profile_hz, error_summary
 from ..analysis.pva import AngleTrace, decode_result
-from ..fileio import write_json, write_npz
+from ..fileio import write_json, write_npz, make_dir
 from ..trajectories.csv import read_signal, write_columns
 from ..trajectories.signals import Signal, hold_on_grid, read_velocity_csv
 
@@ -75,7 +75,7 @@ def run_tracking(spec_or_path, velocity: Signal | str | Path | None = None, trut
 
 def write_outputs(tracking: Tracking, out_dir: str | Path, plot: bool = False) -> list[Path]:
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    make_dir(out)
     r, tr = tracking.result, tracking.trace
     paths = [
         write_npz(out / "spikes.npz", time_s=r.spike_times_s, neuron=r.spike_indices,

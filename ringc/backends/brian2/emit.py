@@ -11,7 +11,7 @@ from pathlib import Path
 import networkx as nx
 
 from ... import __version__
-from ...fileio import write_npz, write_text
+from ...fileio import write_npz, write_text, make_dir
 from ...trajectories.signals import VELOCITY_STEP_S, Signal
 from .inputs import network_inputs
 
@@ -95,7 +95,7 @@ def emit_module(ir: nx.DiGraph, velocity: Signal, out_dir: str | Path, spec_orig
     """Write `<name>.py` and `<name>_weights.npz` into out_dir; returns the paths."""
     name = ir.graph["name"]
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_dir(out_dir)
     params, arrays = network_inputs(ir)
     weights = write_npz(out_dir / f"{name}_weights.npz", default_velocity_rad_per_s=velocity.values, **arrays)
     module = write_text(out_dir / f"{name}.py", module_source(name, params, spec_origin, ir))

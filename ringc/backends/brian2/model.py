@@ -57,6 +57,15 @@ def _progress_reporter(total_s: float):
     return report
 
 
+def _refuse_truncated(reached_s: float, target_s: float) -> None:
+    """Brian2 turns Ctrl-C into "stop the run": the network returns early as if
+    done. A truncated run would be saved as complete, so it becomes an interruption."""
+    if reached_s < target_s - 1e-9:
+        from ...errors import Interrupted
+
+        raise Interrupted("SIGINT", f"the simulation stopped at {reached_s:.3f} s of {target_s:.3f} s")
+
+
 class Brian2Model:
     """A compiled ring. `run(duration_s, velocity=...)` simulates further and
     returns all spikes so far; `network` and `handles` are the Brian2 objects."""
@@ -113,8 +122,10 @@ class Brian2Model:
         if self.device == "cpp_standalone":
             return self._run_standalone(duration_s, report)
         self.handles.set_velocity(self._velocity, VELOCITY_STEP_S)
+        target_s = now + duration_s
         self.handles.network.run(duration_s * b2.second, report=report, report_period=1 * b2.second,
                                  namespace={})
+        _refuse_truncated(float(self.handles.network.t / b2.second), target_s)
         return self._result(self.handles)
 
     def _run_standalone(self, duration_s: float, report) -> RunResult:

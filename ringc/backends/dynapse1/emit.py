@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ...fileio import write_text
+from ...fileio import write_text, make_dir
 from .caer import biases_text, connections_text
 from .compile import Compiled
 from .placement_file import write_placement
@@ -18,7 +18,7 @@ from .report import build_report, report_json, report_text
 def emit_placement(compiled: Compiled, out_dir: str | Path, report: dict | None = None) -> list[Path]:
     """report: the resource report if the caller already built it (it is not built twice)."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    make_dir(out)
     report = report or build_report(compiled.placement, compiled.board, compiled.violations)
     return [
         write_placement(out / "placement.json", compiled.placement),

@@ -1,0 +1,99 @@
+"""The one place where a command meets the outside world's faults.
+
+`guarded(func, args, debug)` runs a command and turns every way it can end
+into one line on stderr and an exit code, never a traceback (unless --debug):
+    0 ok, 1 does not fit / run failed, 2 bad input (or an output that cannot be
+    written, or a limit exceeded), 3 a bug in ringc, 130 SIGINT, 143 SIGTERM.
+SIGTERM is turned into an exception in the main process so that the same
+`finally` blocks run as for Ctrl-C: workers are ended and temporary files removed."""
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import traceback
+
+from .errors import BackendError, InputError, Interrupted, RingcError
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_BUG = 0, 1, 2, 3
+REPORT_URL = "https://github.com/ringc/ringc/issues"
+
+
+def _raise_terminated(signum, frame):
+    raise Interrupted("SIGTERM")
+
+
+def worker_init() -> None:
+    """For pool workers: the parent handles Ctrl-C and SIGTERM and ends its workers."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def end_pool(pool) -> None:
+    """Stop a ProcessPoolExecutor now: cancel what is queued, kill what runs."""
+    processes = list(getattr(pool, "_processes", {}) .values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+
+
+def _say(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _where(exc: BaseException) -> str:
+    frames = traceback.extract_tb(exc.__traceback__)
+    if not frames:
+        return "?"
+    frame = frames[-1]
+    return f"{os.path.basename(frame.filename)}:{frame.lineno} in {frame.name}"
+
+
+def guarded(func, args, debug: bool = False) -> int:
+    from .fileio import transaction
+
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        with transaction():
+            return func(args)
+    except InputError as exc:
+        for problem in exc.problems:
+            _say(f"error: {problem}")
+        return EXIT_BAD_INPUT
+    except Interrupted as exc:
+        _say(f"ringc: {exc}")
+        return exc.exit_code
+    except KeyboardInterrupt:
+        _say(f"ringc: {Interrupted('SIGINT')}")
+        return 130
+    except BackendError as exc:
+        _say(f"error [{exc.code}]: {exc}")
+        return EXIT_FAILED
+    except BrokenPipeError:   # `ringc ir ... | head`: the reader left; stay quiet like other tools
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_FAILED
+    except OSError as exc:
+        if debug:
+            raise
+        name = f"{exc.filename}: " if exc.filename else ""
+        _say(f"error: {name}{exc.strerror or exc}")
+        return EXIT_BAD_INPUT
+    except MemoryError:
+        if debug:
+            raise
+        _say("error: out of memory; make the network, the duration or the trial count smaller "
+             "(ringc estimates the cost first: see --max-memory-gb)")
+        return EXIT_FAILED
+    except (RingcError, Exception) as exc:
+        if debug:
+            raise
+        kind = "internal error" if not isinstance(exc, RingcError) else f"internal error [{exc.code}]"
+        _say(f"{kind}: this is a bug in ringc, not in your input: {type(exc).__name__}: {exc} "
+             f"(at {_where(exc)}). Please report it at {REPORT_URL} with the command you ran; "
+             "--debug shows the traceback.")
+        return EXIT_BUG
+    finally:
+        signal.signal(signal.SIGTERM, previous)
