@@ -154,7 +154,8 @@ def _chip_session(args):
     from .experiments.chip_protocols import ChipSession
     from .experiments.chip_runs import load_chip
 
-    loaded = load_chip(args.spec, args.target, args.placement)
+    loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
+                       warn=lambda line: print(line, file=sys.stderr))
     seed = args.seed if args.seed is not None else (loaded.spec.simulation.seed if loaded.spec else 0)
     return loaded, ChipSession(loaded.placement, loaded.board, mismatch_seed=seed)
 
@@ -341,6 +342,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--protocol", choices=("drift", "translation", "velocity-sweep", "acceleration"),
                    help="a hardware protocol of the paper (needs --target dynapse1)")
     p.add_argument("--placement", type=Path, help="run this placement.json instead of compiling the spec")
+    p.add_argument("--unchecked", action="store_true", help="run a placement that fails the design-rule check "
+                   "anyway, as the chip would (default: refuse it with the DRC's words)")
     p.add_argument("--seed", type=SEED, help="mismatch seed: which emulated chip (default: the spec's seed)")
     p.add_argument("--repetitions", type=REPETITIONS, help="repetitions per population (drift 1, velocity-sweep 10)")
     p.add_argument("--encoding", choices=("dither", "round"), default="dither", help="dynapse1 tracking: the "
@@ -355,6 +358,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target", default="brian2", help="brian2 (grid search + g_sin refinement, writes a calibrated "
                    "spec), dynapse1 or a board .yaml file (deg/s per velocity connection, writes the placement)")
     p.add_argument("--placement", type=Path, help="calibrate this placement.json (updated in place unless -o)")
+    p.add_argument("--unchecked", action="store_true", help="run a placement that fails the design-rule check "
+                   "anyway, as the chip would (default: refuse it with the DRC's words)")
     p.add_argument("--no-grid", action="store_true", help="brian2: refine g_sin only, keep g_inh and g_cos")
     p.add_argument("--velocity-map", action="store_true", help="brian2: also measure the bump's speed-vs-input "
                    "curve and write its inverse as kernel.velocity_map (precompensation)")

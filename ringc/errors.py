@@ -25,6 +25,16 @@ class Problem:
         return f"{where}: {self.path}: {self.message}" if self.path else f"{where}: {self.message}"
 
 
+def expected_message(pydantic_message: str) -> str:
+    """pydantic's "Input should be a valid integer" -> "expected a valid integer"."""
+    message = pydantic_message.removeprefix("Value error, ")
+    if message.startswith("expected"):
+        return message
+    message = f"expected {message[0].lower()}{message[1:]}"
+    return message.replace("expected input should be ", "expected ").replace("expected field required",
+                                                                             "expected a value (missing required key)")
+
+
 class RingcError(Exception):
     """Base class; `code` is stable across releases."""
 
@@ -65,6 +75,12 @@ class BackendError(RingcError):
     """A target could not build or run the network."""
 
     code = "RINGC-E300"
+
+
+class DesignRuleError(BackendError):
+    """A placement that breaks the chip's design rules was given to run. The CLI exits 1."""
+
+    code = "RINGC-E301"
 
 
 class Interrupted(RingcError):

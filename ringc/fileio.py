@@ -119,6 +119,42 @@ def check_output_file(path: str | Path) -> None:
         raise OutputError(f"{path}: cannot overwrite it (read-only)")
 
 
+def read_input_text(path: str | Path, max_bytes: int, what: str, error=None) -> str:
+    """Read a user's input file as UTF-8, refusing what is not a regular file (a FIFO
+    would block, /dev/zero never ends) or is larger than `max_bytes`."""
+    import stat
+
+    from .errors import InputError, Problem
+
+    error = error or InputError
+    file = str(path)
+
+    def fail(message: str):
+        return error([Problem(file, None, None, "", message)])
+
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        raise fail(f"expected {what} (no such file)") from None
+    except OSError as exc:
+        raise fail(f"cannot read {what}: {exc.strerror}") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise fail(f"expected {what} (it is a folder)")
+    if not stat.S_ISREG(info.st_mode):
+        raise fail(f"expected {what} (it is a device, pipe or socket, not a regular file)")
+    if info.st_size > max_bytes:
+        raise fail(f"expected {what} of at most {max_bytes // 2**20} MiB (got {info.st_size / 2**20:.1f} MiB)")
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(max_bytes + 1)
+    except OSError as exc:
+        raise fail(f"cannot read {what}: {exc.strerror}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise fail(f"expected UTF-8 text ({exc.reason} at byte {exc.start})") from None
+
+
 def write_bytes(path: str | Path, data: bytes) -> Path:
     path = Path(path)
     make_dir(path.parent)

@@ -36,8 +36,8 @@ fpga:
   spike_generators: 1024     # [1.1] FPGA spike generator ids 0..1023, tag = id
   clock_hz: 90000000         # [1.6] 90 MHz
   isi_base: 900              # [1.6] one ISI tick = isi_base / 90 us = 10 us
-  isi_max_ticks: 65535       # [1.6] 16-bit ISI; longer gaps need dummy events
-  max_stimulus_events: 32767 # [1.6] MAX_FPGA_LEN
+  isi_max_ticks: 65534       # [1.6] 16-bit ISI; samna asserts isi < 65535 (longer gaps need dummy events)
+  max_stimulus_events: 32766 # [1.6] MAX_FPGA_LEN 32767; samna asserts fewer than that
   poisson_max_rate_hz: 4300  # [1.6] libcaer Poisson generator range
 
 # Coarse/fine -> current [2.2]. Convention: samna / Rockpool (coarse 7 is the

@@ -15,10 +15,13 @@ DATA = ROOT / "tests" / "data"
 
 
 def dynapse1_spec(name: str, joint_limits=None, **dynapse1):
-    """A spec whose targets.dynapse1 section is `dynapse1` (plain values, SI units)."""
+    """A spec whose targets.dynapse1 section is `dynapse1` (plain values, SI units), with
+    ring.neurons equal to the chip mapping's size (no DRC203 coarsening warning)."""
     from ringc.spec import Spec
 
-    return Spec.model_validate({"name": name, "joint_limits": joint_limits, "targets": {"dynapse1": dynapse1}})
+    neurons = dynapse1.get("populations", 10) * dynapse1.get("neurons_per_population", 4)
+    return Spec.model_validate({"name": name, "joint_limits": joint_limits, "ring": {"neurons": neurons},
+                                "targets": {"dynapse1": dynapse1}})
 
 
 def with_cue(spec, angle_deg: float):

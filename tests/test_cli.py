@@ -76,7 +76,7 @@ def test_run_with_bad_velocity_file_exits_2_and_writes_nothing(tmp_path, capsys)
     out = tmp_path / "out"
     assert main(["run", str(PAPER_SPEC), "--velocity", str(tmp_path / "v.csv"), "-o", str(out)]) == 2
     err = capsys.readouterr().err
-    assert f"{tmp_path / 'v.csv'}:1: column 'velocity': expected a angular velocity unit" in err
+    assert f"{tmp_path / 'v.csv'}:1: column 'velocity': expected an angular velocity unit" in err
     assert not out.exists()
 
 

@@ -16,9 +16,9 @@ def test_parse_converts_to_si(text, dimension, expected):
 
 
 @pytest.mark.parametrize("text, dimension, fragment", [
-    ("10 mV", "time", "unknown unit 'mV'"),
-    ("10 deg", "time", "which is a angle"),
-    ("3 rad", "angular velocity", "which is a angle"),
+    ("10 mV", "time", "which is a voltage"),
+    ("10 deg", "time", "which is an angle"),
+    ("3 rad", "angular velocity", "which is an angle"),
     (5, "time", "bare number 5; add a unit"),
     ("fast", "time", "got 'fast'"),
 ])

@@ -41,7 +41,10 @@ class Router:
         for chip, core, tag, source in sent_tags(neurons, placement["spike_generators"]):
             arriving[chip, core][tag].append(source)
         self.arriving = arriving
-        self.velocity = placement["velocity"]["connections"]
+        # the host can only write CAM slots that exist (a hand-edited placement run with
+        # --unchecked may name others: those writes fail on the chip and are skipped here)
+        self.velocity = [v for v in placement["velocity"]["connections"] if tuple(v["neuron"]) in self.index
+                         and 0 <= v["cam_slot"] < len(neurons[self.index[tuple(v["neuron"])]]["cam"])]
         slots = defaultdict(set)
         for v in self.velocity:
             slots[self.index[tuple(v["neuron"])]].add(v["cam_slot"])

@@ -33,12 +33,28 @@ class Loaded:
     origin: str
 
 
-def load_chip(spec_path: str | Path | None, target: str = "dynapse1", placement_path: str | Path | None = None) -> Loaded:
-    """A placement from a file (what the chip would be programmed with), else compiled from the spec."""
+def load_chip(spec_path: str | Path | None, target: str = "dynapse1", placement_path: str | Path | None = None,
+              unchecked: bool = False, warn=print) -> Loaded:
+    """A placement from a file (what the chip would be programmed with), else compiled from the spec.
+    A file that fails the design-rule check is refused with the DRC's words, unless
+    `unchecked`: then it runs as the chip would (neurons the board lacks cannot be
+    programmed and are left out, with a warning)."""
+    from ..backends.dynapse1 import check_placement
     from ..backends.dynapse1.placement_file import load_placement
+    from ..errors import DesignRuleError
 
     if placement_path is not None:
         placement, board = load_placement(placement_path)
+        errors = [v for v in check_placement(placement, board) if v.severity == "error"]
+        if errors and not unchecked:
+            lines = [v.line() for v in errors[:5]] + ([f"... and {len(errors) - 5} more"] if len(errors) > 5 else [])
+            raise DesignRuleError(f"{placement_path} fails the design-rule check ({len(errors)} errors):\n  "
+                                  + "\n  ".join(lines) + f"\n`ringc check {placement_path}` prints the whole report; "
+                                  "--unchecked runs it anyway, as the chip would")
+        if errors:
+            placement, dropped = on_board_only(placement, board)
+            warn(f"warning: running a placement with {len(errors)} design-rule errors (--unchecked)"
+                 + (f"; {dropped} neurons the board lacks are left out" if dropped else ""))
         return Loaded(placement, board, None, str(placement_path))
     from .. import compile_loaded
     from ..spec import load_spec
@@ -49,6 +65,16 @@ def load_chip(spec_path: str | Path | None, target: str = "dynapse1", placement_
         raise InputError(f"{spec_path}: does not fit board {compiled.board.name!r}: {compiled.errors[0].line()} "
                          f"(`ringc check {spec_path} --target {target}` prints the whole report)")
     return Loaded(compiled.placement, compiled.board, spec, str(spec_path))
+
+
+def on_board_only(placement: dict, board) -> tuple[dict, int]:
+    """The placement without neuron records the board cannot hold (the chip has no such address)."""
+    def on_board(r) -> bool:
+        return r["chip"] in board.chip_ids and 0 <= r["core"] < board.cores_per_chip and \
+            0 <= r["neuron"] < board.neurons_per_core
+
+    kept = [r for r in placement["neurons"] if on_board(r)]
+    return dict(placement, neurons=kept), len(placement["neurons"]) - len(kept)
 
 
 def public(result: dict) -> dict:

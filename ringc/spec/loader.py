@@ -14,7 +14,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from ..errors import Problem, SpecError
+from ..errors import Problem, SpecError, expected_message
 from .models import Spec
 
 Location = tuple[int, int]  # 1-based line, column
@@ -33,7 +33,47 @@ def _mark(node: yaml.Node) -> Location:
     return node.start_mark.line + 1, node.start_mark.column + 1
 
 
-def _build(node: yaml.Node, path: PathKey, pos: _Positions, problems: list[Problem], file: str) -> Any:
+# A spec is a few hundred values. These limits refuse YAML bombs (billion laughs:
+# aliases of aliases that expand exponentially), recursive aliases and deep nesting
+# at once, with a located message, instead of hanging or overflowing the stack.
+MAX_SPEC_BYTES = 4 * 2**20
+MAX_VALUES = 200_000       # values after expanding aliases (a 1e6-sample velocity list is a CSV's job)
+MAX_DEPTH = 32
+
+
+class _Budget:
+    def __init__(self, file: str) -> None:
+        self.file, self.values, self.on_path = file, 0, set()
+
+    def enter(self, node: yaml.Node, depth: int) -> None:
+        self.values += 1
+        line, col = _mark(node)
+        if id(node) in self.on_path:
+            raise SpecError([Problem(self.file, line, col, "", "a YAML alias refers to a node that contains it "
+                                     "(recursive aliases are refused)")])
+        if depth > MAX_DEPTH:
+            raise SpecError([Problem(self.file, line, col, "", f"expected at most {MAX_DEPTH} levels of nesting")])
+        if self.values > MAX_VALUES:
+            raise SpecError([Problem(self.file, line, col, "", f"expected at most {MAX_VALUES} values after "
+                                     "expanding YAML aliases (a YAML bomb?); put long signals in a CSV file")])
+
+
+def _build(node: yaml.Node, path: PathKey, pos: _Positions, problems: list[Problem], file: str,
+           budget: _Budget | None = None) -> Any:
+    budget = budget or _Budget(file)
+    budget.enter(node, len(path))
+    if isinstance(node, (yaml.MappingNode, yaml.SequenceNode)):
+        budget.on_path.add(id(node))
+        try:
+            return _build_collection(node, path, pos, problems, file, budget)
+        finally:
+            budget.on_path.discard(id(node))
+    pos.value[path] = _mark(node)
+    return _scalar(node)
+
+
+def _build_collection(node, path: PathKey, pos: _Positions, problems: list[Problem], file: str,
+                      budget: _Budget) -> Any:
     pos.value[path] = _mark(node)
     if isinstance(node, yaml.MappingNode):
         out: dict[Any, Any] = {}
@@ -49,11 +89,9 @@ def _build(node: yaml.Node, path: PathKey, pos: _Positions, problems: list[Probl
                                         f"duplicate key {key!r} (first at line {pos.key[path + (key,)][0]})"))
                 continue
             pos.key[path + (key,)] = _mark(key_node)
-            out[key] = _build(value_node, path + (key,), pos, problems, file)
+            out[key] = _build(value_node, path + (key,), pos, problems, file, budget)
         return out
-    if isinstance(node, yaml.SequenceNode):
-        return [_build(item, path + (i,), pos, problems, file) for i, item in enumerate(node.value)]
-    return _scalar(node)
+    return [_build(item, path + (i,), pos, problems, file, budget) for i, item in enumerate(node.value)]
 
 
 def _scalar(node: yaml.ScalarNode) -> Any:
@@ -114,6 +152,32 @@ def _data_path(loc: PathKey, data: Any) -> PathKey:
     return tuple(out)
 
 
+_BOUNDS = {"greater_than": "greater than", "greater_than_equal": "at least",
+           "less_than": "less than", "less_than_equal": "at most"}
+
+
+def _value_at(data: Any, path: PathKey) -> Any:
+    for part in path:
+        data = data[part]
+    return data
+
+
+def _bound_in_users_unit(kind: str, ctx: dict, raw: str) -> str | None:
+    """`expected at most 360 deg (got '1000 deg')`: a quantity's limit is stored in SI;
+    say it in the unit the user wrote."""
+    from .units import UNITS, _QUANTITY, dimension_of
+
+    match = _QUANTITY.match(raw)
+    limit = next((v for k, v in ctx.items() if k in ("gt", "ge", "lt", "le")), None)
+    if not match or limit is None:
+        return None
+    unit = match.group(2)
+    dimension = dimension_of(unit)
+    if dimension is None:
+        return None
+    return f"expected {_BOUNDS[kind]} {float(limit) / UNITS[dimension][unit]:.6g} {unit} (got {raw!r})"
+
+
 def _problem(err: dict, data: Any, pos: _Positions, file: str, model: type[BaseModel]) -> Problem:
     loc = tuple(err["loc"])
     path = _data_path(loc, data)
@@ -140,8 +204,10 @@ def _problem(err: dict, data: Any, pos: _Positions, file: str, model: type[BaseM
         return Problem(file, line, col, _dotted(path + (field,)), "expected a value (missing required key)")
     if message.startswith("Value error, "):
         message = message[len("Value error, "):]
-    if not message.startswith("expected"):
-        message = f"expected {message[0].lower() + message[1:]}".replace("expected input should be", "expected")
+    raw = _value_at(data, path)
+    if kind in _BOUNDS and isinstance(raw, str):
+        message = _bound_in_users_unit(kind, err.get("ctx", {}), raw) or message
+    message = expected_message(message)
     if "(got" not in message and "input" in err and not isinstance(err["input"], (dict, list)):
         message += f" (got {err['input']!r})"
     return Problem(file, line, col, _dotted(path), message)
@@ -164,6 +230,9 @@ def parse_model_text(text: str, file: str, model: type[BaseModel], error=SpecErr
         raise error([Problem(file, line, col, "", f"invalid YAML: {exc.problem or exc}")]) from None
     except yaml.YAMLError as exc:
         raise error([Problem(file, None, None, "", f"invalid YAML: {exc}")]) from None
+    except RecursionError:
+        raise error([Problem(file, None, None, "", f"expected at most {MAX_DEPTH} levels of nesting "
+                                                   "(the YAML is nested too deeply to read)")]) from None
     if root is None:
         raise error([Problem(file, 1, 1, "", f"expected a YAML mapping with {what} (got an empty file)")])
     problems: list[Problem] = []
@@ -185,13 +254,10 @@ def parse_model_text(text: str, file: str, model: type[BaseModel], error=SpecErr
 
 def load_spec(path: str | Path) -> Spec:
     """Read and validate a spec file (and any CSV it names; see velocity.py)."""
+    from ..fileio import read_input_text
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpecError([Problem(str(path), None, None, "", "expected a spec file (no such file)")]) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError([Problem(str(path), None, None, "", f"cannot read spec: {exc}")]) from None
+    text = read_input_text(path, MAX_SPEC_BYTES, "a spec file", SpecError)
     spec, pos = parse_model_text(text, str(path), Spec)
     _check_velocity_file(spec, path, pos)
     return spec

@@ -18,22 +18,42 @@ SPEC_FORMAT = "ringc.spec"
 SPEC_VERSION = 1
 
 
-class Strict(BaseModel):
-    """Base: unknown keys are errors (reported with a did-you-mean)."""
+def _bool_named(value):
+    if isinstance(value, bool):
+        return f"{str(value).lower()} (a boolean)"
+    if isinstance(value, list):
+        return [_bool_named(v) for v in value]
+    return value
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+
+class Strict(BaseModel):
+    """Base: unknown keys are errors (reported with a did-you-mean); numbers must be
+    finite (YAML's .inf, .nan and 1e400 are refused); a boolean is not a number
+    (pydantic would read `true` as 1)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_bool_for_numbers(cls, data):
+        """A boolean becomes a string that names it, which every number field refuses
+        at its own location (and a string field would show as what it was)."""
+        if isinstance(data, dict):
+            return {name: _bool_named(value) if name in cls.model_fields and
+                    cls.model_fields[name].annotation is not bool else value for name, value in data.items()}
+        return data
 
 
 class Neuron(Strict):
     """Current-based LIF in threshold units: tau_m dV/dt = -V + drive + I_syn + I_cue."""
 
-    tau_m: Time = Field(0.010, description="membrane time constant (ring-models 4.1: 10 ms)")
-    tau_syn: Time = Field(0.010, description="synaptic current decay (10 ms gives bump speed ~ v)")
-    refractory: Time = Field(0.002, ge=0.0, description="absolute refractory period")
-    threshold: float = Field(1.0, description="spike threshold (threshold units)")
-    reset: float = Field(0.0, description="reset and resting potential (threshold units)")
-    drive: float = Field(2.5, description="constant input; must reach threshold since every recurrent weight inhibits")
-    noise_sigma: float = Field(0.0, ge=0.0, description="std of membrane noise (OU, threshold units); 0 = deterministic")
+    tau_m: Time = Field(0.010, ge=1e-5, le=10.0, description="membrane time constant (ring-models 4.1: 10 ms)")
+    tau_syn: Time = Field(0.010, ge=1e-5, le=10.0, description="synaptic current decay (10 ms gives bump speed ~ v)")
+    refractory: Time = Field(0.002, ge=0.0, le=1.0, description="absolute refractory period")
+    threshold: float = Field(1.0, ge=-1e3, le=1e3, description="spike threshold (threshold units)")
+    reset: float = Field(0.0, ge=-1e3, le=1e3, description="reset and resting potential (threshold units)")
+    drive: float = Field(2.5, ge=-1e3, le=1e3, description="constant input; must reach threshold since every recurrent weight inhibits")
+    noise_sigma: float = Field(0.0, ge=0.0, le=100.0, description="std of membrane noise (OU, threshold units); 0 = deterministic")
     initial_v: Literal["reset", "uniform"] = Field(
         "reset", description="'reset': all membranes at reset (ring-models 4.1); 'uniform': seeded uniform in [reset, threshold)")
 
@@ -77,12 +97,12 @@ class VelocityMap(Strict):
 class Kernel(Strict):
     """W_sym = g_inh + g_cos cos(dtheta), W_asym = g_sin sin(dtheta), dtheta = theta_post - theta_pre."""
 
-    g_inh: float = Field(-16.46, description="global inhibition (paper)")
-    g_cos: float = Field(15.86, description="cosine gain, sets bump width (paper)")
-    g_sin: float = Field(0.13, description="velocity gain (paper, after calibration)")
+    g_inh: float = Field(-16.46, ge=-1e4, le=1e4, description="global inhibition (paper)")
+    g_cos: float = Field(15.86, ge=-1e4, le=1e4, description="cosine gain, sets bump width (paper)")
+    g_sin: float = Field(0.13, ge=-1e4, le=1e4, description="velocity gain (paper, after calibration)")
     normalisation: Literal["1/N", "none"] = Field("1/N", description="weights divided by N as in Noorman et al. 2024")
     charge_per_spike: Time = Field(
-        0.020, gt=0.0, description="kappa: each spike adds (kappa / tau_syn) * W / N to I_syn (ring-models 4.1)")
+        0.020, gt=0.0, le=1.0, description="kappa: each spike adds (kappa / tau_syn) * W / N to I_syn (ring-models 4.1)")
     velocity_map: VelocityMap | None = Field(None, description="velocity precompensation (ringc calibrate)")
 
 
@@ -97,8 +117,8 @@ class Attenuation(Strict):
     for 0.3-3 rad/s (tests/test_bounded.py). A zero further inside stops slow
     bumps early: the approach slows as the flank enters the ramp."""
 
-    ramp_width: Angle = Field(math.radians(5.0), gt=0.0)
-    zero_inside: Angle = Field(0.0, ge=0.0)
+    ramp_width: Angle = Field(math.radians(5.0), gt=0.0, le=math.pi)
+    zero_inside: Angle = Field(0.0, ge=0.0, le=math.pi)
 
 
 class OutOfRange(Strict):
@@ -108,13 +128,13 @@ class OutOfRange(Strict):
     keeps this "unstable region" from pushing a bump that rests at a limit back
     into the range: the bump's flank reaches ~50 deg past its centre."""
 
-    drive_offset: float = Field(-1.6, lt=0.0, description="added to the drive of neurons in the unstable region")
-    margin: Angle = Field(math.radians(32.0), ge=0.0, description="distance beyond a limit where the region starts")
+    drive_offset: float = Field(-1.6, ge=-1e3, lt=0.0, description="added to the drive of neurons in the unstable region")
+    margin: Angle = Field(math.radians(32.0), ge=0.0, le=math.pi, description="distance beyond a limit where the region starts")
 
 
 class JointLimits(Strict):
-    lower: Angle
-    upper: Angle
+    lower: Angle = Field(ge=-2 * math.pi, le=2 * math.pi)
+    upper: Angle = Field(ge=-2 * math.pi, le=2 * math.pi)
     attenuation: Attenuation = Attenuation()
     out_of_range: OutOfRange = OutOfRange()
 
@@ -141,11 +161,11 @@ class JointLimits(Strict):
 class Cue(Strict):
     """Gaussian current at the true angle that starts the bump (paper: 100 ms)."""
 
-    angle: Angle = Field(math.pi / 2)
-    start: Time = Field(0.0, ge=0.0)
-    duration: Time = Field(0.100, gt=0.0)
-    amplitude: float = Field(3.0, gt=0.0, description="peak extra current (threshold units)")
-    width: Angle = Field(math.radians(3.0), gt=0.0, description="Gaussian standard deviation")
+    angle: Angle = Field(math.pi / 2, ge=-2 * math.pi, le=2 * math.pi)
+    start: Time = Field(0.0, ge=0.0, le=1e6)
+    duration: Time = Field(0.100, gt=0.0, le=1e6)
+    amplitude: float = Field(3.0, gt=0.0, le=1e3, description="peak extra current (threshold units)")
+    width: Angle = Field(math.radians(3.0), gt=0.0, le=math.pi, description="Gaussian standard deviation")
 
 
 class NoVelocity(Strict):
@@ -154,16 +174,16 @@ class NoVelocity(Strict):
 
 class ConstantVelocity(Strict):
     kind: Literal["constant"]
-    value: AngularVelocity
-    start: Time | None = Field(None, ge=0.0, description="default: when the cue ends")
+    value: AngularVelocity = Field(ge=-1e3, le=1e3)
+    start: Time | None = Field(None, ge=0.0, le=1e6, description="default: when the cue ends")
 
 
 class ListVelocity(Strict):
     """Samples held constant for `step` each, starting at t = 0."""
 
     kind: Literal["list"]
-    step: Time = Field(gt=0.0)
-    values: list[AngularVelocity] = Field(min_length=1)
+    step: Time = Field(gt=0.0, le=1e6)
+    values: list[Annotated[AngularVelocity, Field(ge=-1e3, le=1e3)]] = Field(min_length=1, max_length=10_000_000)
 
 
 class CsvVelocity(Strict):
@@ -181,14 +201,14 @@ Velocity = Annotated[Union[NoVelocity, ConstantVelocity, ListVelocity, CsvVeloci
 
 
 class Readout(Strict):
-    pva_window: Time = Field(0.050, gt=0.0, description="spikes in (t - window, t] enter the PVA")
-    step: Time = Field(0.010, gt=0.0, description="spacing of the decoded angle trace")
+    pva_window: Time = Field(0.050, gt=0.0, le=10.0, description="spikes in (t - window, t] enter the PVA")
+    step: Time = Field(0.010, gt=0.0, le=10.0, description="spacing of the decoded angle trace")
 
 
 class Simulation(Strict):
-    dt: Time = Field(0.0001, gt=0.0, le=0.001)
-    duration: Time = Field(5.0, gt=0.0)
-    seed: int = Field(1, ge=0)
+    dt: Time = Field(0.0001, ge=1e-6, le=0.001)
+    duration: Time = Field(5.0, gt=0.0, le=1e6)
+    seed: int = Field(1, ge=0, le=2**32 - 1)
 
 
 class Brian2Options(Strict):
@@ -205,8 +225,8 @@ class Dynapse1Velocity(Strict):
 
     max_connections: int = Field(8, ge=0, le=63, description="CAM slots reserved per ring neuron (ranks 1..K)")
     synapse: SynapseType = Field("NMDA", description="its own type, so its weight bias is its own")
-    weight: float = Field(1.0, gt=0.0, description="one connection's weight, in recurrent unit weights")
-    reach: Angle | None = Field(None, gt=0.0, description="deal connections only from pre neurons within this "
+    weight: float = Field(1.0, gt=0.0, le=1e3, description="one connection's weight, in recurrent unit weights")
+    reach: Angle | None = Field(None, gt=0.0, le=math.pi, description="deal connections only from pre neurons within this "
                                 "angle of the post neuron (default: the whole sin kernel)")
 
 
@@ -215,9 +235,9 @@ class Dynapse1Cue(Strict):
 
     synapse: SynapseType = "AMPA"
     cam_slots: int = Field(2, ge=0, le=64, description="CAM entries per ring neuron for its population's generator")
-    peak_rate: Frequency = Field(200.0, gt=0.0, description="rate of the generator at the cue angle")
-    width: Angle = Field(math.radians(20.0), gt=0.0, description="Gaussian width of the rates over populations")
-    duration: Time = Field(1.0, gt=0.0, description="paper: 1 s cue")
+    peak_rate: Frequency = Field(200.0, gt=0.0, le=1e5, description="rate of the generator at the cue angle")
+    width: Angle = Field(math.radians(20.0), gt=0.0, le=2 * math.pi, description="Gaussian width of the rates over populations")
+    duration: Time = Field(1.0, gt=0.0, le=1e6, description="paper: 1 s cue")
 
 
 class Dynapse1Options(Strict):

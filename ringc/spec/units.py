@@ -23,6 +23,10 @@ UNITS: dict[str, dict[str, float]] = {
 EXAMPLES = {"time": "10 ms", "angle": "-50 deg", "angular velocity": "1.2 rad/s", "frequency": "100 Hz"}
 SI_UNIT = {"time": "s", "angle": "rad", "angular velocity": "rad/s", "frequency": "Hz"}
 
+# Units of quantities a ring spec never holds: named, so `10 mV` for a time says what it is.
+OTHER_UNITS = {**dict.fromkeys(("V", "mV", "uV"), "voltage"), **dict.fromkeys(("A", "mA", "uA", "nA", "pA"), "current"),
+               **dict.fromkeys(("F", "nF", "pF"), "capacitance"), **dict.fromkeys(("m", "cm", "mm"), "length")}
+
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*([A-Za-z/]+)\s*$")
 
@@ -35,13 +39,17 @@ def dimension_of(unit: str) -> str | None:
     return None
 
 
+def _a(noun: str) -> str:
+    return f"{'an' if noun[0] in 'aeiou' else 'a'} {noun}"
+
+
 def parse_quantity(text: Any, dimension: str) -> float:
     """Parse `"<number> <unit>"` of the given dimension into its SI value.
 
     Raises PydanticCustomError (so it becomes a located spec error) naming the
     expected dimension, the accepted units and what was found."""
     accepted = ", ".join(UNITS[dimension])
-    expected = f"a {dimension} with a unit, such as '{EXAMPLES[dimension]}' (units: {accepted})"
+    expected = f"{_a(dimension)} with a unit, such as '{EXAMPLES[dimension]}' (units: {accepted})"
     if isinstance(text, bool) or not isinstance(text, (str, int, float)):
         raise PydanticCustomError("quantity", "expected {expected} (got {got})",
                                   {"expected": expected, "got": repr(text)})
@@ -56,13 +64,13 @@ def parse_quantity(text: Any, dimension: str) -> float:
     number, unit = float(match.group(1)), match.group(2)
     if unit in UNITS[dimension]:
         return number * UNITS[dimension][unit]
-    found = dimension_of(unit)
+    found = dimension_of(unit) or OTHER_UNITS.get(unit)
     if found is None:
         raise PydanticCustomError("quantity_unit", "expected {expected} (got unknown unit {got})",
                                   {"expected": expected, "got": repr(unit)})
     raise PydanticCustomError(
-        "quantity_dimension", "expected {expected} (got {got}, which is a {found})",
-        {"expected": expected, "got": repr(text), "found": found})
+        "quantity_dimension", "expected {expected} (got {got}, which is {found})",
+        {"expected": expected, "got": repr(text), "found": _a(found)})
 
 
 def format_quantity(value_si: float, dimension: str, unit: str | None = None) -> str:

@@ -25,7 +25,7 @@ BIAS_NAMES = (
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Chip(_Strict):
@@ -38,8 +38,8 @@ class Fpga(_Strict):
     spike_generators: int = Field(1024, ge=0)
     clock_hz: float = Field(90e6, gt=0)
     isi_base: int = Field(900, ge=1)
-    isi_max_ticks: int = Field(65535, ge=1)
-    max_stimulus_events: int = Field(32767, ge=1)
+    isi_max_ticks: int = Field(65534, ge=1, le=65534, description="samna: isi < 65535")
+    max_stimulus_events: int = Field(32766, ge=1, le=32766, description="samna: fewer than 32767 events")
     poisson_max_rate_hz: float = Field(4300.0, gt=0)
 
     @property
@@ -95,14 +95,14 @@ class Board(_Strict):
     cam_per_neuron: int = Field(ge=1, le=64)
     sram_per_neuron: int = Field(ge=1, le=4)
     usable_sram_per_neuron: int = Field(ge=1, le=4)
-    reserved_sram: list[int] = []
+    reserved_sram: list[int] = Field([], description="SRAM slots the board keeps for itself (libcaer: 0)")
     tag_bits: int = Field(10, ge=1, le=10)
     max_hops: int = Field(3, ge=0, le=3)
     synapse_types: dict[str, int]
     hazardous_column_crossing: bool = True
     fpga: Fpga = Fpga()
     coarse_max_current_A: list[float] = Field(min_length=8, max_length=8)
-    fine_steps: int = 256
+    fine_steps: int = Field(256, ge=2, le=4096)
     coarse_convention: Literal["samna_7_is_max"] = "samna_7_is_max"
     default_biases: dict[str, BiasValue]
     low_current_biases: list[str] = []
@@ -124,6 +124,18 @@ class Board(_Strict):
                             f"exceeds sram_per_neuron {self.sram_per_neuron}")
         if set(self.synapse_types) != set(SYNAPSE_NAMES):
             problems.append(f"synapse_types must name exactly {', '.join(SYNAPSE_NAMES)}")
+        codes = list(self.synapse_types.values())
+        if sorted(codes) != [0, 1, 2, 3]:
+            problems.append(f"synapse_types must give each type its own code 0..3 (got {self.synapse_types})")
+        bad_reserved = [s for s in self.reserved_sram if not 0 <= s < self.sram_per_neuron]
+        if bad_reserved or len(set(self.reserved_sram)) != len(self.reserved_sram):
+            problems.append(f"reserved_sram must hold distinct slots in 0..{self.sram_per_neuron - 1} "
+                            f"(got {self.reserved_sram})")
+        currents = self.coarse_max_current_A
+        if any(not c > 0 for c in currents) or any(b <= a for a, b in zip(currents, currents[1:])):
+            problems.append(f"coarse_max_current_A must be positive and increasing, coarse 0 to 7 (got {currents})")
+        if any(not v > 0 for v in self.layout.synapse_capacitance_F.values()):
+            problems.append("layout.synapse_capacitance_F values must be > 0")
         missing = [n for n in BIAS_NAMES if n not in self.default_biases]
         unknown = [n for n in self.default_biases if n not in BIAS_NAMES]
         if missing or unknown:
@@ -211,12 +223,9 @@ def load_board(name_or_path: str | Path = "dynapse1") -> Board:
 
     text_name = str(name_or_path)
     if text_name.endswith((".yaml", ".yml")) or "/" in text_name:
-        path = Path(text_name)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise SpecError([Problem(str(path), None, None, "", f"expected a readable board file ({exc})")]) from None
-        file = str(path)
+        from ...fileio import read_input_text
+
+        text, file = read_input_text(text_name, 4 * 2**20, "a board file", SpecError), text_name
     elif text_name in bundled_board_names():
         text, file = _bundled_text(text_name), f"<bundled target {text_name}>"
     else:

@@ -18,7 +18,7 @@ from .drc import drc
 from .place import place
 from .plan import ring_plans
 from .route import build_placement
-from .violations import ERROR, Violation
+from .violations import ERROR, WARNING, Violation
 
 
 @dataclass
@@ -63,7 +63,21 @@ def compile_placement(specs: list[Spec] | Spec, board: Board, spec_files: list[s
     placed, cores, refusals = place(plans, board)
     placement = build_placement(board, plans, placed, cores, "+".join(names))
     placement["unplaced"] = [v.as_dict() for v in refusals]
-    return Compiled(placement, check_placement(placement, board), board)
+    return Compiled(placement, check_placement(placement, board) + coarsening_warnings(specs), board)
+
+
+def coarsening_warnings(specs: list[Spec]) -> list[Violation]:
+    """DRC203: `check` must not say a clean FITS while the chip runs another ring than the spec's."""
+    out = []
+    for spec in specs:
+        o = spec.targets.dynapse1
+        size = o.populations * o.neurons_per_population
+        if size != spec.ring.neurons:
+            out.append(Violation("DRC203", WARNING, f"ring {spec.name}: the spec's {spec.ring.neurons} neurons become "
+                                 f"{o.populations} populations x {o.neurons_per_population} = {size} neurons on the chip",
+                                 where=f"ring {spec.name}", remedy="set targets.dynapse1.populations and "
+                                 "neurons_per_population to match ring.neurons, or accept the coarser ring"))
+    return out
 
 
 def check_placement(placement: dict, board: Board) -> list[Violation]:

@@ -340,8 +340,16 @@ def rule_round_trip(t: Tables, aliased) -> list[Violation]:
 
 def rule_velocity_slots(t: Tables, aliased) -> list[Violation]:
     """Idle slots listen to a tag nothing sends into the core; a set slot's tag
-    comes from exactly its pre (a clash already reported as DRC106 is not repeated)."""
+    comes from exactly its pre (a clash already reported as DRC106 is not repeated);
+    per direction, one CAM slot holds one connection (the host sets a slot for k > 0 or
+    for k < 0, never both at once)."""
     out = []
+    holders = Counter((tuple(v["neuron"]), v["cam_slot"], v["direction"]) for v in t.placement["velocity"]["connections"])
+    for (post, slot, direction), n in sorted(holders.items()):
+        if n > 1:
+            out.append(Violation("DRC111", ERROR, f"{n} velocity connections of direction {direction:+d} share CAM "
+                                 f"slot {slot} of {hw_name(*post)}: one slot holds one connection", where=t.label(post),
+                                 hw=hw_name(*post), used=n, limit=1, remedy="recompile"))
     for v in t.placement["velocity"]["connections"]:
         post = tuple(v["neuron"])
         r = t.records.get(post)
@@ -362,6 +370,35 @@ def rule_velocity_slots(t: Tables, aliased) -> list[Violation]:
                                  f"(direction {v['direction']:+d}, rank {v['rank']}) would deliver from "
                                  f"{[hw(s) for s in senders] or 'nobody'}", where=t.label(post), hw=name,
                                  remedy="route the pre neuron into the post's core with a unique tag"))
+    return out
+
+
+KERNEL_RMS_WARNING = 0.2   # relative RMS error of the realised kernel above which `check` warns
+
+
+def rule_kernel(t: Tables) -> list[Violation]:
+    """A ring needs its recurrent kernel on the chip: no recurrent synapse at all is an
+    error (the bump cannot form, whatever else fits); a coarse realisation a warning."""
+    ring_neurons = {k: r["ring"] for k, r in t.records.items() if r.get("role") == "ring"}
+    recurrent = Counter(ring_neurons[post] for (pre, post, _), n in t.intended.items()
+                        if n and not isinstance(pre, str) and pre in ring_neurons and post in ring_neurons)
+    out = []
+    for ring in t.placement["rings"]:
+        name = ring["name"]
+        quality = ring.get("kernel_quantization") or {}
+        ideal = max((abs(x) for x in quality.get("ideal_profile") or [0.0]), default=0.0)
+        wanted = ideal >= 0.5 * abs(ring.get("unit_weight") or 0.0) > 0     # a kernel worth one synapse
+        if wanted and name in set(ring_neurons.values()) and not recurrent.get(name):
+            out.append(Violation("DRC112", ERROR, f"ring {name} has no recurrent synapses: its kernel is not on the "
+                                 "chip, so no bump can form", where=f"ring {name}",
+                                 remedy="lower targets.dynapse1.velocity.max_connections or cue.cam_slots to leave "
+                                        "CAM entries for the kernel"))
+        rms = quality.get("relative_rms_error")
+        if isinstance(rms, (int, float)) and rms > KERNEL_RMS_WARNING and recurrent.get(name):
+            out.append(Violation("DRC202", WARNING, f"ring {name}: the realised kernel differs from the spec's by "
+                                 f"{100 * rms:.0f}% RMS (correlation {quality.get('correlation', float('nan')):.2f})",
+                                 where=f"ring {name}", remedy="fewer populations or more CAM entries for the kernel "
+                                 "(a smaller velocity reserve), or kernel_split: sign"))
     return out
 
 
@@ -388,4 +425,4 @@ def drc(placement: dict, board: Board) -> list[Violation]:
     return [*rule_neuron_ids(t), *rule_cam_fan_in(t), *rule_sram_count(t), *rule_sram_one_per_chip(t),
             *rule_sram_geometry(t), *rule_cam_clash(t, aliased), *rule_neuron_zero(t), *rule_bias_sets(t),
             *rule_spike_generators(t), *rule_round_trip(t, aliased), *rule_velocity_slots(t, aliased),
-            *rule_column_crossing(t)]
+            *rule_kernel(t), *rule_column_crossing(t)]

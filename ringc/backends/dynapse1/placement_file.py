@@ -10,9 +10,9 @@ import json
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from ...errors import DataFileError, Problem
+from ...errors import DataFileError, Problem, expected_message
 from ...fileio import write_text
 from .board import Board
 from .route import FORMAT, VERSION
@@ -23,7 +23,9 @@ Bits2 = Field(ge=0, le=3)
 
 
 class _S(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    """Strict: a hand-edited `"chip": "0"` is an error, not a silent conversion; no NaN/Infinity."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 class CamEntry(_S):
@@ -82,12 +84,40 @@ class SpikeGenerator(_S):
 
 class VelocityConnection(_S):
     neuron: Where
-    cam_slot: int = Field(ge=0)
+    cam_slot: int = Field(ge=0, le=63)
     tag: int = Field(ge=0, le=1023)
     pre: Where
     syn: Syn
     direction: Literal[1, -1]
     rank: int = Field(ge=1)
+
+
+class RingRecord(_S):
+    """What the report, the emulator and decoding read of a ring (route._ring_record)."""
+
+    model_config = ConfigDict(extra="allow", frozen=True, strict=True, allow_inf_nan=False)
+    name: str = Field(min_length=1)
+    populations: int = Field(ge=1)
+    neurons_per_population: int = Field(ge=1)
+    population_angle_deg: list[float] = Field(min_length=1)
+    excitatory_synapse: Syn
+    inhibitory_synapse: Syn
+    velocity_synapse: Syn
+    velocity_max_connections: int = Field(ge=0, le=63)
+    cue_synapse: Syn
+    cue_cam_slots: int = Field(ge=0, le=64)
+    cue_angle_deg: float
+    cue_peak_rate_hz: float = Field(gt=0)
+    cue_width_deg: float = Field(gt=0)
+    cue_duration_s: float = Field(gt=0)
+    unit_weight: float
+
+    @model_validator(mode="after")
+    def _angles(self) -> "RingRecord":
+        if len(self.population_angle_deg) != self.populations:
+            raise ValueError(f"population_angle_deg must list {self.populations} angles "
+                             f"(got {len(self.population_angle_deg)})")
+        return self
 
 
 class Velocity(_S):
@@ -111,7 +141,7 @@ class Placement(_S):
     version: Literal[1]
     spec: str = ""
     target: Board
-    rings: list[dict]
+    rings: list[RingRecord] = Field(min_length=1)
     neurons: list[NeuronRecord]
     cores: list[CoreRecord]
     spike_generators: list[SpikeGenerator]
@@ -134,9 +164,9 @@ def parse_placement(text: str, file: str = "<placement>") -> tuple[dict, Board]:
         raise DataFileError([Problem(file, 1, 1, "format", f"expected a {FORMAT!r} file "
                                      f"(got {data.get('format') if isinstance(data, dict) else type(data).__name__!r})")])
     try:
-        model = Placement.model_validate(data)
+        model = Placement.model_validate_json(text)
     except ValidationError as exc:
-        problems = [Problem(file, None, None, _path(e["loc"]), f"expected {e['msg'][0].lower()}{e['msg'][1:]}"
+        problems = [Problem(file, None, None, _path(e["loc"]), expected_message(e["msg"])
                             + (f" (got {e['input']!r})" if not isinstance(e.get("input"), (dict, list)) else ""))
                     for e in exc.errors(include_url=False)[:50]]
         raise DataFileError(problems) from None
@@ -145,12 +175,13 @@ def parse_placement(text: str, file: str = "<placement>") -> tuple[dict, Board]:
     return data, model.target
 
 
+MAX_PLACEMENT_BYTES = 512 * 2**20
+
+
 def load_placement(path: str | Path) -> tuple[dict, Board]:
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataFileError([Problem(str(path), None, None, "", f"expected a readable placement file ({exc})")]) from None
+    from ...fileio import read_input_text
+
+    text = read_input_text(path, MAX_PLACEMENT_BYTES, "a placement file", DataFileError)
     return parse_placement(text, str(path))
 
 

@@ -20,8 +20,11 @@ RULES = {
     "DRC108": "bias set: one complete, valid bias set per used core",
     "DRC109": "spike generators: ids, tags, count, ISI and stimulus length",
     "DRC110": "round trip: connectivity from the raw CAM/SRAM tables equals `connections`",
-    "DRC111": "velocity slots: idle while idle, deliver exactly their pre when set",
+    "DRC111": "velocity slots: one connection per slot, idle while idle, deliver exactly their pre when set",
+    "DRC112": "kernel: a ring has recurrent synapses at all",
     "DRC201": "route crosses from the left chips [0, 2] to the right chips [1, 3] (warning)",
+    "DRC202": "kernel: the realised kernel's relative RMS error exceeds 20% (warning)",
+    "DRC203": "coarsening: the chip mapping has another neuron count than the spec's ring (warning)",
 }
 
 
