@@ -273,6 +273,7 @@ def cmd_experiment(args) -> int:
         if args.name != "size":
             raise_input("--calibrate-each applies to `ringc experiment size`")
         kwargs["calibrate_each"] = True
+    study.precheck(args.name, args.trials, args.duration, kwargs.get("spec"), args.workers)
     result = study.EXPERIMENTS[args.name](**kwargs)
     print("\n".join(summary_lines(result)))
     for path in write_experiment(result, args.output, plot=True):
@@ -301,6 +302,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser.add_argument("--version", action="version", version=f"ringc {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
+    parser.add_argument("--max-memory-gb", type=_number(float, 0.01, 1e6, "GiB, a number from 0.01 to 1e6"),
+                        help="refuse work estimated to need more memory (default 8, or RINGC_MAX_MEMORY_GB)")
+    parser.add_argument("--max-hours", type=_number(float, 1e-4, 1e5, "hours, a number from 0.0001 to 1e5"),
+                        help="refuse work estimated to take longer (default 4, or RINGC_MAX_HOURS)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("demo", help="compile the default spec, track a known velocity profile, print MAE, save a plot")
@@ -406,8 +411,13 @@ def main(argv: list[str] | None = None) -> int:
 
 def _checked_then_run(args) -> int:
     """Output paths are checked before any work (one clear error, exit 2)."""
+    from . import cost
     from .fileio import check_output_dir, check_output_file
 
+    if args.max_memory_gb is not None:
+        cost.LIMITS.memory_gb = args.max_memory_gb
+    if args.max_hours is not None:
+        cost.LIMITS.hours = args.max_hours
     if getattr(args, "output", None) is not None:
         check_output_dir(args.output)
     elif args.command == "calibrate" and args.placement is not None:

@@ -22,7 +22,8 @@ from ..analysis.metrics import error_summary
 from ..errors import InputError
 from ..fileio import write_json, make_dir
 from .chip_encoding import k_schedule_dither, k_schedule_round
-from .chip_protocols import ChipSession, acceleration, drift, sweep_speeds, translation, velocity_sweep
+from .chip_protocols import (ChipSession, acceleration, cued_populations, drift, sweep_speeds, translation,
+                             velocity_sweep)
 
 
 @dataclass
@@ -81,7 +82,20 @@ def public(result: dict) -> dict:
     return {k: v for k, v in result.items() if not k.startswith("_")}
 
 
+def protocol_cost(name: str, session: ChipSession, repetitions: int):
+    """Emulator runs a protocol (or `calibrate`) makes: count x seconds, before it starts."""
+    from .. import cost
+
+    cued = len(cued_populations(session))
+    k = session.max_k
+    runs, seconds = {"drift": (cued * repetitions, 6.0), "velocity-sweep": ((k + 1) * cued * repetitions, 12.0),
+                     "calibrate": ((2 * k + 1) * cued * repetitions, 12.0), "translation": (1, 12.0),
+                     "acceleration": (1, 2.0 * k + 3.0)}[name]
+    return cost.check(cost.emulator_runs(len(session.placement["neurons"]), seconds, runs))
+
+
 def run_protocol(name: str, session: ChipSession, repetitions: int | None = None, progress=None) -> dict:
+    protocol_cost(name, session, repetitions or (1 if name == "drift" else 10))
     if name == "drift":
         return drift(session, repetitions=repetitions or 1)
     if name == "translation":
@@ -135,6 +149,7 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
     """(calibrated placement, sweep result): the speed(k) table for k = -K..K and the
     deg/s per connection of the weighted fit where the bump moves (all k if it never
     stops), written into `velocity` with the mismatch seed of this chip."""
+    protocol_cost("calibrate", session, repetitions)
     sweep = velocity_sweep(session, repetitions=repetitions, progress=progress, populations=populations)
     negative = sweep_speeds(session, range(-session.max_k, 0), repetitions, progress, sweep["cued_populations"])
     table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"]}

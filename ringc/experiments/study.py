@@ -106,8 +106,20 @@ def pool_map(func, items: list, workers: int | None = None):
         pool.shutdown()
 
 
+def trials_cost(trials: list[Trial], workers: int | None = None, label: str = ""):
+    from .. import cost
+
+    parallel = max(1, min(workers or os.cpu_count() or 1, len(trials)))
+    per = [cost.brian2_run(t.spec.ring.neurons, t.trajectory.duration_s, t.spec.simulation.dt) for t in trials]
+    return cost.Cost(f"{len(trials)} {label} trials".replace("  ", " "), max(p.memory_bytes for p in per) * parallel,
+                     sum(p.wall_s for p in per) / parallel)
+
+
 def run_trials(trials: list[Trial], workers: int | None = None, label: str = "", progress: bool = True) -> list[dict]:
     """Trials in parallel; progress on stderr."""
+    from .. import cost
+
+    cost.check(trials_cost(trials, workers, label))
     out = []
     results = pool_map(run_trial, trials, workers)
     try:
@@ -233,3 +245,21 @@ def rate(drives=(1.1, 1.3, 1.6, 2.0, 2.5, 3.2, 4.0, 5.0), trials: int = 5, seed:
 
 
 EXPERIMENTS = {"ring360": ring360, "neck": neck, "size": size, "rate": rate}
+DEFAULT_TRIALS = {"ring360": 20, "neck": 20, "size": 5, "rate": 5}
+DEFAULT_DURATION_S = {"ring360": 1.0, "neck": 12.0, "size": 12.0, "rate": 12.0}
+
+
+def precheck(name: str, trials: int | None, duration_s: float | None, spec: Spec | None,
+             workers: int | None) -> None:
+    """Refuse an experiment over the cost limits before any trajectory is generated."""
+    from .. import cost
+
+    trials = trials or DEFAULT_TRIALS[name]
+    duration_s = duration_s or DEFAULT_DURATION_S[name]
+    conditions = {"ring360": [None], "neck": [None] * 2, "size": list(size.__defaults__[0]),
+                  "rate": [None] * len(rate.__defaults__[0])}[name]
+    base = spec.ring.neurons if spec else 120
+    parallel = max(1, min(workers or os.cpu_count() or 1, trials * len(conditions)))
+    per = [cost.brian2_run(n or base, duration_s) for n in conditions for _ in range(trials)]
+    cost.check(cost.Cost(f"experiment {name}: {len(per)} trials of {duration_s:g} s",
+                         max(p.memory_bytes for p in per) * parallel, sum(p.wall_s for p in per) / parallel))

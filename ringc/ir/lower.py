@@ -30,8 +30,11 @@ def cue_current(angles_rad: np.ndarray, cue_angle_rad: float, amplitude: float, 
 
 
 def lower(spec: Spec) -> nx.DiGraph:
+    from .. import cost
+
     ring = spec.name
     n = spec.ring.neurons
+    cost.check(cost.dense_ir(n))
     neuron = spec.ring.neuron
     angles = preferred_angles(n)
     limits = spec.joint_limits

@@ -21,8 +21,11 @@ def population_angles(populations: int, neurons_per_population: int) -> np.ndarr
 
 
 def coarsen(ir: nx.DiGraph, populations: int, neurons_per_population: int) -> nx.DiGraph:
+    from .. import cost
+
     out = ir.copy()
     size = populations * neurons_per_population
+    cost.check(cost.dense_ir(size))
     for node, pop in list(out.nodes(data=True)):
         if pop["kind"] != "population":
             continue

@@ -115,6 +115,9 @@ class Brian2Model:
         self._velocity = np.concatenate([self._velocity[:start], np.zeros(max(0, start - len(self._velocity))), samples])
 
     def run(self, duration_s: float, velocity=None, progress: bool = False) -> RunResult:
+        from ... import cost
+
+        cost.check(cost.brian2_run(self.ir.nodes[self.ring]["size"], duration_s, self.ir.graph["dt_s"]))
         b2 = self._b2
         now = self._now_s()
         self._set_velocity(velocity, now, duration_s)

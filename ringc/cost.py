@@ -1,0 +1,86 @@
+"""What a command will cost, estimated before it starts, and refused over a limit.
+
+The figures are rough models fitted on this project's reference machine (2 cores,
+numpy code generation; `ringc run` of N = 120 / 480 / 1500 for 3 s: 2.8 / 3.6 /
+9.3 s wall, 0.17 / 0.19 / 0.40 GB), not promises: their job is to stop a typo
+(`neurons: 100000`, `duration: 1e6 s`, `--trials 1e6`) before it eats the machine
+or the afternoon, with the numbers and the option that raises the limit.
+
+Limits: `--max-memory-gb` / RINGC_MAX_MEMORY_GB (default 8) and `--max-hours` /
+RINGC_MAX_HOURS (default 4)."""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from .errors import ResourceError
+
+BYTES_PER_DENSE_WEIGHT = 3 * 8 * 2          # W_sym, W_asym_pos, W_asym_neg (float64), and a temporary each
+BYTES_PER_BRIAN2_SYNAPSE = 110             # measured: (0.40 - 0.17) GB / (1500^2 - 120^2) synapses
+BRIAN2_BASE_BYTES = 170e6
+BRIAN2_WALL_S_PER_SIM_S = 0.42             # the fixed cost of a time step (numpy codegen, dt 0.1 ms)
+BRIAN2_WALL_S_PER_SIM_S_PER_SYNAPSE = 1e-6
+EMULATOR_WALL_S_PER_SIM_S = 0.006
+EMULATOR_WALL_S_PER_NEURON_SIM_S = 5.5e-5  # full 4-chip board: 4.4 emulated s per wall s (benchmarks/emulator_speed.py)
+
+
+@dataclass
+class Limits:
+    memory_gb: float = float(os.environ.get("RINGC_MAX_MEMORY_GB", 8))
+    hours: float = float(os.environ.get("RINGC_MAX_HOURS", 4))
+
+
+LIMITS = Limits()
+
+
+@dataclass(frozen=True)
+class Cost:
+    what: str
+    memory_bytes: float
+    wall_s: float
+
+
+def dense_ir(neurons: int) -> Cost:
+    return Cost(f"the {neurons}-neuron ring's {neurons}x{neurons} weight matrices",
+                BYTES_PER_DENSE_WEIGHT * float(neurons) ** 2, 0.0)
+
+
+def brian2_run(neurons: int, duration_s: float, dt_s: float = 1e-4, runs: int = 1, workers: int = 1) -> Cost:
+    synapses = float(neurons) ** 2
+    per_run = duration_s * (1e-4 / dt_s) * (BRIAN2_WALL_S_PER_SIM_S + BRIAN2_WALL_S_PER_SIM_S_PER_SYNAPSE * synapses)
+    memory = (BRIAN2_BASE_BYTES + BYTES_PER_BRIAN2_SYNAPSE * synapses + 16 * 0.25 * neurons * 100 * duration_s) \
+        * min(workers, runs)
+    what = f"{runs} Brian2 run{'s' if runs > 1 else ''} of {duration_s:g} s with {neurons} neurons"
+    return Cost(what, memory, per_run * runs / max(1, min(workers, runs)))
+
+
+def emulator_runs(neurons: int, duration_s: float, runs: int = 1) -> Cost:
+    per_run = duration_s * (EMULATOR_WALL_S_PER_SIM_S + EMULATOR_WALL_S_PER_NEURON_SIM_S * neurons)
+    memory = 200e6 + 64 * 100 * neurons + 16 * 0.25 * neurons * 100 * duration_s
+    return Cost(f"{runs} emulator run{'s' if runs > 1 else ''} of {duration_s:g} s with {neurons} chip neurons",
+                memory, per_run * runs)
+
+
+def _human_time(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 2 * 86400:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:.0f} days"
+
+
+def check(cost: Cost, limits: Limits | None = None) -> Cost:
+    """Raise ResourceError (exit 2) if `cost` is over a limit; say how to raise it."""
+    limits = limits or LIMITS
+    problems = []
+    if cost.memory_bytes > limits.memory_gb * 2**30:
+        problems.append(f"about {cost.memory_bytes / 2**30:.3g} GiB of memory (limit {limits.memory_gb:g} GiB: "
+                        "raise it with --max-memory-gb or RINGC_MAX_MEMORY_GB)")
+    if cost.wall_s > limits.hours * 3600:
+        problems.append(f"about {_human_time(cost.wall_s)} (limit {limits.hours:g} h: raise it with --max-hours "
+                        "or RINGC_MAX_HOURS)")
+    if problems:
+        raise ResourceError(f"{cost.what} would take " + " and ".join(problems))
+    return cost
