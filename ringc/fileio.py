@@ -23,16 +23,20 @@ import numpy as np
 class _Transaction:
     def __init__(self) -> None:
         self.staged: list[tuple[Path, Path]] = []    # (temporary, final)
+        self.removals: list[Path] = []                # stale outputs to delete at commit
         self.created_dirs: list[Path] = []
 
     def commit(self) -> None:
-        folders = sorted({final.parent for _, final in self.staged})
+        folders = sorted({final.parent for _, final in self.staged} | {p.parent for p in self.removals})
         with contextlib.ExitStack() as locks:
             for folder in folders:
                 locks.enter_context(_folder_lock(folder))
             for tmp, final in self.staged:
                 os.replace(tmp, final)
+            for path in self.removals:
+                path.unlink(missing_ok=True)
         self.staged.clear()
+        self.removals.clear()
 
     def rollback(self) -> None:
         for tmp, _ in self.staged:
@@ -174,6 +178,15 @@ def write_bytes(path: str | Path, data: bytes) -> Path:
     else:
         os.replace(tmp, path)
     return path
+
+
+def remove_output(path: str | Path) -> None:
+    """Delete an earlier output that this command's results make stale (at commit, inside a transaction)."""
+    path = Path(path)
+    if _active is not None:
+        _active.removals.append(path)
+    else:
+        path.unlink(missing_ok=True)
 
 
 def _umask() -> int:

@@ -199,3 +199,19 @@ def test_any_gain_scale_quantizes_to_the_same_symmetric_counts(board, g_inh, g_c
         assert q["inh_counts"] == [0, 1, 4, 7, 9, 11, 9, 7, 4, 1]    # the paper's shape g_inh = -g_cos
     else:
         assert len(set(q["inh_counts"])) == 1                       # flat: pure global inhibition, or none
+
+
+def test_a_ring_spread_over_chips_gets_no_network_txt_and_says_why(board, tmp_path):
+    """cAER's netparser would program the physical core as the virtual core: other tags than placement.json."""
+    from ringc.backends.dynapse1.emit import emit_placement
+
+    specs = [dynapse1_spec("a", populations=50, neurons_per_population=10, chips=[0]),
+             dynapse1_spec("c", populations=50, neurons_per_population=10, chips=[2]),
+             dynapse1_spec("b", populations=60, neurons_per_population=10, chips=[0, 2])]
+    compiled = compile_placement(specs, board)
+    assert "DRC204" in {v.code for v in compiled.violations if v.severity == "warning"}
+    (tmp_path / "network.txt").write_text("stale\n")
+    names = {p.name for p in emit_placement(compiled, tmp_path)}
+    assert "network.txt" not in names and not (tmp_path / "network.txt").exists()
+    one_chip = compile_placement([dynapse1_spec("a", chips=[0])], board)
+    assert "DRC204" not in {v.code for v in one_chip.violations}

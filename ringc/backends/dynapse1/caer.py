@@ -18,6 +18,22 @@ def _address(chip: int, core: int, neuron: int) -> str:
     return f"U{chip:02d}-C{core:02d}-N{neuron:03d}"
 
 
+def netparser_problem(placement: dict) -> str | None:
+    """Why network.txt cannot describe this placement, or None.
+
+    cAER's netparser writes each source's SRAM with virtual core = the source's physical
+    core (modules/netparser: the tag is core*256 + neuron). A placement that spreads a
+    ring over chips gives some neurons another virtual core so that tags do not clash;
+    netparser would program other tags than placement.json and the CAMs would clash."""
+    moved = sum(1 for r in placement["neurons"] for s in r["sram"] if s["virtual_core"] != r["core"])
+    if not moved:
+        return None
+    return (f"{moved} SRAM entries use a virtual core other than the neuron's physical core (the ring spans "
+            "chips); cAER's netparser always uses the physical core, so network.txt would program other tags. "
+            "Program the board from placement.json (its CAM and SRAM tables), or keep the ring on one chip "
+            "(targets.dynapse1.chips: [0])")
+
+
 def connections_text(placement: dict, board: Board) -> str:
     lines = []
     for c in placement["connections"]:

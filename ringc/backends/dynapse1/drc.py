@@ -402,6 +402,13 @@ def rule_kernel(t: Tables) -> list[Violation]:
     return out
 
 
+def rule_netparser(t: Tables) -> list[Violation]:
+    from .caer import netparser_problem
+
+    problem = netparser_problem(t.placement)
+    return [Violation("DRC204", WARNING, f"network.txt is not written: {problem}")] if problem else []
+
+
 def rule_column_crossing(t: Tables) -> list[Violation]:
     if not t.board.hazardous_column_crossing:
         return []
@@ -425,4 +432,4 @@ def drc(placement: dict, board: Board) -> list[Violation]:
     return [*rule_neuron_ids(t), *rule_cam_fan_in(t), *rule_sram_count(t), *rule_sram_one_per_chip(t),
             *rule_sram_geometry(t), *rule_cam_clash(t, aliased), *rule_neuron_zero(t), *rule_bias_sets(t),
             *rule_spike_generators(t), *rule_round_trip(t, aliased), *rule_velocity_slots(t, aliased),
-            *rule_kernel(t), *rule_column_crossing(t)]
+            *rule_kernel(t), *rule_column_crossing(t), *rule_netparser(t)]

@@ -3,13 +3,14 @@
 placement.json (DESIGN.md), report.txt / report.json, and the same network as
 cAER netparser files (network.txt, biases.txt). Each file is written
 atomically, and all of them are written even when the placement does not fit,
-so the report can be read."""
+so the report can be read; network.txt is not written (and an old one removed)
+when netparser cannot express the placement (DRC204)."""
 from __future__ import annotations
 
 from pathlib import Path
 
-from ...fileio import write_text, make_dir
-from .caer import biases_text, connections_text
+from ...fileio import make_dir, remove_output, write_text
+from .caer import biases_text, connections_text, netparser_problem
 from .compile import Compiled
 from .placement_file import write_placement
 from .report import build_report, report_json, report_text
@@ -20,10 +21,14 @@ def emit_placement(compiled: Compiled, out_dir: str | Path, report: dict | None 
     out = Path(out_dir)
     make_dir(out)
     report = report or build_report(compiled.placement, compiled.board, compiled.violations)
-    return [
+    paths = [
         write_placement(out / "placement.json", compiled.placement),
         write_text(out / "report.txt", report_text(report)),
         write_text(out / "report.json", report_json(report)),
-        write_text(out / "network.txt", connections_text(compiled.placement, compiled.board)),
         write_text(out / "biases.txt", biases_text(compiled.placement, compiled.board)),
     ]
+    if netparser_problem(compiled.placement):      # DRC204 in the report says why
+        remove_output(out / "network.txt")
+    else:
+        paths.insert(3, write_text(out / "network.txt", connections_text(compiled.placement, compiled.board)))
+    return paths

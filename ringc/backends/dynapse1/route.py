@@ -5,7 +5,11 @@ the placement as the JSON-ready dict DESIGN.md specifies.
   entries (one per unit of multiplicity), then the cue generator's entries, then
   the K velocity slots. A velocity slot holds an idle tag that nothing emits
   into its core; the host writes the pre neuron's tag into it to add the
-  connection (facts 1.2; DESIGN `velocity`).
+  connection (facts 1.2; DESIGN `velocity`). Every CAM entry ringc does not
+  write keeps the chip's cleared state: tag 0, and the synapse type of the
+  clearing tool (libcaer's clear-CAM writes type 0 = GABA_B; samna's default
+  Dynapse1Synapse is NMDA). Either way it listens to tag 0, which is why
+  neuron 0 of core 0 is never a source (DRC107).
 - SRAM of a source: one entry per target chip, core_mask = OR of its target
   cores there, virtual core from placement, hop/sign fields from the board.
 - Spike generator g has tag g (samna models it as chip 0, core g//256,

@@ -24,6 +24,7 @@ RULES = {
     "DRC112": "kernel: a ring has recurrent synapses at all",
     "DRC201": "route crosses from the left chips [0, 2] to the right chips [1, 3] (warning)",
     "DRC202": "kernel: the realised kernel's relative RMS error exceeds 20% (warning)",
+    "DRC204": "cAER netparser cannot express the placement's virtual cores: network.txt is not written (warning)",
     "DRC203": "coarsening: the chip mapping has another neuron count than the spec's ring (warning)",
 }
 
