@@ -68,7 +68,13 @@ def cmd_check(args) -> int:
     spec = load_spec(args.spec)
     if args.target is None or target_kind(args.target) == "brian2":
         limits = "unbounded" if spec.joint_limits is None else "bounded"
-        print(f"{args.spec}: ok ({spec.name}: {spec.ring.neurons} neurons, {limits})")
+        if args.format == "json":
+            import json
+
+            print(json.dumps({"spec": str(args.spec), "name": spec.name, "valid": True, "target": "brian2",
+                              "neurons": spec.ring.neurons, "joint_limits": limits}, indent=2))
+        else:
+            print(f"{args.spec}: ok ({spec.name}: {spec.ring.neurons} neurons, {limits})")
         return EXIT_OK
     from . import compile_loaded
 
@@ -106,8 +112,9 @@ def cmd_compile(args) -> int:
         paths = emit_placement(compiled, args.output, report)
         status = _print_report(compiled.placement, compiled.board, compiled.violations, "text", report)
     else:
+        options = spec.targets.brian2
         paths = backend.emit_module(build_ir(spec), velocity_signal(spec, args.spec), args.output,
-                                    spec_origin=str(args.spec))
+                                    spec_origin=str(args.spec), device=options.device, codegen=options.codegen)
         status = EXIT_OK
     for path in paths:
         print(f"wrote {path}")
@@ -119,13 +126,15 @@ def cmd_run(args) -> int:
 
     if args.spec is None and not (args.placement and target_kind(args.target) == "dynapse1"):
         raise_input("give a spec (or --target dynapse1 --placement FILE)")
+    if args.plot and not args.output:
+        print("note: --plot draws into the output folder: give -o DIR (nothing will be drawn)", file=sys.stderr)
 
     if args.compare:
         from .experiments.compare import compare, compare_lines
 
         print("\n".join(compare_lines(compare(args.spec, args.target if args.target != "brian2" else "dynapse1",
                                                args.placement, args.velocity, args.truth, args.duration,
-                                               args.seed, args.output))))
+                                               args.mismatch_seed, args.output))))
         return EXIT_OK
     if target_kind(args.target) == "dynapse1":
         return _run_chip(args)
@@ -133,14 +142,17 @@ def cmd_run(args) -> int:
         raise_input("--protocol and --placement need --target dynapse1")
     from .experiments.tracking import run_tracking, summary_lines, write_outputs
 
+    import math
+
     tracking = run_tracking(args.spec, velocity=args.velocity, truth=args.truth, duration_s=args.duration,
-                            progress=sys.stderr.isatty())
+                            progress=True, seed=args.seed,
+                            cue_angle_rad=None if args.cue_angle is None else math.radians(args.cue_angle))
+    for warning in tracking.warnings:
+        print(warning, file=sys.stderr)
     print("\n".join(summary_lines(tracking)))
     if args.output:
         for path in write_outputs(tracking, args.output, plot=args.plot):
             print(f"wrote {path}")
-    elif args.plot:
-        print("note: --plot needs -o DIR to write the figure", file=sys.stderr)
     return EXIT_OK
 
 
@@ -156,7 +168,10 @@ def _chip_session(args):
 
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
                        warn=lambda line: print(line, file=sys.stderr))
-    seed = args.seed if args.seed is not None else (loaded.spec.simulation.seed if loaded.spec else 0)
+    if getattr(args, "seed", None) is not None:
+        raise_input("--seed is a Brian2 run's simulation seed; for the emulated chip give --mismatch-seed N "
+                    "(which chip)")
+    seed = args.mismatch_seed if args.mismatch_seed is not None else (loaded.spec.simulation.seed if loaded.spec else 0)
     return loaded, ChipSession(loaded.placement, loaded.board, mismatch_seed=seed)
 
 
@@ -166,7 +181,10 @@ def _run_chip(args) -> int:
     loaded, session = _chip_session(args)
     out = Path(args.output) if args.output else None
     if args.protocol:
-        result = chip_runs.run_protocol(args.protocol, session, args.repetitions)
+        from .progress import Progress
+
+        result = chip_runs.run_protocol(args.protocol, session, args.repetitions,
+                                        progress=Progress(f"{args.protocol} runs"))
         print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
         paths = chip_runs.write_protocol(args.protocol, result, session, out, args.plot) if out else []
     else:
@@ -177,8 +195,6 @@ def _run_chip(args) -> int:
                                        encoding=args.encoding)
         print("\n".join(chip_runs.tracking_lines(session, result)))
         paths = chip_runs.write_tracking(result, session, out, args.plot) if out else []
-        if args.plot and not out:
-            print("note: --plot needs -o DIR to write the figure", file=sys.stderr)
     for path in paths:
         print(f"wrote {path}")
     return EXIT_OK
@@ -194,8 +210,13 @@ def cmd_calibrate(args) -> int:
         raise_input("give a spec or --placement FILE")
     if args.placement is None and target_kind(args.target) == "brian2":
         return _calibrate_brian2(args)
+    from .experiments.chip_protocols import cued_populations
+    from .progress import Progress
+
     loaded, session = _chip_session(args)
-    placement, sweep = chip_runs.calibrate(session, args.repetitions)
+    runs = (2 * session.max_k + 1) * len(cued_populations(session)) * args.repetitions
+    progress = Progress("calibrating on the emulator", total=runs)
+    placement, sweep = chip_runs.calibrate(session, args.repetitions, progress=progress)
     velocity = placement["velocity"]
     cal = velocity["calibration"]
     print(f"{session.ring}: {velocity['deg_per_s_per_connection']:.1f} deg/s per velocity connection "
@@ -213,7 +234,11 @@ def _calibrate_brian2(args) -> int:
     from .spec import load_spec
 
     spec = load_spec(args.spec)
-    calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map)
+    from .progress import Progress
+
+    progress = Progress("calibrating (Brian2 runs)")
+    calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map, progress=progress)
+    progress.close()
     start, best = report["g_sin"]["start"], report["g_sin"]["best"]
     if "grid" in report:
         b = report["grid"]["best"]
@@ -281,6 +306,62 @@ def cmd_experiment(args) -> int:
     return EXIT_OK
 
 
+def cmd_specs(args) -> int:
+    from .spec.bundled import bundled_names, description
+
+    names = bundled_names()
+    width = max(map(len, names))
+    for name in names:
+        print(f"{name:<{width}}  {description(name)}")
+    print(f"(use a name wherever a spec path goes, e.g. `ringc check {names[0]}`; `ringc init NAME --from "
+          f"{names[0]}` copies one to edit)", file=sys.stderr)
+    return EXIT_OK
+
+
+def cmd_init(args) -> int:
+    import re
+
+    from .fileio import write_text
+    from .spec import load_spec
+    from .spec.bundled import resolve_spec_path, starter_text
+    from .spec.loader import parse_spec_text
+
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", args.name):
+        raise_input(f"NAME: expected an identifier (letters, digits, _; not starting with a digit) (got {args.name!r})")
+    source = resolve_spec_path(args.source)
+    load_spec(source)                                   # the template itself must be valid
+    out = args.output
+    if out.exists() and not args.force:
+        raise_input(f"{out}: exists; give --force to overwrite it, or -o another file")
+    text = starter_text(args.name, source)
+    parse_spec_text(text, str(out))                     # and so must what we write
+    print(f"wrote {write_text(out, text)} (from {source.name}); check it with `ringc check {out}`")
+    return EXIT_OK
+
+
+def cmd_trajectory(args) -> int:
+    import math
+
+    import numpy as np
+
+    from .trajectories.csv import write_columns
+    from .trajectories.neck import neck_trajectory
+
+    traj = neck_trajectory(args.regime, args.duration, args.seed, args.source)
+    out = args.output
+    paths = [write_columns(out / "velocity.csv", {"time": ("s", traj.time_s),
+                                                  "velocity": ("deg/s", np.degrees(traj.command_rad_s))}),
+             write_columns(out / "truth.csv", {"time": ("s", traj.time_s), "angle": ("deg", np.degrees(traj.angle_rad))})]
+    start = math.degrees(float(traj.angle_rad[0]))
+    print(f"iCub neck yaw, {args.regime} motion, {traj.duration_s:g} s, seed {args.seed}, {traj.source}: "
+          f"starts at {start:.4g} deg")
+    for path in paths:
+        print(f"wrote {path}")
+    print(f"next: ringc run icub_neck_yaw --velocity {out / 'velocity.csv'} --truth {out / 'truth.csv'} "
+          f"--duration {traj.duration_s:g} --cue-angle {start:.4g} -o run/ --plot")
+    return EXIT_OK
+
+
 def cmd_report(args) -> int:
     from .experiments.study_outputs import report
 
@@ -293,6 +374,11 @@ def cmd_demo(args) -> int:
     from .experiments.demo import run_demo
 
     return run_demo(args.output)
+
+
+def _command(sub, name: str, help: str, **kwargs) -> argparse.ArgumentParser:  # noqa: A002 (argparse's name)
+    """A sub-command whose `--help` starts with what it does (the list's one-liner, as a sentence)."""
+    return sub.add_parser(name, help=help, description=f"{help[0].upper()}{help[1:]}.", **kwargs)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -308,39 +394,41 @@ def build_parser() -> argparse.ArgumentParser:
                         help="refuse work estimated to take longer (default 4, or RINGC_MAX_HOURS)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("demo", help="compile the default spec, track a known velocity profile, print MAE, save a plot")
+    p = _command(sub, "demo", help="compile the default spec, track a known velocity profile, print MAE, save a plot")
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-demo"), help="output folder (default ringc-demo)")
     p.set_defaults(func=cmd_demo)
 
-    p = sub.add_parser("check", help="validate a spec; with --target dynapse1, place it and print the resource "
+    p = _command(sub, "check", help="validate a spec; with --target dynapse1, place it and print the resource "
                        "report (exit 1 if it does not fit); a placement.json is re-checked")
     p.add_argument("spec", type=Path, help="spec YAML, or a placement.json to re-run the design-rule check on")
     p.add_argument("--target", help="brian2 (default: schema check only), dynapse1, or a board .yaml file")
     p.add_argument("--format", choices=("text", "json"), default="text", help="report format (default text)")
     p.set_defaults(func=cmd_check)
 
-    p = sub.add_parser("schema", help="print the spec's JSON Schema (for editor completion)")
+    p = _command(sub, "schema", help="print the spec's JSON Schema (for editor completion)")
     p.set_defaults(func=cmd_schema)
 
-    p = sub.add_parser("ir", help="print the IR after all passes: summary or exact JSON")
+    p = _command(sub, "ir", help="print the IR after all passes: summary or exact JSON")
     p.add_argument("spec", type=Path)
     p.add_argument("--json", action="store_true", help="print the IR as JSON (round-trips exactly)")
     p.add_argument("--target", default="brian2", help="whose passes to run: brian2, dynapse1 (adds coarsen and "
                    "quantize) or a board .yaml file")
     p.set_defaults(func=cmd_ir)
 
-    p = sub.add_parser("compile", help="emit a stand-alone network for a target")
+    p = _command(sub, "compile", help="emit a stand-alone network for a target")
     p.add_argument("spec", type=Path)
     p.add_argument("--target", default="brian2", help="brian2 (a Python module), dynapse1 (placement.json, report, "
                    "cAER files) or a DYNAP-SE1 board .yaml file")
     p.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     p.set_defaults(func=cmd_compile)
 
-    p = sub.add_parser("run", help="simulate a spec (Brian2) or emulate its DYNAP-SE1 placement, decode by PVA")
+    p = _command(sub, "run", help="simulate a spec (Brian2) or emulate its DYNAP-SE1 placement, decode by PVA")
     p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
     p.add_argument("--velocity", type=Path, help="CSV 'time [s],velocity [deg/s]' replacing the spec's velocity")
     p.add_argument("--truth", type=Path, help="CSV 'time [s],angle [deg]' with the true joint angle")
     p.add_argument("--duration", type=SECONDS, help="simulated seconds (default: the spec's)")
+    p.add_argument("--cue-angle", type=_number(float, -360, 360, "degrees, a number from -360 to 360"),
+                   help="Brian2: cue the ring at this angle in degrees (default: the spec's cue.angle)")
     p.add_argument("-o", "--output", type=Path, help="output folder for NPZ/CSV/JSON (and the plot)")
     p.add_argument("--plot", action="store_true", help="write figures (run.png like Fig. 2a; protocols like Fig. 3)")
     p.add_argument("--target", default="brian2", help="brian2, dynapse1 (the emulator) or a board .yaml file")
@@ -349,7 +437,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--placement", type=Path, help="run this placement.json instead of compiling the spec")
     p.add_argument("--unchecked", action="store_true", help="run a placement that fails the design-rule check "
                    "anyway, as the chip would (default: refuse it with the DRC's words)")
-    p.add_argument("--seed", type=SEED, help="mismatch seed: which emulated chip (default: the spec's seed)")
+    p.add_argument("--seed", type=SEED, help="Brian2: the simulation seed (default: the spec's simulation.seed)")
+    p.add_argument("--mismatch-seed", type=SEED, help="dynapse1: which emulated chip, the seed of its frozen "
+                   "mismatch (default: the spec's simulation.seed, 0 for a placement file)")
     p.add_argument("--repetitions", type=REPETITIONS, help="repetitions per population (drift 1, velocity-sweep 10)")
     p.add_argument("--encoding", choices=("dither", "round"), default="dither", help="dynapse1 tracking: the "
                    "host's k(t), sigma-delta on the calibrated speed(k) table (default) or round(v / gain)")
@@ -357,7 +447,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "print both sets of metrics")
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("calibrate", help="fit the kernel gains (Brian2) or deg/s per velocity connection "
+    p = _command(sub, "calibrate", help="fit the kernel gains (Brian2) or deg/s per velocity connection "
                        "(DYNAP-SE1 emulator)")
     p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
     p.add_argument("--target", default="brian2", help="brian2 (grid search + g_sin refinement, writes a calibrated "
@@ -370,10 +460,11 @@ def build_parser() -> argparse.ArgumentParser:
                    "curve and write its inverse as kernel.velocity_map (precompensation)")
     p.add_argument("-o", "--output", type=Path, help="folder for the calibrated placement.json (default ringc-calibration)")
     p.add_argument("--repetitions", type=REPETITIONS, default=3, help="repetitions per population and k (default 3)")
-    p.add_argument("--seed", type=SEED, help="mismatch seed (default: the spec's seed)")
+    p.add_argument("--mismatch-seed", type=SEED, help="dynapse1: which emulated chip, the seed of its frozen "
+                   "mismatch (default: the spec's simulation.seed, 0 for a placement file)")
     p.set_defaults(func=cmd_calibrate)
 
-    p = sub.add_parser("tune", help="search the DYNAP-SE1 mapping that integrates velocity best on the emulator; "
+    p = _command(sub, "tune", help="search the DYNAP-SE1 mapping that integrates velocity best on the emulator; "
                        "writes NAME.tuned.yaml")
     p.add_argument("spec", type=Path)
     p.add_argument("--target", default="dynapse1", help="dynapse1 or a board .yaml file")
@@ -384,7 +475,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "(seeds 1-5) and trajectories (seeds 0-9), limited and wide: about 2 min for a 40-neuron ring")
     p.set_defaults(func=cmd_tune)
 
-    p = sub.add_parser("experiment", help="the paper's simulation study: ring360, neck, size, rate")
+    p = _command(sub, "experiment", help="the paper's simulation study: ring360, neck, size, rate")
     p.add_argument("name", choices=("ring360", "neck", "size", "rate"))
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-study"), help="results folder (default ringc-study)")
     p.add_argument("--trials", type=TRIALS, help="trials per condition (defaults: ring360/neck 20, size/rate 5)")
@@ -396,7 +487,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--calibrate-each", action="store_true", help="size: refine g_sin for every N before its trials")
     p.set_defaults(func=cmd_experiment)
 
-    p = sub.add_parser("report", help="assemble experiment results into report.md and report.html")
+    p = _command(sub, "specs", help="list the bundled specs (usable by name wherever a spec path goes)")
+    p.set_defaults(func=cmd_specs)
+
+    p = _command(sub, "init", help="write a commented starter spec NAME.yaml, copied from a bundled spec")
+    p.add_argument("name", help="the new spec's name (an identifier; names generated files)")
+    p.add_argument("--from", dest="source", type=Path, default=Path("paper_ring120"),
+                   help="spec to start from: a bundled name (`ringc specs`) or a file (default paper_ring120)")
+    p.add_argument("-o", "--output", type=Path, help="file to write (default NAME.yaml)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.set_defaults(func=cmd_init)
+
+    p = _command(sub, "trajectory", help="write an iCub neck trajectory as velocity.csv and truth.csv "
+                 "(inputs for `ringc run --velocity ... --truth ...`)")
+    p.add_argument("regime", choices=("limited", "wide"), help="limited: within the joint limits; wide: "
+                   "commanded past them (the study's two regimes)")
+    p.add_argument("-o", "--output", type=Path, default=Path("ringc-trajectory"),
+                   help="output folder (default ringc-trajectory)")
+    p.add_argument("--duration", type=SECONDS, default=12.0, help="seconds (default 12)")
+    p.add_argument("--seed", type=SEED, default=0, help="trajectory seed (default 0; the study uses 0..19)")
+    p.add_argument("--source", choices=("auto", "mujoco", "numpy"), default="auto",
+                   help="generator: MuJoCo model of the neck or the NumPy one (default auto)")
+    p.set_defaults(func=cmd_trajectory)
+
+    p = _command(sub, "report", help="assemble experiment results into report.md and report.html")
     p.add_argument("directory", type=Path)
     p.set_defaults(func=cmd_report)
     return parser
@@ -418,7 +532,14 @@ def _checked_then_run(args) -> int:
         cost.LIMITS.memory_gb = args.max_memory_gb
     if args.max_hours is not None:
         cost.LIMITS.hours = args.max_hours
-    if getattr(args, "output", None) is not None:
+    if isinstance(getattr(args, "spec", None), Path) and args.spec.suffix != ".json":
+        from .spec.bundled import resolve_spec_path
+
+        args.spec = resolve_spec_path(args.spec)      # a bundled spec by name: `ringc check paper_ring120`
+    if args.command == "init":
+        args.output = args.output or Path(f"{args.name}.yaml")
+        check_output_file(args.output)
+    elif getattr(args, "output", None) is not None:
         check_output_dir(args.output)
     elif args.command == "calibrate" and args.placement is not None:
         check_output_file(args.placement)           # calibrated in place

@@ -70,7 +70,7 @@ def test_tracking_writes_spikes_trace_plot_and_warns_about_another_chip(tmp_path
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)]) == 0
     placement = json.loads((chip / "placement.json").read_text())
     placement_path = chip / "placement.json"
-    assert main(["calibrate", "--placement", str(placement_path), "--repetitions", "1", "--seed", "1"]) == 0
+    assert main(["calibrate", "--placement", str(placement_path), "--repetitions", "1", "--mismatch-seed", "1"]) == 0
     placement = json.loads(placement_path.read_text())
     assert placement["velocity"]["calibration"]["mismatch_seed"] == 1
     assert set(placement["velocity"]["speed_table_deg_s"]) == {str(k) for k in range(-8, 9)}
@@ -79,7 +79,7 @@ def test_tracking_writes_spikes_trace_plot_and_warns_about_another_chip(tmp_path
     capsys.readouterr()
     out = tmp_path / "track"
     assert main(["run", "--target", "dynapse1", "--placement", str(placement_path), "--velocity", str(velocity),
-                 "--duration", "3", "--seed", "2", "-o", str(out), "--plot"]) == 0
+                 "--duration", "3", "--mismatch-seed", "2", "-o", str(out), "--plot"]) == 0
     captured = capsys.readouterr()
     assert "measured on mismatch seed 1, this run uses 2" in captured.err
     for name in ("tracking.json", "spikes.npz", "decoded.csv", "tracking.png"):

@@ -144,7 +144,7 @@ def test_cli_protocol_calibrate_and_track(tmp_path, capsys):
     result = json.loads((out / "translation.json").read_text())
     assert result["phases"]["translation"]["speed_deg_s"] > 100 and (out / "translation.png").stat().st_size > 0
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 0
-    assert main(["calibrate", "--placement", str(out / "placement.json"), "--repetitions", "1", "--seed", "1"]) == 0
+    assert main(["calibrate", "--placement", str(out / "placement.json"), "--repetitions", "1", "--mismatch-seed", "1"]) == 0
     calibrated = json.loads((out / "placement.json").read_text())
     assert calibrated["velocity"]["deg_per_s_per_connection"] > 0
     assert main(["check", str(out / "placement.json")]) == 0       # still passes the DRC
@@ -152,7 +152,7 @@ def test_cli_protocol_calibrate_and_track(tmp_path, capsys):
     velocity.write_text("time [s],velocity [deg/s]\n0,0\n1.5,2000\n3,0\n")
     capsys.readouterr()
     assert main(["run", "--target", "dynapse1", "--placement", str(out / "placement.json"), "--velocity",
-                 str(velocity), "--duration", "4", "--seed", "1"]) == 0
+                 str(velocity), "--duration", "4", "--mismatch-seed", "1"]) == 0
     assert "error vs truth: MAE" in capsys.readouterr().out
 
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..ir.lower import wrap_angle
+from .pva_core import decode
 
 
 @dataclass(frozen=True)
@@ -22,20 +22,8 @@ class AngleTrace:
 
 def pva(spike_times_s, spike_indices, preferred_angle_rad, duration_s, window_s, step_s,
         centre_rad: float = 0.0) -> AngleTrace:
-    times = np.asarray(spike_times_s, dtype=float)
-    order = np.argsort(times, kind="stable")
-    times = times[order]
-    vectors = np.exp(1j * np.asarray(preferred_angle_rad)[np.asarray(spike_indices, dtype=int)[order]])
-    cumulative = np.concatenate([[0.0], np.cumsum(vectors)])
-    grid = np.arange(1, int(np.floor(duration_s / step_s + 1e-9)) + 1) * step_s
-    hi = np.searchsorted(times, grid + 1e-12, side="right")
-    lo = np.searchsorted(times, grid - window_s + 1e-12, side="right")
-    total = cumulative[hi] - cumulative[lo]
-    count = hi - lo
-    with np.errstate(invalid="ignore", divide="ignore"):
-        strength = np.where(count > 0, np.abs(total) / np.maximum(count, 1), 0.0)
-    angle = np.where(count > 0, centre_rad + wrap_angle(np.angle(total) - centre_rad), np.nan)
-    return AngleTrace(grid, angle, strength, count)
+    return AngleTrace(*decode(spike_times_s, spike_indices, preferred_angle_rad, duration_s, window_s, step_s,
+                              centre_rad))
 
 
 def decode_result(result) -> AngleTrace:

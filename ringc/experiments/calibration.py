@@ -122,7 +122,7 @@ MAP_INPUTS_RAD_S = (0.05, 0.1, 0.175, 0.25, 0.35, 0.5, 0.7, 1.0, 1.4, 1.75, 2.5)
 
 
 def transfer_curve(spec, inputs_rad_s=MAP_INPUTS_RAD_S, duration_s: float = 4.0,
-                   cue_offsets=(0.0, 0.5)) -> list[float]:
+                   cue_offsets=(0.0, 0.5), progress=None) -> list[float]:
     """Bump speed (rad/s) at each constant network input, no precompensation: the mean over
     cues at CUE_DEG + offset x (one neuron's spacing), so the lattice phase averages out."""
     plain = spec.model_copy(update={"kernel": spec.kernel.model_copy(update={"velocity_map": None})})
@@ -135,6 +135,8 @@ def transfer_curve(spec, inputs_rad_s=MAP_INPUTS_RAD_S, duration_s: float = 4.0,
         for v in inputs_rad_s:
             result, trace, settle = _run(shifted, duration_s, velocity=v)
             speeds.append(bump_velocity(trace.time_s, trace.angle_rad, settle + 0.5, settle + duration_s).slope)
+            if progress:
+                progress()
         per_cue.append(speeds)
     return [float(x) for x in np.mean(per_cue, axis=0)]
 
@@ -176,7 +178,7 @@ def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, prog
     report["g_sin"] = refined
     kernel = spec.kernel.model_copy(update={"g_sin": refined["best"]["g_sin"]})
     if transfer:
-        speeds = transfer_curve(spec.model_copy(update={"kernel": kernel}))
+        speeds = transfer_curve(spec.model_copy(update={"kernel": kernel}), progress=progress)
         report["transfer"] = {"inputs_rad_s": list(MAP_INPUTS_RAD_S), "speeds_rad_s": speeds}
         from ..spec.models import VelocityMap
 

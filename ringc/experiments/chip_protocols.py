@@ -83,6 +83,12 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
         "median_error_populations": [float(np.nanmedian(e)) for e in errors],
         "pooled_median_error_populations": float(np.nanmedian(pooled)),
         "bump_lost_fraction": float(np.isnan(pooled).mean()),
+        # the median hides populations that drift: the last window's error for every cue
+        "cue_population": cued,
+        "last_window_error_per_cue_populations": [
+            float(np.nanmean(errors[-1][i * repetitions:(i + 1) * repetitions]))
+            if np.isfinite(errors[-1][i * repetitions:(i + 1) * repetitions]).any() else None
+            for i in range(len(cued))],
     }
 
 

@@ -111,7 +111,7 @@ def write_protocol(name: str, result: dict, session: ChipSession, out_dir: Path,
     from ..analysis import chip_plots
 
     make_dir(out_dir)
-    paths = [write_json(out_dir / f"{name}.json", public(result))]
+    paths = [write_json(out_dir / f"{name}.json", {**public(result), "mismatch_seed": session.mismatch_seed})]
     if plot:
         if name == "drift":
             paths.append(chip_plots.plot_drift(out_dir / "drift.png", result))
@@ -127,9 +127,12 @@ def write_protocol(name: str, result: dict, session: ChipSession, out_dir: Path,
 def protocol_lines(name: str, result: dict) -> list[str]:
     if name == "drift":
         med = ", ".join(f"{m:g}" for m in result["median_error_populations"])
+        per_cue = ", ".join(f"{q}: {'lost' if e is None else f'{e:g}'}" for q, e in
+                            zip(result["cue_population"], result["last_window_error_per_cue_populations"]))
         return [f"drift: median peak-population error per 0.5 s window: {med} (pooled "
                 f"{result['pooled_median_error_populations']:g} populations; bump lost in "
-                f"{100 * result['bump_lost_fraction']:.0f}% of windows)"]
+                f"{100 * result['bump_lost_fraction']:.0f}% of windows)",
+                f"  last window, error per cued population (populations): {per_cue}"]
     if name in ("translation", "acceleration"):
         phases = result["phases"].items() if name == "translation" else \
             ((f"k={p['k']} at {p['t_s'][0]:g} s", p) for p in result["phases"])
@@ -205,7 +208,7 @@ def calibration_warning(session: ChipSession) -> str | None:
     if measured is not None and measured != session.mismatch_seed:
         return (f"note: the velocity calibration was measured on mismatch seed {measured}, this run uses "
                 f"{session.mismatch_seed}: another chip; recalibrate with `ringc calibrate --placement P "
-                f"--seed {session.mismatch_seed}`")
+                f"--mismatch-seed {session.mismatch_seed}`")
     return None
 
 

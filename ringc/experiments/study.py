@@ -120,17 +120,20 @@ def run_trials(trials: list[Trial], workers: int | None = None, label: str = "",
     from .. import cost
 
     cost.check(trials_cost(trials, workers, label))
+    from ..progress import Progress
+
     out = []
     results = pool_map(run_trial, trials, workers)
+    shown = Progress(f"{label} trials".strip(), total=len(trials)) if progress else None
     try:
-        for i, result in enumerate(results, start=1):
+        for result in results:
             out.append(result)
-            if progress and sys.stderr.isatty():
-                print(f"\r{label} {i}/{len(trials)} trials", end="", file=sys.stderr, flush=True)
+            if shown:
+                shown()
     finally:
         results.close()
-        if progress and sys.stderr.isatty():
-            print(file=sys.stderr)
+        if shown:
+            shown.close()
     return out
 
 

@@ -31,6 +31,25 @@ class Tracking:
     trace: AngleTrace
     truth: Truth | None
     summary: dict
+    warnings: tuple[str, ...] = ()
+
+
+CUE_TRUTH_TOLERANCE_DEG = 10.0
+
+
+def cue_truth_warning(spec, truth: Truth | None) -> str | None:
+    """The bump starts where the cue puts it: a truth that starts elsewhere makes every error large."""
+    if truth is None:
+        return None
+    import math
+
+    at_cue = float(truth.at(np.array([spec.cue.start]))[0])
+    gap = abs(math.degrees(float(np.angle(np.exp(1j * (at_cue - spec.cue.angle))))))
+    if gap <= CUE_TRUTH_TOLERANCE_DEG:
+        return None
+    return (f"warning: the truth is at {math.degrees(at_cue):.1f} deg when the cue starts, but the spec cues the ring "
+            f"at {math.degrees(spec.cue.angle):.1f} deg ({gap:.0f} deg apart): the bump starts at the cue; give "
+            f"--cue-angle {math.degrees(at_cue):.4g} (or set cue.angle in the spec)")
 
 
 def read_truth(path: str | Path) -> Truth:
@@ -58,19 +77,33 @@ def summarise(result, trace: AngleTrace, truth: Truth | None, settle_s: float) -
 
 
 def run_tracking(spec_or_path, velocity: Signal | str | Path | None = None, truth: Truth | str | Path | None = None,
-                 duration_s: float | None = None, progress: bool = False) -> Tracking:
+                 duration_s: float | None = None, progress: bool = False, seed: int | None = None,
+                 cue_angle_rad: float | None = None) -> Tracking:
+    """seed overrides simulation.seed; cue_angle_rad the spec's cue angle."""
     spec, spec_path = _as_spec(spec_or_path)
+    if seed is not None:
+        spec = spec.model_copy(update={"simulation": spec.simulation.model_copy(update={"seed": seed})})
+    if cue_angle_rad is not None:
+        spec = spec.model_copy(update={"cue": spec.cue.model_copy(update={"angle": cue_angle_rad})})
     duration_s = spec.simulation.duration if duration_s is None else duration_s
     if isinstance(velocity, (str, Path)):
         time_s, values = read_velocity_csv(velocity)
+        if time_s[0] >= duration_s:
+            from ..errors import DataFileError, Problem
+
+            raise DataFileError([Problem(str(velocity), 2, None, "", f"expected the first sample before the run's end "
+                                         f"(got time {time_s[0]:g} s, the run lasts {duration_s:g} s)")])
         velocity = hold_on_grid(time_s, values, duration_s)
     if isinstance(truth, (str, Path)):
         truth = read_truth(truth)
+    warning = cue_truth_warning(spec, truth)
     model = compile_loaded(spec, spec_path)
     result = model.run(duration_s, velocity=None if velocity is None else velocity.values, progress=progress)
     trace = decode_result(result)
     settle = spec.cue.start + spec.cue.duration
-    return Tracking(spec.name, result, trace, truth, summarise(result, trace, truth, settle))
+    summary = {**summarise(result, trace, truth, settle), "spec": spec.name, "seed": spec.simulation.seed,
+               "cue_angle_deg": float(np.degrees(spec.cue.angle))}
+    return Tracking(spec.name, result, trace, truth, summary, (warning,) if warning else ())
 
 
 def write_outputs(tracking: Tracking, out_dir: str | Path, plot: bool = False) -> list[Path]:

@@ -34,8 +34,10 @@ def summary_lines(ir: nx.DiGraph) -> list[str]:
         for key, value in data.items():
             if key == "kind":
                 continue
-            if key.endswith("_rad") and isinstance(value, float):
-                value = f"{math.degrees(value):.4g} deg"
+            if key.endswith("_rad") and isinstance(value, float):     # the name's unit, degrees beside it
+                value = f"{value:.6g} ({math.degrees(value):.4g} deg)"
+            elif key.endswith("_rad") and isinstance(value, list) and all(isinstance(v, float) for v in value):
+                value = f"{[round(v, 6) for v in value]} ({', '.join(f'{math.degrees(v):.4g}' for v in value)} deg)"
             lines.append(f"      {key}: {_fmt(value)}")
     lines.append(f"edges ({ir.number_of_edges()}):")
     for src, dst, data in ir.edges(data=True):

@@ -255,8 +255,12 @@ def parse_model_text(text: str, file: str, model: type[BaseModel], error=SpecErr
 def load_spec(path: str | Path) -> Spec:
     """Read and validate a spec file (and any CSV it names; see velocity.py)."""
     from ..fileio import read_input_text
+    from .bundled import bundled_names, resolve_spec_path
 
-    path = Path(path)
+    path = resolve_spec_path(path)
+    if not path.exists():
+        raise SpecError([Problem(str(path), None, None, "", "expected a spec file (no such file; bundled specs, "
+                                 f"usable by name: {', '.join(bundled_names())}; `ringc init NAME` writes a new one)")])
     text = read_input_text(path, MAX_SPEC_BYTES, "a spec file", SpecError)
     spec, pos = parse_model_text(text, str(path), Spec)
     _check_velocity_file(spec, path, pos)

@@ -46,14 +46,12 @@ class RunResult:
 
 
 def _progress_reporter(total_s: float):
+    from ...progress import Progress
+
+    progress = Progress(f"simulating {total_s:g} s")
+
     def report(elapsed, completed, start, duration):
-        width = 30
-        filled = int(width * completed)
-        sys.stderr.write(f"\r  simulating [{'#' * filled}{'.' * (width - filled)}] {completed * 100:5.1f}% "
-                         f"of {total_s:g} s, {float(elapsed):.0f} s elapsed")
-        if completed >= 1.0:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
+        progress.show(float(completed))
     return report
 
 

@@ -1,0 +1,50 @@
+"""Progress on stderr for anything that can take more than a few seconds: a bar
+that redraws in place on a terminal, else (a log, CI, a pipe) one line every
+few seconds, so a long command never looks hung and never floods a log."""
+from __future__ import annotations
+
+import sys
+import time
+
+LINE_EVERY_S = 5.0
+
+
+class Progress:
+    """Call it once per finished step: `progress = Progress("calibrate", total=63); progress()`."""
+
+    def __init__(self, label: str, total: int | None = None, stream=None):
+        self.label, self.total, self.done = label, total, 0
+        self.stream = stream or sys.stderr
+        self.tty = self.stream.isatty()
+        self.start = self.last_line = time.monotonic()
+
+    def __call__(self, steps: int = 1) -> None:
+        self.done += steps
+        self.show(self.done / self.total if self.total else None)
+
+    def show(self, fraction: float | None, detail: str = "") -> None:
+        now = time.monotonic()
+        elapsed = now - self.start
+        if fraction is not None:
+            text = f"{self.label} {100 * fraction:5.1f}%"
+            if self.total:
+                text += f" ({self.done}/{self.total})"
+            if 0 < fraction < 1:
+                text += f", {elapsed:.0f} s elapsed, about {elapsed * (1 - fraction) / fraction:.0f} s left"
+        else:
+            text = f"{self.label}: {self.done} steps, {elapsed:.0f} s elapsed"
+        text += detail
+        finished = fraction is not None and fraction >= 1
+        if self.tty:
+            width = 24
+            bar = "" if fraction is None else f"[{'#' * int(width * fraction)}{'.' * (width - int(width * fraction))}] "
+            self.stream.write(f"\r  {bar}{text}\033[K" + ("\n" if finished else ""))
+        elif finished or now - self.last_line >= LINE_EVERY_S:
+            self.stream.write(f"  {text}\n")
+            self.last_line = now
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.tty and not (self.total and self.done >= self.total):
+            self.stream.write("\n")
+            self.stream.flush()
