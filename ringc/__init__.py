@@ -58,9 +58,11 @@ def compile_loaded(spec, spec_path, target: str = "brian2", **options):
     if target_kind(target) == "dynapse1":
         board = backend.load_board(target)
         return backend.compile_placement(spec, board, [str(spec_path) if spec_path else f"<spec {spec.name}>"])
+    from . import cost
     from .trajectories.signals import velocity_signal
 
     ir = build_ir(spec)
+    cost.check(cost.velocity_samples(spec.simulation.duration))
     velocity = velocity_signal(spec, spec_path)
     settings = spec.targets.brian2.model_copy(update=options)
     return backend.Brian2Model(ir, velocity, device=settings.device, codegen=settings.codegen)

@@ -45,6 +45,11 @@ def dense_ir(neurons: int) -> Cost:
                 BYTES_PER_DENSE_WEIGHT * float(neurons) ** 2, 0.0)
 
 
+def velocity_samples(duration_s: float, step_s: float = 1e-3) -> Cost:
+    """The velocity input is held on a 1 ms grid over the whole run (a few copies of it)."""
+    return Cost(f"the {duration_s:g} s velocity input", 4 * 8 * duration_s / step_s, 0.0)
+
+
 def brian2_run(neurons: int, duration_s: float, dt_s: float = 1e-4, runs: int = 1, workers: int = 1) -> Cost:
     synapses = float(neurons) ** 2
     per_run = duration_s * (1e-4 / dt_s) * (BRIAN2_WALL_S_PER_SIM_S + BRIAN2_WALL_S_PER_SIM_S_PER_SYNAPSE * synapses)

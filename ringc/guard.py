@@ -52,6 +52,18 @@ def _where(exc: BaseException) -> str:
     return f"{os.path.basename(frame.filename)}:{frame.lineno} in {frame.name}"
 
 
+def _interruption_in(exc: BaseException) -> BaseException | None:
+    """Libraries wrap what they catch (Brian2 turns a SIGTERM raised inside generated code
+    into a BrianObjectException): find an interruption in the cause/context chain."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, (Interrupted, KeyboardInterrupt)):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 def guarded(func, args, debug: bool = False) -> int:
     from .fileio import transaction
 
@@ -88,6 +100,11 @@ def guarded(func, args, debug: bool = False) -> int:
              "(ringc estimates the cost first: see --max-memory-gb)")
         return EXIT_FAILED
     except (RingcError, Exception) as exc:
+        cause = _interruption_in(exc)
+        if cause is not None:
+            interrupted = cause if isinstance(cause, Interrupted) else Interrupted("SIGINT")
+            _say(f"ringc: {interrupted}")
+            return interrupted.exit_code
         if debug:
             raise
         kind = "internal error" if not isinstance(exc, RingcError) else f"internal error [{exc.code}]"

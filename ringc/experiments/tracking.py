@@ -86,6 +86,9 @@ def run_tracking(spec_or_path, velocity: Signal | str | Path | None = None, trut
     if cue_angle_rad is not None:
         spec = spec.model_copy(update={"cue": spec.cue.model_copy(update={"angle": cue_angle_rad})})
     duration_s = spec.simulation.duration if duration_s is None else duration_s
+    from .. import cost
+
+    cost.check(cost.brian2_run(spec.ring.neurons, duration_s, spec.simulation.dt))
     if isinstance(velocity, (str, Path)):
         time_s, values = read_velocity_csv(velocity)
         if time_s[0] >= duration_s:

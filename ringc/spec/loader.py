@@ -41,39 +41,39 @@ MAX_VALUES = 200_000       # values after expanding aliases (a 1e6-sample veloci
 MAX_DEPTH = 32
 
 
-class _Budget:
-    def __init__(self, file: str) -> None:
-        self.file, self.values, self.on_path = file, 0, set()
+def _check_expanded_size(root: yaml.Node, file: str) -> None:
+    """Values after expanding aliases, counted on the node graph (each node once, so a
+    billion-laughs bomb is measured in microseconds, not expanded); cycles and depth
+    are refused by the same walk."""
+    sizes: dict[int, int] = {}
+    on_path: set[int] = set()
 
-    def enter(self, node: yaml.Node, depth: int) -> None:
-        self.values += 1
+    def size(node: yaml.Node, depth: int) -> int:
+        if id(node) in sizes:
+            return sizes[id(node)]
+        if isinstance(node, yaml.ScalarNode):
+            return 1
         line, col = _mark(node)
-        if id(node) in self.on_path:
-            raise SpecError([Problem(self.file, line, col, "", "a YAML alias refers to a node that contains it "
+        if id(node) in on_path:
+            raise SpecError([Problem(file, line, col, "", "a YAML alias refers to a node that contains it "
                                      "(recursive aliases are refused)")])
         if depth > MAX_DEPTH:
-            raise SpecError([Problem(self.file, line, col, "", f"expected at most {MAX_DEPTH} levels of nesting")])
-        if self.values > MAX_VALUES:
-            raise SpecError([Problem(self.file, line, col, "", f"expected at most {MAX_VALUES} values after "
+            raise SpecError([Problem(file, line, col, "", f"expected at most {MAX_DEPTH} levels of nesting")])
+        on_path.add(id(node))
+        children = [c for pair in node.value for c in pair] if isinstance(node, yaml.MappingNode) else node.value
+        total = 1 + sum(size(child, depth + 1) for child in children)
+        on_path.discard(id(node))
+        if total > MAX_VALUES:
+            raise SpecError([Problem(file, line, col, "", f"expected at most {MAX_VALUES} values after "
                                      "expanding YAML aliases (a YAML bomb?); put long signals in a CSV file")])
+        sizes[id(node)] = total
+        return total
+
+    size(root, 0)
 
 
-def _build(node: yaml.Node, path: PathKey, pos: _Positions, problems: list[Problem], file: str,
-           budget: _Budget | None = None) -> Any:
-    budget = budget or _Budget(file)
-    budget.enter(node, len(path))
-    if isinstance(node, (yaml.MappingNode, yaml.SequenceNode)):
-        budget.on_path.add(id(node))
-        try:
-            return _build_collection(node, path, pos, problems, file, budget)
-        finally:
-            budget.on_path.discard(id(node))
-    pos.value[path] = _mark(node)
-    return _scalar(node)
-
-
-def _build_collection(node, path: PathKey, pos: _Positions, problems: list[Problem], file: str,
-                      budget: _Budget) -> Any:
+def _build(node: yaml.Node, path: PathKey, pos: _Positions, problems: list[Problem], file: str) -> Any:
+    """Plain data from the node tree (already checked by _check_expanded_size)."""
     pos.value[path] = _mark(node)
     if isinstance(node, yaml.MappingNode):
         out: dict[Any, Any] = {}
@@ -89,9 +89,11 @@ def _build_collection(node, path: PathKey, pos: _Positions, problems: list[Probl
                                         f"duplicate key {key!r} (first at line {pos.key[path + (key,)][0]})"))
                 continue
             pos.key[path + (key,)] = _mark(key_node)
-            out[key] = _build(value_node, path + (key,), pos, problems, file, budget)
+            out[key] = _build(value_node, path + (key,), pos, problems, file)
         return out
-    return [_build(item, path + (i,), pos, problems, file, budget) for i, item in enumerate(node.value)]
+    if isinstance(node, yaml.SequenceNode):
+        return [_build(item, path + (i,), pos, problems, file) for i, item in enumerate(node.value)]
+    return _scalar(node)
 
 
 def _scalar(node: yaml.ScalarNode) -> Any:
@@ -235,6 +237,7 @@ def parse_model_text(text: str, file: str, model: type[BaseModel], error=SpecErr
                                                    "(the YAML is nested too deeply to read)")]) from None
     if root is None:
         raise error([Problem(file, 1, 1, "", f"expected a YAML mapping with {what} (got an empty file)")])
+    _check_expanded_size(root, file)
     problems: list[Problem] = []
     pos = _Positions()
     data = _build(root, (), pos, problems, file)

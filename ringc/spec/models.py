@@ -183,7 +183,7 @@ class ListVelocity(Strict):
 
     kind: Literal["list"]
     step: Time = Field(gt=0.0, le=1e6)
-    values: list[Annotated[AngularVelocity, Field(ge=-1e3, le=1e3)]] = Field(min_length=1, max_length=10_000_000)
+    values: list[Annotated[AngularVelocity, Field(ge=-1e3, le=1e3)]] = Field(min_length=1, max_length=100_000)
 
 
 class CsvVelocity(Strict):

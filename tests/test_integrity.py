@@ -1,0 +1,205 @@
+"""Interrupted, failed and concurrent commands leave earlier results intact: real
+processes and real signals (SIGINT as Ctrl-C sends it, SIGTERM as a scheduler does)."""
+from __future__ import annotations
+
+import errno
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from helpers import NECK_SPEC, PAPER_SPEC, RING40_SPEC
+
+RINGC = [sys.executable, "-m", "ringc.cli"]
+
+
+def _digest(folder: Path) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir()) if p.is_file()}
+
+
+def _temporaries(folder: Path) -> list[str]:
+    return [p.name for p in folder.rglob("*") if p.name.endswith(".tmp")]
+
+
+def _children(pid: int) -> set[int]:
+    out = set()
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.add(int(entry.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def _start(args: list[str], cwd: Path) -> subprocess.Popen:
+    return subprocess.Popen(RINGC + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for(proc: subprocess.Popen, seconds: float, condition=lambda: False) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end and proc.poll() is None and not condition():
+        time.sleep(0.1)
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_during_run_keeps_the_earlier_results(tmp_path, signum, code):
+    out = tmp_path / "out"
+    done = subprocess.run(RINGC + ["run", str(PAPER_SPEC), "--duration", "0.3", "-o", str(out)], capture_output=True,
+                          text=True)
+    assert done.returncode == 0, done.stderr
+    before = _digest(out)
+    proc = _start(["run", str(PAPER_SPEC), "--duration", "60", "-o", str(out)], tmp_path)
+    _wait_for(proc, 6.0)                  # Brian2 is importing or simulating by now
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and "nothing was written" in err
+    assert _digest(out) == before and not _temporaries(tmp_path)
+
+
+def test_sigterm_ends_every_experiment_worker(tmp_path):
+    proc = _start(["experiment", "neck", "--trials", "2", "--duration", "30", "--workers", "2", "--source", "numpy",
+                   "-o", str(tmp_path / "study")], tmp_path)
+    workers: set[int] = set()
+
+    def two_workers() -> bool:
+        workers.update(_children(proc.pid))
+        return len(workers) >= 2
+
+    _wait_for(proc, 30.0, two_workers)
+    assert len(workers) >= 2, "the experiment never started its workers"
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    time.sleep(0.5)
+    assert not [pid for pid in workers if _alive(pid)]
+    assert not (tmp_path / "study").exists() and "Traceback" not in err
+
+
+def test_sigterm_during_chip_calibration_leaves_the_placement_as_it_was(tmp_path):
+    chip = tmp_path / "chip"
+    assert subprocess.run(RINGC + ["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)],
+                          capture_output=True).returncode == 0
+    before = _digest(chip)
+    proc = _start(["calibrate", "--placement", str(chip / "placement.json"), "--repetitions", "3"], tmp_path)
+    _wait_for(proc, 5.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert _digest(chip) == before and not _temporaries(tmp_path)
+
+
+def test_two_compiles_into_one_folder_leave_one_consistent_set(tmp_path):
+    out = tmp_path / "chip"
+    for _ in range(3):
+        procs = [_start(["compile", str(spec), "--target", "dynapse1", "-o", str(out)], tmp_path)
+                 for spec in (RING40_SPEC, Path(str(RING40_SPEC).replace("dynapse1_ring40", "dynapse1_neck_tuned")))]
+        for proc in procs:
+            _, err = proc.communicate(timeout=120)
+            assert proc.returncode == 0, err
+        placement = json.loads((out / "placement.json").read_text())
+        report = json.loads((out / "report.json").read_text())
+        names = {placement["spec"], report["spec"], (out / "report.txt").read_text().split("spec ")[1].split()[0]}
+        assert len(names) == 1, names
+        assert not _temporaries(out)
+
+
+def test_a_write_failure_leaves_nothing_partial(tmp_path, monkeypatch, capsys):
+    """A full disk (ENOSPC on the third file) cannot be mounted here; os.fsync fails instead."""
+    import ringc.fileio
+    from ringc.cli import main
+
+    calls = {"n": 0}
+    real = ringc.fileio.os.fsync
+
+    def failing_fsync(fd):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd)
+
+    monkeypatch.setattr(ringc.fileio.os, "fsync", failing_fsync)
+    out = tmp_path / "a" / "chip"
+    assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 2
+    assert "No space left on device" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists()              # folders it created are gone too
+
+
+def test_a_failure_after_some_outputs_keeps_the_old_set(tmp_path, monkeypatch, capsys):
+    """All or nothing: the earlier folder's files stay byte for byte when the new set fails."""
+    import ringc.fileio
+    from ringc.cli import main
+
+    out = tmp_path / "chip"
+    assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 0
+    before = _digest(out)
+    real = ringc.fileio.os.fsync
+    calls = {"n": 0}
+
+    def failing_fsync(fd):
+        calls["n"] += 1
+        if calls["n"] == 4:
+            raise OSError(errno.EIO, "Input/output error")
+        return real(fd)
+
+    monkeypatch.setattr(ringc.fileio.os, "fsync", failing_fsync)
+    assert main(["compile", str(NECK_SPEC), "--target", "dynapse1", "-o", str(out)]) == 2
+    capsys.readouterr()
+    assert _digest(out) == before and not _temporaries(out)
+
+
+def test_a_calibration_that_measured_nothing_refuses_to_write(tmp_path, monkeypatch, capsys):
+    import ringc.experiments.chip_runs as chip_runs
+    from ringc.cli import main
+
+    chip = tmp_path / "chip"
+    assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)]) == 0
+    before = _digest(chip)
+    nothing = {"per_k": [{"k": k, "mean_deg_s": float("nan")} for k in range(9)], "cued_populations": [0],
+               "weighted_fit": {"slope_deg_s_per_connection": float("nan"), "intercept_deg_s": float("nan"),
+                                "r_squared": float("nan")}, "weighted_fit_moving": None}
+    monkeypatch.setattr(chip_runs, "velocity_sweep", lambda *a, **k: nothing)
+    monkeypatch.setattr(chip_runs, "sweep_speeds", lambda session, ks, *a: {k: [float("nan")] for k in ks})
+    capsys.readouterr()
+    assert main(["calibrate", "--placement", str(chip / "placement.json"), "--repetitions", "1"]) == 1
+    assert "measured no finite bump speed" in capsys.readouterr().err
+    assert _digest(chip) == before
+
+
+def test_an_internal_error_says_it_is_a_bug_and_exits_3(monkeypatch, capsys):
+    import ringc.cli
+    from ringc.cli import main
+
+    monkeypatch.setattr(ringc.cli, "cmd_schema", lambda args: {}["boom"])
+    monkeypatch.setattr(ringc.cli, "build_parser", _parser_with(ringc.cli.build_parser, "schema", ringc.cli.cmd_schema))
+    assert main(["schema"]) == 3
+    err = capsys.readouterr().err
+    assert "bug in ringc" in err and "KeyError" in err and "--debug" in err and "Traceback" not in err
+    with pytest.raises(KeyError):
+        main(["--debug", "schema"])
+
+
+def _parser_with(build, name, func):
+    def patched():
+        parser = build()
+        for action in parser._subparsers._group_actions:
+            action.choices[name].set_defaults(func=func)
+        return parser
+    return patched
