@@ -75,11 +75,32 @@ def cmd_check(args) -> int:
                               "neurons": spec.ring.neurons, "joint_limits": limits}, indent=2))
         else:
             print(f"{args.spec}: ok ({spec.name}: {spec.ring.neurons} neurons, {limits})")
+            note = _defaults_note(args.spec)
+            if note:
+                print(note, file=sys.stderr)
         return EXIT_OK
     from . import compile_loaded
 
     compiled = compile_loaded(spec, args.spec, args.target)
     return _print_report(compiled.placement, compiled.board, compiled.violations, args.format)
+
+
+def _defaults_note(spec_path: Path) -> str | None:
+    """`name: mine` alone is valid and silently becomes the paper's ring: say so."""
+    import yaml
+
+    from .spec.models import Spec
+
+    try:
+        given = set(yaml.safe_load(spec_path.read_text(encoding="utf-8")) or {})
+    except (yaml.YAMLError, OSError, TypeError):
+        return None
+    sections = [k for k in Spec.model_fields if k not in ("format", "version", "name", "description")]
+    missing = [k for k in sections if k not in given]
+    if len(missing) <= len(sections) // 2:
+        return None
+    return (f"note: {len(missing)} of {len(sections)} sections take their defaults, the paper's ring "
+            f"({', '.join(missing)}); `ringc init NAME` writes a spec with every value spelled out")
 
 
 def cmd_ir(args) -> int:
@@ -191,8 +212,11 @@ def _run_chip(args) -> int:
         warning = chip_runs.calibration_warning(session)
         if warning:
             print(warning, file=sys.stderr)
+        import math
+
         result = chip_runs.track_files(loaded, session, args.spec, args.velocity, args.truth, args.duration,
-                                       encoding=args.encoding)
+                                       encoding=args.encoding, warn=lambda line: print(line, file=sys.stderr),
+                                       cue_angle_rad=None if args.cue_angle is None else math.radians(args.cue_angle))
         print("\n".join(chip_runs.tracking_lines(session, result)))
         paths = chip_runs.write_tracking(result, session, out, args.plot) if out else []
     for path in paths:
@@ -419,7 +443,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", type=Path)
     p.add_argument("--target", default="brian2", help="brian2 (a Python module), dynapse1 (placement.json, report, "
                    "cAER files) or a DYNAP-SE1 board .yaml file")
-    p.add_argument("-o", "--output", type=Path, required=True, help="output folder")
+    p.add_argument("-o", "--output", type=Path, default=Path("ringc-compile"),
+                   help="output folder (default ringc-compile)")
     p.set_defaults(func=cmd_compile)
 
     p = _command(sub, "run", help="simulate a spec (Brian2) or emulate its DYNAP-SE1 placement, decode by PVA")
@@ -428,7 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--truth", type=Path, help="CSV 'time [s],angle [deg]' with the true joint angle")
     p.add_argument("--duration", type=SECONDS, help="simulated seconds (default: the spec's)")
     p.add_argument("--cue-angle", type=_number(float, -360, 360, "degrees, a number from -360 to 360"),
-                   help="Brian2: cue the ring at this angle in degrees (default: the spec's cue.angle)")
+                   help="cue the ring at this angle in degrees (default: the spec's cue.angle, or the placement's)")
     p.add_argument("-o", "--output", type=Path, help="output folder for NPZ/CSV/JSON (and the plot)")
     p.add_argument("--plot", action="store_true", help="write figures (run.png like Fig. 2a; protocols like Fig. 3)")
     p.add_argument("--target", default="brian2", help="brian2, dynapse1 (the emulator) or a board .yaml file")

@@ -215,3 +215,9 @@ def test_a_ring_spread_over_chips_gets_no_network_txt_and_says_why(board, tmp_pa
     assert "network.txt" not in names and not (tmp_path / "network.txt").exists()
     one_chip = compile_placement([dynapse1_spec("a", chips=[0])], board)
     assert "DRC204" not in {v.code for v in one_chip.violations}
+
+
+def test_a_ring_with_no_cam_left_for_its_kernel_does_not_fit(board):
+    """max_connections 62 + 2 cue slots leave 0 of 64 CAM entries: FITS would be a lie (DRC112)."""
+    compiled = compile_placement(dynapse1_spec("starved", velocity={"max_connections": 62}), board)
+    assert [v.code for v in compiled.errors] == ["DRC112"]

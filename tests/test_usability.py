@@ -141,3 +141,12 @@ def test_the_generated_module_has_its_own_decoder_and_the_spec_s_codegen(tmp_pat
     ours = ringc.decode(ringc.compile(spec).run(0.5, velocity=0.0))
     assert np.allclose(time_s, ours.time_s) and np.allclose(angle_rad, ours.angle_rad, equal_nan=True)
     assert math.degrees(angle_rad[-1]) == pytest.approx(90.0, abs=3.0)
+
+
+def test_a_spec_of_defaults_says_it_is_the_paper_s_ring(tmp_path, capsys):
+    spec = tmp_path / "mine.yaml"
+    spec.write_text("name: mine\n")
+    assert main(["check", str(spec)]) == 0
+    assert "sections take their defaults, the paper's ring" in capsys.readouterr().err
+    assert main(["check", str(PAPER_SPEC)]) == 0
+    assert "defaults" not in capsys.readouterr().err

@@ -231,10 +231,11 @@ def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: floa
 
 
 def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, truth_path, duration_s,
-                encoding: str = "dither") -> dict:
-    """track() with the velocity from a CSV (or the spec), the truth from a CSV (or integrated)."""
+                encoding: str = "dither", cue_angle_rad: float | None = None, warn=print) -> dict:
+    """track() with the velocity from a CSV (or the spec), the truth from a CSV (or integrated);
+    cue_angle_rad overrides the spec's (or the placement's) cue angle."""
     from ..trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
-    from .tracking import read_truth
+    from .tracking import cue_truth_warning, read_truth
 
     spec = loaded.spec
     if velocity_path is None and spec is None:
@@ -245,8 +246,12 @@ def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, 
     velocity = (hold_on_grid(*read_velocity_csv(velocity_path), duration_s) if velocity_path
                 else velocity_signal(spec, spec_path, duration_s))
     cue_angle = spec.cue.angle if spec else math.radians(session.record["cue_angle_deg"])
-    return track(session, velocity, duration_s, cue_angle, read_truth(truth_path) if truth_path else None,
-                 encoding=encoding, origin=loaded.origin)
+    cue_angle = cue_angle if cue_angle_rad is None else cue_angle_rad
+    truth = read_truth(truth_path) if truth_path else None
+    warning = cue_truth_warning(cue_angle, 0.0, truth)
+    if warning:
+        warn(warning)
+    return track(session, velocity, duration_s, cue_angle, truth, encoding=encoding, origin=loaded.origin)
 
 
 def tracking_lines(session: ChipSession, result: dict) -> list[str]:

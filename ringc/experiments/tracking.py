@@ -37,18 +37,18 @@ class Tracking:
 CUE_TRUTH_TOLERANCE_DEG = 10.0
 
 
-def cue_truth_warning(spec, truth: Truth | None) -> str | None:
+def cue_truth_warning(cue_angle_rad: float, cue_start_s: float, truth: Truth | None) -> str | None:
     """The bump starts where the cue puts it: a truth that starts elsewhere makes every error large."""
     if truth is None:
         return None
     import math
 
-    at_cue = float(truth.at(np.array([spec.cue.start]))[0])
-    gap = abs(math.degrees(float(np.angle(np.exp(1j * (at_cue - spec.cue.angle))))))
+    at_cue = float(truth.at(np.array([cue_start_s]))[0])
+    gap = abs(math.degrees(float(np.angle(np.exp(1j * (at_cue - cue_angle_rad))))))
     if gap <= CUE_TRUTH_TOLERANCE_DEG:
         return None
     return (f"warning: the truth is at {math.degrees(at_cue):.1f} deg when the cue starts, but the spec cues the ring "
-            f"at {math.degrees(spec.cue.angle):.1f} deg ({gap:.0f} deg apart): the bump starts at the cue; give "
+            f"at {math.degrees(cue_angle_rad):.1f} deg ({gap:.0f} deg apart): the bump starts at the cue; give "
             f"--cue-angle {math.degrees(at_cue):.4g} (or set cue.angle in the spec)")
 
 
@@ -99,7 +99,7 @@ def run_tracking(spec_or_path, velocity: Signal | str | Path | None = None, trut
         velocity = hold_on_grid(time_s, values, duration_s)
     if isinstance(truth, (str, Path)):
         truth = read_truth(truth)
-    warning = cue_truth_warning(spec, truth)
+    warning = cue_truth_warning(spec.cue.angle, spec.cue.start, truth)
     model = compile_loaded(spec, spec_path)
     result = model.run(duration_s, velocity=None if velocity is None else velocity.values, progress=progress)
     trace = decode_result(result)

@@ -387,7 +387,8 @@ def rule_kernel(t: Tables) -> list[Violation]:
         name = ring["name"]
         quality = ring.get("kernel_quantization") or {}
         ideal = max((abs(x) for x in quality.get("ideal_profile") or [0.0]), default=0.0)
-        wanted = ideal >= 0.5 * abs(ring.get("unit_weight") or 0.0) > 0     # a kernel worth one synapse
+        unit = abs(ring.get("unit_weight") or 0.0)      # 0: no CAM entry was left for the kernel
+        wanted = ideal > 0 and (unit == 0 or ideal >= 0.5 * unit)        # a kernel worth one synapse
         if wanted and name in set(ring_neurons.values()) and not recurrent.get(name):
             out.append(Violation("DRC112", ERROR, f"ring {name} has no recurrent synapses: its kernel is not on the "
                                  "chip, so no bump can form", where=f"ring {name}",
