@@ -161,9 +161,9 @@ def cmd_run(args) -> int:
         return _run_chip(args)
     if args.protocol or args.placement:
         raise_input("--protocol and --placement need --target dynapse1")
-    from .experiments.tracking import run_tracking, summary_lines, write_outputs
-
     import math
+
+    from .experiments.tracking import run_tracking, summary_lines, write_outputs
 
     tracking = run_tracking(args.spec, velocity=args.velocity, truth=args.truth, duration_s=args.duration,
                             progress=True, seed=args.seed,

@@ -121,21 +121,26 @@ def test_two_compiles_into_one_folder_leave_one_consistent_set(tmp_path):
         assert not _temporaries(out)
 
 
-def test_a_write_failure_leaves_nothing_partial(tmp_path, monkeypatch, capsys):
-    """A full disk (ENOSPC on the third file) cannot be mounted here; os.fsync fails instead."""
+def _fail_on_the_nth_fsync(monkeypatch, n: int, code: int) -> None:
+    """The n-th file ringc writes fails as a full or broken disk would."""
     import ringc.fileio
-    from ringc.cli import main
 
-    calls = {"n": 0}
-    real = ringc.fileio.os.fsync
+    real, calls = ringc.fileio.os.fsync, {"n": 0}
 
     def failing_fsync(fd):
         calls["n"] += 1
-        if calls["n"] == 3:
-            raise OSError(errno.ENOSPC, "No space left on device")
+        if calls["n"] == n:
+            raise OSError(code, os.strerror(code))
         return real(fd)
 
     monkeypatch.setattr(ringc.fileio.os, "fsync", failing_fsync)
+
+
+def test_a_write_failure_leaves_nothing_partial(tmp_path, monkeypatch, capsys):
+    """A full disk (ENOSPC on the third file) cannot be mounted here; os.fsync fails instead."""
+    from ringc.cli import main
+
+    _fail_on_the_nth_fsync(monkeypatch, 3, errno.ENOSPC)
     out = tmp_path / "a" / "chip"
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 2
     assert "No space left on device" in capsys.readouterr().err
@@ -144,22 +149,12 @@ def test_a_write_failure_leaves_nothing_partial(tmp_path, monkeypatch, capsys):
 
 def test_a_failure_after_some_outputs_keeps_the_old_set(tmp_path, monkeypatch, capsys):
     """All or nothing: the earlier folder's files stay byte for byte when the new set fails."""
-    import ringc.fileio
     from ringc.cli import main
 
     out = tmp_path / "chip"
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 0
     before = _digest(out)
-    real = ringc.fileio.os.fsync
-    calls = {"n": 0}
-
-    def failing_fsync(fd):
-        calls["n"] += 1
-        if calls["n"] == 4:
-            raise OSError(errno.EIO, "Input/output error")
-        return real(fd)
-
-    monkeypatch.setattr(ringc.fileio.os, "fsync", failing_fsync)
+    _fail_on_the_nth_fsync(monkeypatch, 4, errno.EIO)
     assert main(["compile", str(NECK_SPEC), "--target", "dynapse1", "-o", str(out)]) == 2
     capsys.readouterr()
     assert _digest(out) == before and not _temporaries(out)
