@@ -247,7 +247,8 @@ def cmd_calibrate(args) -> int:
           f"(k {cal['ks'][0]}..{cal['ks'][-1]}, weighted R^2 {cal['r_squared']:.3f}, mismatch seed {session.mismatch_seed})")
     print("\n".join(chip_runs.protocol_lines("velocity-sweep", sweep)[1:]))
     target = Path(args.placement) if args.placement and not args.output else Path(args.output or "ringc-calibration") / "placement.json"
-    for path in (write_placement(target, placement), write_json(target.with_name("calibration.json"), sweep)):
+    record = {**chip_runs.public(sweep), "mismatch_seed": session.mismatch_seed}
+    for path in (write_placement(target, placement), write_json(target.with_name("calibration.json"), record)):
         print(f"wrote {path}")
     return EXIT_OK
 
