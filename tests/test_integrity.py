@@ -198,3 +198,27 @@ def _parser_with(build, name, func):
             action.choices[name].set_defaults(func=func)
         return parser
     return patched
+
+
+def test_signals_at_random_points_of_compile_leave_a_complete_old_set_or_a_complete_new_one(tmp_path):
+    """Whenever SIGINT/SIGTERM lands (import, placement, writing), the folder holds one whole set."""
+    import random
+
+    out = tmp_path / "chip"
+    assert subprocess.run(RINGC + ["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)],
+                          capture_output=True).returncode == 0
+    old = _digest(out)
+    rng = random.Random(7)
+    for _ in range(5):
+        proc = _start(["compile", str(NECK_SPEC), "--target", "dynapse1", "-o", str(out)], tmp_path)
+        time.sleep(rng.uniform(0.2, 2.0))
+        proc.send_signal(rng.choice([signal.SIGINT, signal.SIGTERM]))
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode in (0, 130, 143), err
+        assert "Traceback" not in err
+        now = _digest(out)
+        spec_names = {json.loads((out / "placement.json").read_text())["spec"],
+                      json.loads((out / "report.json").read_text())["spec"]}
+        assert len(spec_names) == 1 and (now == old or spec_names == {"icub_neck_yaw"})
+        assert not _temporaries(out)
+        old = now
