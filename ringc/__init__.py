@@ -1,7 +1,7 @@
 """ringc: a declarative compiler for spiking ring attractors that estimate a joint angle.
 
     import ringc
-    model = ringc.compile("specs/paper_ring120.yaml", target="brian2")
+    model = ringc.compile("specs/paper_ring120.yaml")   # default target: Brian2
     result = model.run(2.0, velocity=1.0)      # seconds, rad/s
     trace = ringc.decode(result)               # PVA angle trace
 
@@ -21,51 +21,35 @@ def _as_spec(spec_or_path):
     return load_spec(spec_or_path), Path(spec_or_path)
 
 
-def build_ir(spec, target: str = "brian2"):
-    """Lower a Spec and run the target's passes (verify() after each).
+def build_ir(spec, target: str | None = None, after=None):
+    """Lower a Spec and run the target's pass pipeline (verify() after each);
+    `after(pass_name, ir)` sees the IR after each pass. The default target's pipeline
+    is kernels, boundary; DYNAP-SE1's (or a board .yaml's) is coarsen, kernels,
+    boundary, quantize with the CAM budget of that board."""
+    from .backends import get_target
 
-    brian2: kernels, boundary. dynapse1 (or a board .yaml): coarsen, kernels,
-    boundary, quantize, with the CAM budget of that board."""
-    from .backends import target_kind
-    from .ir import lower
-    from .passes import run_passes
-
-    if target_kind(target) == "dynapse1":
-        from .backends.dynapse1 import load_board
-        from .backends.dynapse1.compile import dynapse1_passes
-
-        return run_passes(lower(spec), dynapse1_passes(spec.targets.dynapse1, load_board(target)))
-    return run_passes(lower(spec))
+    selected = get_target(target)
+    return selected.build_ir(spec, target or selected.name, after)
 
 
-def compile(spec_or_path, target: str = "brian2", **options):  # noqa: A001  (the verb users expect)
-    """Compile a spec (a Spec or a path to YAML) for a target.
+def compile(spec_or_path, target: str | None = None, **options):  # noqa: A001  (the verb users expect)
+    """Compile a spec (a Spec or a path to YAML) for a target (default: Brian2).
 
-    target="brian2" returns a Brian2Model: `.network` (brian2.Network), `.handles`,
+    Brian2 returns a Brian2Model: `.network` (brian2.Network), `.handles`,
     `.run(duration_s, velocity=None|float|array)`. Options override the spec's
     `targets.brian2` section (device=..., codegen=...).
-    target="dynapse1" (or a board .yaml path) returns a Compiled placement:
+    DYNAP-SE1 (its name, or a board .yaml path) returns a Compiled placement:
     `.placement` (the placement.json dict), `.violations`, `.fits`."""
     spec, spec_path = _as_spec(spec_or_path)
     return compile_loaded(spec, spec_path, target, **options)
 
 
-def compile_loaded(spec, spec_path, target: str = "brian2", **options):
+def compile_loaded(spec, spec_path, target: str | None = None, **options):
     """compile() for a Spec already loaded from spec_path (CSV inputs resolve beside it)."""
-    from .backends import target_kind, target_module
+    from .backends import get_target
 
-    backend = target_module(target)
-    if target_kind(target) == "dynapse1":
-        board = backend.load_board(target)
-        return backend.compile_placement(spec, board, [str(spec_path) if spec_path else f"<spec {spec.name}>"])
-    from . import cost
-    from .trajectories.signals import velocity_signal
-
-    ir = build_ir(spec)
-    cost.check(cost.velocity_samples(spec.simulation.duration))
-    velocity = velocity_signal(spec, spec_path)
-    settings = spec.targets.brian2.model_copy(update=options)
-    return backend.Brian2Model(ir, velocity, device=settings.device, codegen=settings.codegen)
+    selected = get_target(target)
+    return selected.compile(spec, spec_path, target or selected.name, **options)
 
 
 def decode(result):

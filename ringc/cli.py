@@ -46,43 +46,19 @@ def cmd_schema(args) -> int:
     return EXIT_OK
 
 
-def _print_report(placement: dict, board, violations, fmt: str, report: dict | None = None) -> int:
-    from .backends.dynapse1.report import build_report, report_json, report_text
-
-    report = report or build_report(placement, board, violations)
-    print(report_json(report) if fmt == "json" else report_text(report), end="")
-    return EXIT_OK if report["fits"] else EXIT_FAILED
-
-
 def cmd_check(args) -> int:
-    from .backends import target_kind
-
-    if args.spec.suffix == ".json":
-        from .backends.dynapse1 import check_placement
-        from .backends.dynapse1.placement_file import load_placement
-
-        placement, board = load_placement(args.spec)
-        return _print_report(placement, board, check_placement(placement, board), args.format)
+    from .backends import EMULATED_TARGET, get_target
     from .spec import load_spec
 
+    if args.spec.suffix == ".json":                      # a placement file: re-run its design-rule check
+        return get_target(EMULATED_TARGET).check_file(args.spec, args.format)
     spec = load_spec(args.spec)
-    if args.target is None or target_kind(args.target) == "brian2":
-        limits = "unbounded" if spec.joint_limits is None else "bounded"
-        if args.format == "json":
-            import json
-
-            print(json.dumps({"spec": str(args.spec), "name": spec.name, "valid": True, "target": "brian2",
-                              "neurons": spec.ring.neurons, "joint_limits": limits}, indent=2))
-        else:
-            print(f"{args.spec}: ok ({spec.name}: {spec.ring.neurons} neurons, {limits})")
-            note = _defaults_note(args.spec)
-            if note:
-                print(note, file=sys.stderr)
-        return EXIT_OK
-    from . import compile_loaded
-
-    compiled = compile_loaded(spec, args.spec, args.target)
-    return _print_report(compiled.placement, compiled.board, compiled.violations, args.format)
+    target = get_target(args.target)
+    status = target.check(spec, args.spec, args.target or target.name, args.format)
+    note = _defaults_note(args.spec) if args.format == "text" else None
+    if note:
+        print(note, file=sys.stderr)
+    return status
 
 
 def _defaults_note(spec_path: Path) -> str | None:
@@ -107,60 +83,63 @@ def cmd_ir(args) -> int:
     from . import build_ir
     from .ir import to_json
     from .ir.summary import summary_lines
+
     from .spec import load_spec
 
-    ir = build_ir(load_spec(args.spec), args.target)
-    print(to_json(ir, indent=1) if args.json else "\n".join(summary_lines(ir)))
+    def show(ir) -> str:
+        return to_json(ir, indent=1) if args.json else "\n".join(summary_lines(ir))
+
+    seen = []
+
+    def after(name, ir):
+        seen.append(name)
+        if args.print_after in (name, "all"):
+            print(f"// IR after {name}" if args.json else f"=== IR after {name} ===")
+            print(show(ir))
+
+    ir = build_ir(load_spec(args.spec), args.target, after=after if args.print_after else None)
+    if not args.print_after:
+        print(show(ir))
+    elif args.print_after != "all" and args.print_after not in seen:
+        raise_input(f"--print-after: expected a pass of this target's pipeline ({', '.join(seen)}) or all "
+                    f"(got {args.print_after!r})")
     return EXIT_OK
 
 
 def cmd_compile(args) -> int:
-    from . import build_ir
-    from .backends import target_kind, target_module
+    from .backends import get_target
     from .spec import load_spec
-    from .trajectories.signals import velocity_signal
 
     spec = load_spec(args.spec)
-    backend = target_module(args.target)
-    if target_kind(args.target) == "dynapse1":
-        from . import compile_loaded
-        from .backends.dynapse1.emit import emit_placement
-
-        from .backends.dynapse1.report import build_report
-
-        compiled = compile_loaded(spec, args.spec, args.target)
-        report = build_report(compiled.placement, compiled.board, compiled.violations)
-        paths = emit_placement(compiled, args.output, report)
-        status = _print_report(compiled.placement, compiled.board, compiled.violations, "text", report)
-    else:
-        options = spec.targets.brian2
-        paths = backend.emit_module(build_ir(spec), velocity_signal(spec, args.spec), args.output,
-                                    spec_origin=str(args.spec), device=options.device, codegen=options.codegen)
-        status = EXIT_OK
+    target = get_target(args.target)
+    paths, status = target.emit(spec, args.spec, args.target or target.name, args.output)
     for path in paths:
         print(f"wrote {path}")
     return status
 
 
 def cmd_run(args) -> int:
-    from .backends import target_kind
+    from .backends import EMULATED_TARGET, get_target
 
-    if args.spec is None and not (args.placement and target_kind(args.target) == "dynapse1"):
-        raise_input("give a spec (or --target dynapse1 --placement FILE)")
+    if args.placement and args.target is None:
+        args.target = EMULATED_TARGET                    # a placement file runs on the emulated chip
+    target = get_target(args.target)
+    if args.spec is None and not (args.placement and target.emulated):
+        raise_input(f"give a spec (or --target {EMULATED_TARGET} --placement FILE)")
     if args.plot and not args.output:
         print("note: --plot draws into the output folder: give -o DIR (nothing will be drawn)", file=sys.stderr)
 
     if args.compare:
         from .experiments.compare import compare, compare_lines
 
-        print("\n".join(compare_lines(compare(args.spec, args.target if args.target != "brian2" else "dynapse1",
+        print("\n".join(compare_lines(compare(args.spec, args.target if target.emulated else EMULATED_TARGET,
                                                args.placement, args.velocity, args.truth, args.duration,
                                                args.mismatch_seed, args.output))))
         return EXIT_OK
-    if target_kind(args.target) == "dynapse1":
+    if target.emulated:
         return _run_chip(args)
     if args.protocol or args.placement:
-        raise_input("--protocol and --placement need --target dynapse1")
+        raise_input(f"--protocol and --placement need an emulated target (--target {EMULATED_TARGET})")
     import math
 
     from .experiments.tracking import run_tracking, summary_lines, write_outputs
@@ -187,6 +166,9 @@ def _chip_session(args):
     from .experiments.chip_protocols import ChipSession
     from .experiments.chip_runs import load_chip
 
+    from .backends import EMULATED_TARGET
+
+    args.target = args.target or EMULATED_TARGET
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
                        warn=lambda line: print(line, file=sys.stderr))
     if getattr(args, "seed", None) is not None:
@@ -225,14 +207,14 @@ def _run_chip(args) -> int:
 
 
 def cmd_calibrate(args) -> int:
-    from .backends import target_kind
+    from .backends import get_target
     from .backends.dynapse1.placement_file import write_placement
     from .experiments import chip_runs
     from .fileio import write_json
 
     if args.spec is None and args.placement is None:
         raise_input("give a spec or --placement FILE")
-    if args.placement is None and target_kind(args.target) == "brian2":
+    if args.placement is None and not get_target(args.target).emulated:
         return _calibrate_brian2(args)
     from .experiments.chip_protocols import cued_populations
     from .progress import Progress
@@ -279,13 +261,15 @@ def _calibrate_brian2(args) -> int:
 
 
 def cmd_tune(args) -> int:
-    from .backends import target_kind
+    from .backends import EMULATED_TARGET, get_target
     from .experiments import chip_tune
     from .fileio import write_json, write_text
     from .spec import load_spec
 
-    if target_kind(args.target) != "dynapse1":
-        raise_input("ringc tune searches a DYNAP-SE1 mapping: give --target dynapse1 (or a board .yaml file)")
+    args.target = args.target or EMULATED_TARGET
+    if not get_target(args.target).emulated:
+        raise_input(f"ringc tune searches a chip mapping on the emulator: give --target {EMULATED_TARGET} "
+                    "(or a board .yaml file)")
     from .backends.dynapse1 import load_board
 
     spec = load_spec(args.spec)
@@ -436,13 +420,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = _command(sub, "ir", help="print the IR after all passes: summary or exact JSON")
     p.add_argument("spec", type=Path)
     p.add_argument("--json", action="store_true", help="print the IR as JSON (round-trips exactly)")
-    p.add_argument("--target", default="brian2", help="whose passes to run: brian2, dynapse1 (adds coarsen and "
+    p.add_argument("--print-after", metavar="PASS", help="print the IR after this pass (lower, kernels, ...) or "
+                   "after every pass (all), instead of the final IR only")
+    p.add_argument("--target", help="whose passes to run: brian2 (default), dynapse1 (adds coarsen and "
                    "quantize) or a board .yaml file")
     p.set_defaults(func=cmd_ir)
 
     p = _command(sub, "compile", help="emit a stand-alone network for a target")
     p.add_argument("spec", type=Path)
-    p.add_argument("--target", default="brian2", help="brian2 (a Python module), dynapse1 (placement.json, report, "
+    p.add_argument("--target", help="brian2 (default: a Python module), dynapse1 (placement.json, report, "
                    "cAER files) or a DYNAP-SE1 board .yaml file")
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-compile"),
                    help="output folder (default ringc-compile)")
@@ -457,7 +443,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="cue the ring at this angle in degrees (default: the spec's cue.angle, or the placement's)")
     p.add_argument("-o", "--output", type=Path, help="output folder for NPZ/CSV/JSON (and the plot)")
     p.add_argument("--plot", action="store_true", help="write figures (run.png like Fig. 2a; protocols like Fig. 3)")
-    p.add_argument("--target", default="brian2", help="brian2, dynapse1 (the emulator) or a board .yaml file")
+    p.add_argument("--target", help="brian2 (default), dynapse1 (the emulator) or a board .yaml file")
     p.add_argument("--protocol", choices=("drift", "translation", "velocity-sweep", "acceleration"),
                    help="a hardware protocol of the paper (needs --target dynapse1)")
     p.add_argument("--placement", type=Path, help="run this placement.json instead of compiling the spec")
@@ -476,7 +462,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _command(sub, "calibrate", help="fit the kernel gains (Brian2) or deg/s per velocity connection "
                        "(DYNAP-SE1 emulator)")
     p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
-    p.add_argument("--target", default="brian2", help="brian2 (grid search + g_sin refinement, writes a calibrated "
+    p.add_argument("--target", help="brian2 (default: grid search + g_sin refinement, writes a calibrated "
                    "spec), dynapse1 or a board .yaml file (deg/s per velocity connection, writes the placement)")
     p.add_argument("--placement", type=Path, help="calibrate this placement.json (updated in place unless -o)")
     p.add_argument("--unchecked", action="store_true", help="run a placement that fails the design-rule check "
@@ -493,7 +479,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _command(sub, "tune", help="search the DYNAP-SE1 mapping that integrates velocity best on the emulator; "
                        "writes NAME.tuned.yaml")
     p.add_argument("spec", type=Path)
-    p.add_argument("--target", default="dynapse1", help="dynapse1 or a board .yaml file")
+    p.add_argument("--target", help="dynapse1 (default) or a board .yaml file")
     p.add_argument("-o", "--output", type=Path, help="output folder (default ringc-tune)")
     p.add_argument("--budget", type=MINUTES, default=15.0, help="minutes to spend searching (default 15); the "
                    "candidate under way finishes")

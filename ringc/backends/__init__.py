@@ -1,32 +1,52 @@
-"""Target registry: name -> module path and the spec's option section.
+"""The target registry: the one place that names targets.
 
-Modules are imported only when a target is used (Brian2 is slow to import)."""
+A target is a class implementing backends/target.py's Target, in its own folder;
+registering it is one line here ("name": "module:Class"). Modules are imported only
+when their target is used (Brian2 is slow to import). `register()` adds one at run
+time (tests, plugins)."""
 from __future__ import annotations
 
 import importlib
 
 from ..errors import InputError
+from .target import Target
 
-TARGETS = {
-    "brian2": "ringc.backends.brian2",
-    "dynapse1": "ringc.backends.dynapse1",
+TARGETS: dict[str, str] = {
+    "brian2": "ringc.backends.brian2.target:Brian2Target",
+    "dynapse1": "ringc.backends.dynapse1.target:Dynapse1Target",
 }
-BOARD_FILE_TARGET = "dynapse1"
-"""A `--target PATH.yaml` is a user's own DYNAP-SE1 board description."""
+DEFAULT_TARGET = "brian2"          # what `--target` means when not given
+EMULATED_TARGET = "dynapse1"       # the default of commands that need an emulated chip (tune, calibrate --placement)
+_loaded: dict[str, Target] = {}
 
 
-def is_board_file(name: str) -> bool:
-    return str(name).endswith((".yaml", ".yml"))
+def register(name: str, location: str) -> None:
+    """Add a target: location is "package.module:ClassName"."""
+    TARGETS[name] = location
+    _loaded.pop(name, None)
 
 
-def target_kind(name: str) -> str:
-    """The registered target a --target value selects (a board file selects dynapse1)."""
-    if is_board_file(name):
-        return BOARD_FILE_TARGET
-    if name not in TARGETS:
-        raise InputError(f"unknown target {name!r}; expected one of: {', '.join(TARGETS)}, or a board .yaml file")
-    return name
+def _load(name: str) -> Target:
+    if name not in _loaded:
+        module, _, cls = TARGETS[name].partition(":")
+        _loaded[name] = getattr(importlib.import_module(module), cls)()
+    return _loaded[name]
 
 
-def target_module(name: str):
-    return importlib.import_module(TARGETS[target_kind(name)])
+def get_target(selector: str | None = None) -> Target:
+    """The Target a `--target` value selects: a registered name, or what a target accepts (a board file)."""
+    selector = DEFAULT_TARGET if selector is None else str(selector)
+    if selector in TARGETS:
+        return _load(selector)
+    for name in TARGETS:
+        target = _load(name)
+        if target.accepts(selector):
+            return target
+    raise InputError(f"unknown target {selector!r}; expected one of: {', '.join(TARGETS)}, or a board .yaml file")
+
+
+def target_names() -> list[str]:
+    return list(TARGETS)
+
+
+__all__ = ["Target", "TARGETS", "DEFAULT_TARGET", "EMULATED_TARGET", "register", "get_target", "target_names"]

@@ -34,7 +34,7 @@ class Loaded:
     origin: str
 
 
-def load_chip(spec_path: str | Path | None, target: str = "dynapse1", placement_path: str | Path | None = None,
+def load_chip(spec_path: str | Path | None, target: str, placement_path: str | Path | None = None,
               unchecked: bool = False, warn=print) -> Loaded:
     """A placement from a file (what the chip would be programmed with), else compiled from the spec.
     A file that fails the design-rule check is refused with the DRC's words, unless

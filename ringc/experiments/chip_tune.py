@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..backends import EMULATED_TARGET, get_target
 
 TUNE_MISMATCH_SEEDS = (100,)
 TUNE_TRAJECTORY_SEEDS = (1000, 1001)
@@ -68,7 +69,8 @@ def apply(spec, candidate: Candidate):
     d1 = d1.model_copy(update={"populations": candidate.populations,
                                "neurons_per_population": candidate.neurons_per_population, "velocity": velocity})
     ring = spec.ring.model_copy(update={"neurons": candidate.populations * candidate.neurons_per_population})
-    return spec.model_copy(update={"ring": ring, "targets": spec.targets.model_copy(update={"dynapse1": d1})})
+    field = get_target(EMULATED_TARGET).options_field
+    return spec.model_copy(update={"ring": ring, "targets": spec.targets.model_copy(update={field: d1})})
 
 
 def trajectories(seeds, regime: str = "limited", duration_s: float = 12.0):

@@ -14,6 +14,7 @@ from ..trajectories.signals import integrate_angle
 from .chip_protocols import ChipSession
 from .chip_runs import calibrate, load_chip, public, track
 from .tracking import Truth, read_truth, run_tracking
+from ..backends import DEFAULT_TARGET, EMULATED_TARGET
 
 
 def compare(spec_path, target: str, placement_path, velocity_path, truth_path, duration_s, seed, out_dir) -> dict:
@@ -41,8 +42,9 @@ def compare(spec_path, target: str, placement_path, velocity_path, truth_path, d
         "spec": spec.name, "duration_s": duration_s, "mismatch_seed": session.mismatch_seed,
         "calibrated_here": calibrated_here,
         "deg_per_s_per_connection": session.placement["velocity"]["deg_per_s_per_connection"],
-        "brian2": {"neurons": spec.ring.neurons, "spikes": brian.summary["spikes"], **brian.summary.get("errors", {})},
-        "dynapse1": {"neurons": len(loaded.placement["neurons"]), "spikes": chip["spikes"], **chip["errors"]},
+        # keyed by target name (the registry's): the simulated ring and the emulated chip
+        DEFAULT_TARGET: {"neurons": spec.ring.neurons, "spikes": brian.summary["spikes"], **brian.summary.get("errors", {})},
+        EMULATED_TARGET: {"neurons": len(loaded.placement["neurons"]), "spikes": chip["spikes"], **chip["errors"]},
     }
     if out_dir:
         make_dir(Path(out_dir))
@@ -51,7 +53,7 @@ def compare(spec_path, target: str, placement_path, velocity_path, truth_path, d
 
 
 def compare_lines(result: dict) -> list[str]:
-    b, c = result["brian2"], result["dynapse1"]
+    b, c = result[DEFAULT_TARGET], result[EMULATED_TARGET]
     rows = [("neurons", "neurons", "{:d}"), ("spikes", "spikes", "{:d}"), ("MAE (deg)", "mae_deg", "{:.2f}"),
             ("RMSE (deg)", "rmse_deg", "{:.2f}"), ("max error (deg)", "max_deg", "{:.2f}")]
     lines = [f"{result['spec']}: {result['duration_s']:g} s, same velocity input "

@@ -1,6 +1,11 @@
-"""Pure IR -> IR passes, run in order with verify() after each."""
+"""Passes: named, pure IR -> IR steps, run in order with verify() after each.
+
+A target owns its pipeline (a tuple of Pass); the generic passes live here, a
+target's own passes live with the target (DYNAP-SE1: backends/dynapse1/coarsen.py,
+quantize.py). `ringc ir SPEC --print-after NAME|all` shows the IR after a pass."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 import networkx as nx
@@ -9,15 +14,30 @@ from ..ir.verify import verify
 from .boundary import boundary
 from .kernels import kernels
 
-Pass = Callable[[nx.DiGraph], nx.DiGraph]
-DEFAULT_PASSES: tuple[tuple[str, Pass], ...] = (("kernels", kernels), ("boundary", boundary))
+
+@dataclass(frozen=True)
+class Pass:
+    """One pass: a name (for --print-after, goldens and errors) and a pure function of the IR."""
+
+    name: str
+    apply: Callable[[nx.DiGraph], nx.DiGraph]
 
 
-def run_passes(ir: nx.DiGraph, passes=DEFAULT_PASSES) -> nx.DiGraph:
+KERNELS = Pass("kernels", kernels)
+BOUNDARY = Pass("boundary", boundary)
+GENERIC_PIPELINE: tuple[Pass, ...] = (KERNELS, BOUNDARY)
+
+
+def run_passes(ir: nx.DiGraph, passes: tuple[Pass, ...] = GENERIC_PIPELINE, after=None) -> nx.DiGraph:
+    """Run `passes` in order; `after(pass_name, ir)` sees the IR after each (for --print-after)."""
     verify(ir)
-    for _name, step in passes:
-        ir = verify(step(ir))
+    if after:
+        after("lower", ir)
+    for step in passes:
+        ir = verify(step.apply(ir))
+        if after:
+            after(step.name, ir)
     return ir
 
 
-__all__ = ["run_passes", "kernels", "boundary", "DEFAULT_PASSES"]
+__all__ = ["Pass", "run_passes", "kernels", "boundary", "KERNELS", "BOUNDARY", "GENERIC_PIPELINE"]

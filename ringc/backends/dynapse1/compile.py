@@ -9,9 +9,9 @@ from dataclasses import dataclass
 
 from ...errors import InputError, Problem
 from ...ir import lower
-from ...passes import boundary, kernels, run_passes
-from ...passes.coarsen import coarsen_pass
-from ...passes.quantize import quantize_pass
+from ...passes import BOUNDARY, KERNELS, Pass, run_passes
+from .coarsen import coarsen_pass
+from .quantize import quantize_pass
 from ...spec.models import Dynapse1Options, Spec
 from .board import Board
 from .drc import drc
@@ -41,11 +41,12 @@ def cam_budget(board: Board, options: Dynapse1Options) -> int:
     return board.cam_per_neuron - options.velocity.max_connections - options.cue.cam_slots
 
 
-def dynapse1_passes(options: Dynapse1Options, board: Board):
-    return (("coarsen", coarsen_pass(options.populations, options.neurons_per_population)),
-            ("kernels", kernels), ("boundary", boundary),
-            ("quantize", quantize_pass(max(cam_budget(board, options), 0), options.velocity.max_connections,
-                                       options.kernel_split, options.velocity.reach)))
+def dynapse1_passes(options: Dynapse1Options, board: Board) -> tuple[Pass, ...]:
+    """coarsen -> kernels -> boundary -> quantize, with this spec's mapping and this board's CAM budget."""
+    return (Pass("coarsen", coarsen_pass(options.populations, options.neurons_per_population)),
+            KERNELS, BOUNDARY,
+            Pass("quantize", quantize_pass(max(cam_budget(board, options), 0), options.velocity.max_connections,
+                                           options.kernel_split, options.velocity.reach)))
 
 
 def compile_placement(specs: list[Spec] | Spec, board: Board, spec_files: list[str] | None = None) -> Compiled:

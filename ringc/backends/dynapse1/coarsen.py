@@ -12,7 +12,7 @@ import functools
 import networkx as nx
 import numpy as np
 
-from ..ir.lower import cue_current, preferred_angles
+from ...ir.lower import cue_current, preferred_angles
 
 
 def population_angles(populations: int, neurons_per_population: int) -> np.ndarray:
@@ -21,7 +21,7 @@ def population_angles(populations: int, neurons_per_population: int) -> np.ndarr
 
 
 def coarsen(ir: nx.DiGraph, populations: int, neurons_per_population: int) -> nx.DiGraph:
-    from .. import cost
+    from ... import cost
 
     out = ir.copy()
     size = populations * neurons_per_population

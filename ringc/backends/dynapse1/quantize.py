@@ -31,7 +31,7 @@ import functools
 import networkx as nx
 import numpy as np
 
-from ..ir.lower import wrap_angle
+from ...ir.lower import wrap_angle
 
 
 def population_sums(w_post_pre: np.ndarray, population: np.ndarray, populations: int) -> np.ndarray:

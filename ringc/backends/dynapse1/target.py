@@ -1,0 +1,65 @@
+"""The DYNAP-SE1 target: a chip placement (placement.json, report, cAER files), checked
+against the board's tables and run on the emulator. `--target` is `dynapse1` (the bundled
+board) or a board .yaml file."""
+from __future__ import annotations
+
+from ..target import Target
+
+
+def is_board_file(selector: str) -> bool:
+    return str(selector).endswith((".yaml", ".yml"))
+
+
+class Dynapse1Target(Target):
+    name = "dynapse1"
+    description = "DYNAP-SE1: a chip placement, its design-rule report and cAER files; runs on the emulator"
+    options_field = "dynapse1"
+    emulated = True
+
+    def accepts(self, selector: str) -> bool:
+        return selector == self.name or is_board_file(selector)
+
+    def board(self, selector: str):
+        from .board import load_board
+
+        return load_board(selector)
+
+    def pipeline(self, spec, selector):
+        from .compile import dynapse1_passes
+
+        return dynapse1_passes(self.options(spec), self.board(selector))
+
+    def compile(self, spec, spec_path, selector, **options):
+        from .compile import compile_placement
+
+        return compile_placement(spec, self.board(selector), [str(spec_path) if spec_path else f"<spec {spec.name}>"])
+
+    def emit(self, spec, spec_path, selector, out_dir):
+        from .emit import emit_placement
+        from .report import build_report
+
+        compiled = self.compile(spec, spec_path, selector)
+        report = build_report(compiled.placement, compiled.board, compiled.violations)
+        paths = emit_placement(compiled, out_dir, report)
+        return paths, print_report(compiled.placement, compiled.board, compiled.violations, "text", report)
+
+    def check_file(self, path, fmt: str) -> int:
+        """`ringc check placement.json`: the design-rule check of a placement file."""
+        from .compile import check_placement
+        from .placement_file import load_placement
+
+        placement, board = load_placement(path)
+        return print_report(placement, board, check_placement(placement, board), fmt)
+
+    def check(self, spec, spec_path, selector, fmt):
+        compiled = self.compile(spec, spec_path, selector)
+        return print_report(compiled.placement, compiled.board, compiled.violations, fmt)
+
+
+def print_report(placement: dict, board, violations, fmt: str, report: dict | None = None) -> int:
+    """The resource report on stdout; exit status 0 if it fits, 1 if not."""
+    from .report import build_report, report_json, report_text
+
+    report = report or build_report(placement, board, violations)
+    print(report_json(report) if fmt == "json" else report_text(report), end="")
+    return 0 if report["fits"] else 1
