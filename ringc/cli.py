@@ -83,7 +83,6 @@ def cmd_ir(args) -> int:
     from . import build_ir
     from .ir import to_json
     from .ir.summary import summary_lines
-
     from .spec import load_spec
 
     def show(ir) -> str:
@@ -163,10 +162,9 @@ def raise_input(message: str):
 
 
 def _chip_session(args):
+    from .backends import EMULATED_TARGET
     from .experiments.chip_protocols import ChipSession
     from .experiments.chip_runs import load_chip
-
-    from .backends import EMULATED_TARGET
 
     args.target = args.target or EMULATED_TARGET
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
@@ -228,7 +226,8 @@ def cmd_calibrate(args) -> int:
     print(f"{session.ring}: {velocity['deg_per_s_per_connection']:.1f} deg/s per velocity connection "
           f"(k {cal['ks'][0]}..{cal['ks'][-1]}, weighted R^2 {cal['r_squared']:.3f}, mismatch seed {session.mismatch_seed})")
     print("\n".join(chip_runs.protocol_lines("velocity-sweep", sweep)[1:]))
-    target = Path(args.placement) if args.placement and not args.output else Path(args.output or "ringc-calibration") / "placement.json"
+    in_place = args.placement and not args.output
+    target = Path(args.placement) if in_place else Path(args.output or "ringc-calibration") / "placement.json"
     record = {**chip_runs.public(sweep), "mismatch_seed": session.mismatch_seed}
     for path in (write_placement(target, placement), write_json(target.with_name("calibration.json"), record)):
         print(f"wrote {path}")

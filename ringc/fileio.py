@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+
 class _Transaction:
     def __init__(self) -> None:
         self.staged: list[tuple[Path, Path]] = []    # (temporary, final)

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import pytest
-
 from helpers import NECK_SPEC, PAPER_SPEC
 
 

@@ -15,7 +15,6 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from helpers import PAPER_SPEC, RING40_SPEC
 
 SPEC = yaml.safe_load(PAPER_SPEC.read_text())
@@ -88,7 +87,7 @@ def spec_cases() -> list[Case]:
             if isinstance(value, str) and value.startswith("."):      # YAML's own nan/inf, unquoted
                 text = text.replace(f"'{value}'", value)
             cases.append(Case(f"spec {dotted} {label}", ["check", "{tmp}/spec.yaml"], {"spec.yaml": text},
-                              where=f"spec.yaml:"))
+                              where="spec.yaml:"))
     return cases
 
 
@@ -340,10 +339,10 @@ if __name__ == "__main__":      # the counts for a closing note, without pytest
             sys.stdout.seek(0), sys.stdout.truncate(), sys.stderr.seek(0), sys.stderr.truncate()
             return type("C", (), {"out": out, "err": err})()
 
+    import io
+
     from ringc import compile_loaded
     from ringc.spec import load_spec
-
-    import io
     base = compile_loaded(load_spec(RING40_SPEC), RING40_SPEC, "dynapse1").placement
     cases, counts, real = all_cases(base), {}, (sys.stdout, sys.stderr)
     with tempfile.TemporaryDirectory() as tmp:

@@ -6,13 +6,12 @@ import sys
 
 import numpy as np
 import pytest
+from helpers import decoded_deg, with_cue
 
 import ringc
 from ringc.analysis import bump_velocity, line_fit
 from ringc.backends.brian2 import emit_module
 from ringc.trajectories.signals import velocity_signal
-
-from helpers import decoded_deg, with_cue
 
 
 @pytest.mark.parametrize("velocity", [1.5, -1.5])

@@ -6,11 +6,10 @@ import math
 
 import numpy as np
 import pytest
-
 from helpers import RING40_SPEC
+
 from ringc.cli import main
-from ringc.experiments.chip_encoding import (HOST_PERIOD_S, k_schedule_dither, k_schedule_round,
-                                             monotone_table)
+from ringc.experiments.chip_encoding import HOST_PERIOD_S, k_schedule_dither, k_schedule_round, monotone_table
 from ringc.spec import load_spec
 
 TABLE = {-2: -300.0, -1: -100.0, 0: 0.4, 1: 100.0, 2: 300.0}

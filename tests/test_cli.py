@@ -6,8 +6,8 @@ import subprocess
 import sys
 
 import numpy as np
-
 from helpers import NECK_SPEC, PAPER_SPEC
+
 from ringc.cli import main
 from ringc.trajectories.csv import read_columns, write_columns
 

@@ -5,8 +5,8 @@ import json
 
 import numpy as np
 import pytest
-
 from helpers import DATA, RING40_SPEC, dynapse1_spec
+
 from ringc.backends.dynapse1 import check_placement, compile_placement, load_board
 from ringc.backends.dynapse1.drc import build_tables, derived_connections
 from ringc.backends.dynapse1.placement_file import parse_placement, placement_json

@@ -5,8 +5,8 @@ from __future__ import annotations
 import copy
 
 import pytest
-
 from helpers import RING40_SPEC, dynapse1_spec
+
 from ringc.backends.dynapse1 import check_placement, compile_placement, load_board
 from ringc.backends.dynapse1.board import hops
 from ringc.spec import load_spec

@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 import pytest
-
 from helpers import RING40_SPEC
+
 from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.board import hops
 from ringc.cli import main

@@ -12,9 +12,9 @@ import math
 
 import numpy as np
 import pytest
+from helpers import RING40_SPEC
 from scipy.integrate import solve_ivp
 
-from helpers import RING40_SPEC
 from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.biases import rheobase_input_A
 from ringc.emulator.kernel import AMPA, run_segment

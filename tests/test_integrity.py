@@ -13,7 +13,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from helpers import NECK_SPEC, PAPER_SPEC, RING40_SPEC
 
 RINGC = [sys.executable, "-m", "ringc.cli"]

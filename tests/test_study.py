@@ -8,14 +8,13 @@ import math
 
 import numpy as np
 import pytest
-
 from helpers import NECK_SPEC, PAPER_SPEC
+
 from ringc.cli import main
 from ringc.experiments import study
 from ringc.experiments.calibration import calibrated_yaml, refine_g_sin, velocity_gain
 from ringc.spec import load_spec, parse_spec_text
-from ringc.trajectories.neck import (PHASES, mujoco_neck, neck_trajectory, numpy_neck, read_trajectory,
-                                     write_trajectory)
+from ringc.trajectories.neck import PHASES, mujoco_neck, neck_trajectory, numpy_neck, read_trajectory, write_trajectory
 
 LIMIT = math.radians(50.0)
 

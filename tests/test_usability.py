@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 import pytest
-
 from helpers import PAPER_SPEC
+
 from ringc.cli import build_parser, main
 
 

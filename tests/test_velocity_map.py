@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import decoded_deg
 
 from ringc.analysis import bump_velocity
 from ringc.backends.brian2 import emit_module
@@ -10,8 +11,6 @@ from ringc.backends.brian2.network_code import precompensate
 from ringc.cli import main
 from ringc.experiments.calibration import velocity_map
 from ringc.spec.models import VelocityMap
-
-from helpers import decoded_deg
 
 DOUBLE = {"joint_rad_s": [-1.0, 0.0, 1.0], "input_rad_s": [-2.0, 0.0, 2.0]}
 

@@ -20,8 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.populations import (angular_speed, mean_ci, population_distance, population_trace,
-                                    weighted_fit)
+from ..analysis.populations import angular_speed, mean_ci, population_distance, population_trace, weighted_fit
 from ..backends.dynapse1.board import Board
 from ..emulator import Chip, HostSchedule, cue_trains
 
@@ -124,7 +123,8 @@ def sweep_speeds(session: ChipSession, ks, repetitions: int, progress=None,
         values = []
         for q in (cued_populations(session) if populations is None else populations):
             for rep in range(repetitions):
-                _, trace = session.run(12.0, q, k_steps=[(2.0, k), (9.0, 0)], seed=100_000 * abs(k) + 1000 * q + rep + (50_000_000 if k < 0 else 0))
+                seed = 100_000 * abs(k) + 1000 * q + rep + (50_000_000 if k < 0 else 0)
+                _, trace = session.run(12.0, q, k_steps=[(2.0, k), (9.0, 0)], seed=seed)
                 values.append(math.degrees(angular_speed(trace, 2.5, 9.0)))
                 if progress:
                     progress()

@@ -20,10 +20,9 @@ import numpy as np
 
 from ..analysis.metrics import error_summary
 from ..errors import InputError
-from ..fileio import write_json, make_dir
+from ..fileio import make_dir, write_json
 from .chip_encoding import k_schedule_dither, k_schedule_round
-from .chip_protocols import (ChipSession, acceleration, cued_populations, drift, sweep_speeds, translation,
-                             velocity_sweep)
+from .chip_protocols import ChipSession, acceleration, cued_populations, drift, sweep_speeds, translation, velocity_sweep
 
 
 @dataclass
@@ -227,7 +226,8 @@ def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: floa
     errors = error_summary(trace.angle_rad[keep], true).as_degrees()
     return {"duration_s": duration_s, "spikes": int(len(run.events)), "k_changes": len(steps),
             "encoding": used,
-            "mismatch_seed": session.mismatch_seed, "errors": errors, "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps}
+            "mismatch_seed": session.mismatch_seed, "errors": errors,
+            "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps}
 
 
 def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, truth_path, duration_s,

@@ -26,8 +26,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import InputError
 from ..backends import EMULATED_TARGET, get_target
+from ..errors import InputError
 
 TUNE_MISMATCH_SEEDS = (100,)
 TUNE_TRAJECTORY_SEEDS = (1000, 1001)

@@ -9,12 +9,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fileio import write_json, make_dir
+from ..backends import DEFAULT_TARGET, EMULATED_TARGET
+from ..fileio import make_dir, write_json
 from ..trajectories.signals import integrate_angle
 from .chip_protocols import ChipSession
 from .chip_runs import calibrate, load_chip, public, track
 from .tracking import Truth, read_truth, run_tracking
-from ..backends import DEFAULT_TARGET, EMULATED_TARGET
 
 
 def compare(spec_path, target: str, placement_path, velocity_path, truth_path, duration_s, seed, out_dir) -> dict:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fileio import write_bytes, write_json, write_text, make_dir
+from ..fileio import make_dir, write_bytes, write_json, write_text
 
 
 def public(value):

@@ -167,7 +167,7 @@ def _value_at(data: Any, path: PathKey) -> Any:
 def _bound_in_users_unit(kind: str, ctx: dict, raw: str) -> str | None:
     """`expected at most 360 deg (got '1000 deg')`: a quantity's limit is stored in SI;
     say it in the unit the user wrote."""
-    from .units import UNITS, _QUANTITY, dimension_of
+    from .units import _QUANTITY, UNITS, dimension_of
 
     match = _QUANTITY.match(raw)
     limit = next((v for k, v in ctx.items() if k in ("gt", "ge", "lt", "le")), None)

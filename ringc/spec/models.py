@@ -6,10 +6,9 @@ verified LIF set of `shared/reference/ring-models.md` section 4.1."""
 from __future__ import annotations
 
 import math
-
-import numpy as np
 from typing import Annotated, Literal, Union
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .units import Angle, AngularVelocity, Frequency, Time
@@ -52,8 +51,10 @@ class Neuron(Strict):
     refractory: Time = Field(0.002, ge=0.0, le=1.0, description="absolute refractory period")
     threshold: float = Field(1.0, ge=-1e3, le=1e3, description="spike threshold (threshold units)")
     reset: float = Field(0.0, ge=-1e3, le=1e3, description="reset and resting potential (threshold units)")
-    drive: float = Field(2.5, ge=-1e3, le=1e3, description="constant input; must reach threshold since every recurrent weight inhibits")
-    noise_sigma: float = Field(0.0, ge=0.0, le=100.0, description="std of membrane noise (OU, threshold units); 0 = deterministic")
+    drive: float = Field(2.5, ge=-1e3, le=1e3,
+                         description="constant input; must reach threshold since every recurrent weight inhibits")
+    noise_sigma: float = Field(0.0, ge=0.0, le=100.0,
+                               description="std of membrane noise (OU, threshold units); 0 = deterministic")
     initial_v: Literal["reset", "uniform"] = Field(
         "reset", description="'reset': all membranes at reset (ring-models 4.1); 'uniform': seeded uniform in [reset, threshold)")
 

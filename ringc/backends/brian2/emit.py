@@ -11,7 +11,7 @@ from pathlib import Path
 import networkx as nx
 
 from ... import __version__
-from ...fileio import write_npz, write_text, make_dir
+from ...fileio import make_dir, write_npz, write_text
 from ...trajectories.signals import VELOCITY_STEP_S, Signal
 from .inputs import network_inputs
 

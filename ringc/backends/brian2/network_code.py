@@ -16,8 +16,8 @@ With a velocity map (arrays velocity_map_joint_rad_s / velocity_map_input_rad_s,
 measured by `ringc calibrate`), v is replaced by the input interpolated at v
 (precompensate): the bump's speed-vs-input curve is inverted.
 """
-import numpy as np
 import brian2 as b2
+import numpy as np
 
 NEURON_EQUATIONS = """
 dv/dt = (-v + drive + I_syn + I_cue)/tau_m{noise} : 1 (unless refractory)

@@ -10,13 +10,13 @@ from dataclasses import dataclass
 from ...errors import InputError, Problem
 from ...ir import lower
 from ...passes import BOUNDARY, KERNELS, Pass, run_passes
-from .coarsen import coarsen_pass
-from .quantize import quantize_pass
 from ...spec.models import Dynapse1Options, Spec
 from .board import Board
+from .coarsen import coarsen_pass
 from .drc import drc
 from .place import place
 from .plan import ring_plans
+from .quantize import quantize_pass
 from .route import build_placement
 from .violations import ERROR, WARNING, Violation
 

@@ -31,7 +31,8 @@ class Tables:
         if isinstance(source, str):
             gen = next((g for g in self.placement["spike_generators"] if f"gen:{g['id']}" == source), None)
             if gen and "population" in gen:
-                return f"{gen.get('role', 'input')} generator {gen['id']} for ring {gen.get('ring')} population {gen['population']}"
+                return (f"{gen.get('role', 'input')} generator {gen['id']} for ring {gen.get('ring')} "
+                        f"population {gen['population']}")
             return f"spike generator {source[4:]}"
         r = self.records.get(tuple(source))
         if r is None or "ring" not in r:
