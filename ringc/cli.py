@@ -225,7 +225,7 @@ def cmd_calibrate(args) -> int:
     cal = velocity["calibration"]
     print(f"{session.ring}: {velocity['deg_per_s_per_connection']:.1f} deg/s per velocity connection "
           f"(k {cal['ks'][0]}..{cal['ks'][-1]}, weighted R^2 {cal['r_squared']:.3f}, mismatch seed {session.mismatch_seed})")
-    print("\n".join(chip_runs.protocol_lines("velocity-sweep", sweep)[1:]))
+    print("\n".join(chip_runs.sweep_lines(sweep)[1:]))
     in_place = args.placement and not args.output
     target = Path(args.placement) if in_place else Path(args.output or "ringc-calibration") / "placement.json"
     record = {**chip_runs.public(sweep), "mismatch_seed": session.mismatch_seed}
@@ -291,23 +291,15 @@ def cmd_experiment(args) -> int:
     from .experiments import study
     from .experiments.study_outputs import summary_lines, write_experiment
 
-    kwargs = {"trials": args.trials, "seed": args.seed, "workers": args.workers}
-    if args.duration:
-        kwargs["duration_s"] = args.duration
+    experiment = study.EXPERIMENTS[args.name]
+    spec = None
     if args.spec:
         from .spec import load_spec
 
-        kwargs["spec"] = load_spec(args.spec)
-    if args.source and args.name != "ring360":
-        kwargs["source"] = args.source
-    if args.trials is None:
-        kwargs.pop("trials")
-    if args.calibrate_each:
-        if args.name != "size":
-            raise_input("--calibrate-each applies to `ringc experiment size`")
-        kwargs["calibrate_each"] = True
-    study.precheck(args.name, args.trials, args.duration, kwargs.get("spec"), args.workers)
-    result = study.EXPERIMENTS[args.name](**kwargs)
+        spec = load_spec(args.spec)
+    kwargs = experiment.kwargs(args.trials, args.seed, args.workers, args.duration, spec, args.source, args.calibrate_each)
+    experiment.precheck(args.trials, args.duration, spec, args.workers)
+    result = experiment.run(**kwargs)
     print("\n".join(summary_lines(result)))
     for path in write_experiment(result, args.output, plot=True):
         print(f"wrote {path}")
@@ -487,7 +479,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_tune)
 
     p = _command(sub, "experiment", help="the paper's simulation study: ring360, neck, size, rate")
-    p.add_argument("name", choices=("ring360", "neck", "size", "rate"))
+    p.add_argument("name", choices=("ring360", "neck", "size", "rate"))   # study.EXPERIMENTS (not imported for --help)
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-study"), help="results folder (default ringc-study)")
     p.add_argument("--trials", type=TRIALS, help="trials per condition (defaults: ring360/neck 20, size/rate 5)")
     p.add_argument("--seed", type=SEED, default=0, help="base seed; trial t uses seed + t")

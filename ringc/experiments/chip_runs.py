@@ -15,6 +15,7 @@ import copy
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -81,61 +82,27 @@ def public(result: dict) -> dict:
     return {k: v for k, v in result.items() if not k.startswith("_")}
 
 
-def protocol_cost(name: str, session: ChipSession, repetitions: int):
-    """Emulator runs a protocol (or `calibrate`) makes: count x seconds, before it starts."""
+def _emulator_cost(session: ChipSession, runs: int, seconds: float):
     from .. import cost
 
-    cued = len(cued_populations(session))
-    k = session.max_k
-    runs, seconds = {"drift": (cued * repetitions, 6.0), "velocity-sweep": ((k + 1) * cued * repetitions, 12.0),
-                     "calibrate": ((2 * k + 1) * cued * repetitions, 12.0), "translation": (1, 12.0),
-                     "acceleration": (1, 2.0 * k + 3.0)}[name]
     return cost.check(cost.emulator_runs(len(session.placement["neurons"]), seconds, runs))
 
 
-def run_protocol(name: str, session: ChipSession, repetitions: int | None = None, progress=None) -> dict:
-    protocol_cost(name, session, repetitions or (1 if name == "drift" else 10))
-    if name == "drift":
-        return drift(session, repetitions=repetitions or 1)
-    if name == "translation":
-        return translation(session)
-    if name == "velocity-sweep":
-        return velocity_sweep(session, repetitions=repetitions or 10, progress=progress)
-    if name == "acceleration":
-        return acceleration(session)
-    raise InputError(f"unknown protocol {name!r}")
+def _drift_lines(result: dict) -> list[str]:
+    med = ", ".join(f"{m:g}" for m in result["median_error_populations"])
+    per_cue = ", ".join(f"{q}: {'lost' if e is None else f'{e:g}'}" for q, e in
+                        zip(result["cue_population"], result["last_window_error_per_cue_populations"]))
+    return [f"drift: median peak-population error per 0.5 s window: {med} (pooled "
+            f"{result['pooled_median_error_populations']:g} populations; bump lost in "
+            f"{100 * result['bump_lost_fraction']:.0f}% of windows)",
+            f"  last window, error per cued population (populations): {per_cue}"]
 
 
-def write_protocol(name: str, result: dict, session: ChipSession, out_dir: Path, plot: bool) -> list[Path]:
-    from ..analysis import chip_plots
-
-    make_dir(out_dir)
-    paths = [write_json(out_dir / f"{name}.json", {**public(result), "mismatch_seed": session.mismatch_seed})]
-    if plot:
-        if name == "drift":
-            paths.append(chip_plots.plot_drift(out_dir / "drift.png", result))
-        elif name == "velocity-sweep":
-            paths.append(chip_plots.plot_velocity_sweep(out_dir / "velocity-sweep.png", result))
-        else:
-            steps = [(2.0, result["k"]), (9.0, 0)] if name == "translation" else \
-                [(p["t_s"][0], p["k"]) for p in result["phases"]]
-            paths.append(chip_plots.plot_raster(out_dir / f"{name}.png", result["_run"], session, name, steps))
-    return paths
+def _phase_lines(name: str, phases) -> list[str]:
+    return [f"{name}: " + "; ".join(f"{label} {p['speed_deg_s']:.1f} deg/s" for label, p in phases)]
 
 
-def protocol_lines(name: str, result: dict) -> list[str]:
-    if name == "drift":
-        med = ", ".join(f"{m:g}" for m in result["median_error_populations"])
-        per_cue = ", ".join(f"{q}: {'lost' if e is None else f'{e:g}'}" for q, e in
-                            zip(result["cue_population"], result["last_window_error_per_cue_populations"]))
-        return [f"drift: median peak-population error per 0.5 s window: {med} (pooled "
-                f"{result['pooled_median_error_populations']:g} populations; bump lost in "
-                f"{100 * result['bump_lost_fraction']:.0f}% of windows)",
-                f"  last window, error per cued population (populations): {per_cue}"]
-    if name in ("translation", "acceleration"):
-        phases = result["phases"].items() if name == "translation" else \
-            ((f"k={p['k']} at {p['t_s'][0]:g} s", p) for p in result["phases"])
-        return [f"{name}: " + "; ".join(f"{label} {p['speed_deg_s']:.1f} deg/s" for label, p in phases)]
+def sweep_lines(result: dict) -> list[str]:
     fit, moving = result["weighted_fit"], result["weighted_fit_moving"]
     lines = ["velocity-sweep: k: mean deg/s +- 95% CI (n)"]
     lines += [f"  {x['k']}: {x['mean_deg_s']:.1f} +- {x['ci95_half_width_deg_s']:.1f} ({x['n']})" for x in result["per_k"]]
@@ -147,11 +114,83 @@ def protocol_lines(name: str, result: dict) -> list[str]:
     return lines
 
 
+def _raster(name: str, steps_of):
+    def plot(path: Path, result: dict, session: ChipSession) -> Path:
+        from ..analysis import chip_plots
+
+        return chip_plots.plot_raster(path, result["_run"], session, name, steps_of(result))
+    return plot
+
+
+def _plot_drift(path, result, session):
+    from ..analysis import chip_plots
+
+    return chip_plots.plot_drift(path, result)
+
+
+def _plot_sweep(path, result, session):
+    from ..analysis import chip_plots
+
+    return chip_plots.plot_velocity_sweep(path, result)
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """A hardware protocol of the paper (Fig. 3): how it runs, what it costs, how it reads and plots.
+    `runs(session, repetitions)` is (emulator runs, seconds each), for the cost check before it starts."""
+
+    name: str
+    default_repetitions: int
+    run: Callable[[ChipSession, int, object], dict]
+    runs: Callable[[ChipSession, int], tuple[int, float]]
+    lines: Callable[[dict], list[str]]
+    plot: Callable[[Path, dict, ChipSession], Path]
+
+
+PROTOCOLS: dict[str, Protocol] = {p.name: p for p in (
+    Protocol("drift", 1, lambda s, reps, progress: drift(s, repetitions=reps),
+             lambda s, reps: (len(cued_populations(s)) * reps, 6.0), _drift_lines, _plot_drift),
+    Protocol("translation", 1, lambda s, reps, progress: translation(s), lambda s, reps: (1, 12.0),
+             lambda r: _phase_lines("translation", r["phases"].items()),
+             _raster("translation", lambda r: [(2.0, r["k"]), (9.0, 0)])),
+    Protocol("velocity-sweep", 10, lambda s, reps, progress: velocity_sweep(s, repetitions=reps, progress=progress),
+             lambda s, reps: ((s.max_k + 1) * len(cued_populations(s)) * reps, 12.0), sweep_lines, _plot_sweep),
+    Protocol("acceleration", 1, lambda s, reps, progress: acceleration(s), lambda s, reps: (1, 2.0 * s.max_k + 3.0),
+             lambda r: _phase_lines("acceleration", ((f"k={p['k']} at {p['t_s'][0]:g} s", p) for p in r["phases"])),
+             _raster("acceleration", lambda r: [(p["t_s"][0], p["k"]) for p in r["phases"]])),
+)}
+
+
+def protocol(name: str) -> Protocol:
+    if name not in PROTOCOLS:
+        raise InputError(f"--protocol: expected one of {', '.join(PROTOCOLS)} (got {name!r})")
+    return PROTOCOLS[name]
+
+
+def run_protocol(name: str, session: ChipSession, repetitions: int | None = None, progress=None) -> dict:
+    chosen = protocol(name)
+    repetitions = repetitions or chosen.default_repetitions
+    _emulator_cost(session, *chosen.runs(session, repetitions))
+    return chosen.run(session, repetitions, progress)
+
+
+def write_protocol(name: str, result: dict, session: ChipSession, out_dir: Path, plot: bool) -> list[Path]:
+    make_dir(out_dir)
+    paths = [write_json(out_dir / f"{name}.json", {**public(result), "mismatch_seed": session.mismatch_seed})]
+    if plot:
+        paths.append(protocol(name).plot(out_dir / f"{name}.png", result, session))
+    return paths
+
+
+def protocol_lines(name: str, result: dict) -> list[str]:
+    return protocol(name).lines(result)
+
+
 def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populations=None) -> tuple[dict, dict]:
     """(calibrated placement, sweep result): the speed(k) table for k = -K..K and the
     deg/s per connection of the weighted fit where the bump moves (all k if it never
     stops), written into `velocity` with the mismatch seed of this chip."""
-    protocol_cost("calibrate", session, repetitions)
+    _emulator_cost(session, (2 * session.max_k + 1) * len(cued_populations(session)) * repetitions, 12.0)
     sweep = velocity_sweep(session, repetitions=repetitions, progress=progress, populations=populations)
     negative = sweep_speeds(session, range(-session.max_k, 0), repetitions, progress, sweep["cued_populations"])
     table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"]}

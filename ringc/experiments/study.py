@@ -246,22 +246,55 @@ def rate(drives=(1.1, 1.3, 1.6, 2.0, 2.5, 3.2, 4.0, 5.0), trials: int = 5, seed:
                            "mae_deg": mean_sd([r["mae_deg"] for r in per[d]])} for d in drives]}
 
 
-EXPERIMENTS = {"ring360": ring360, "neck": neck, "size": size, "rate": rate}
-DEFAULT_TRIALS = {"ring360": 20, "neck": 20, "size": 5, "rate": 5}
-DEFAULT_DURATION_S = {"ring360": 1.0, "neck": 12.0, "size": 12.0, "rate": 12.0}
+@dataclass(frozen=True)
+class Experiment:
+    """One experiment of the study: its function, defaults, the per-trial network sizes
+    (for the cost check before it starts) and which options it takes."""
+
+    name: str
+    run: object
+    default_trials: int
+    default_duration_s: float
+    neurons_per_condition: tuple[int | None, ...]     # None: the spec's N
+    takes_source: bool = True
+    takes_calibrate_each: bool = False
+
+    def kwargs(self, trials, seed, workers, duration_s, spec, source, calibrate_each) -> dict:
+        """The function's arguments from the command line's (an option it does not take is refused)."""
+        from ..errors import InputError
+
+        out = {"seed": seed, "workers": workers}
+        if trials:
+            out["trials"] = trials
+        if duration_s:
+            out["duration_s"] = duration_s
+        if spec is not None:
+            out["spec"] = spec
+        if source and self.takes_source:
+            out["source"] = source
+        if calibrate_each:
+            if not self.takes_calibrate_each:
+                raise InputError(f"--calibrate-each does not apply to `ringc experiment {self.name}`")
+            out["calibrate_each"] = True
+        return out
+
+    def precheck(self, trials: int | None, duration_s: float | None, spec: Spec | None, workers: int | None) -> None:
+        """Refuse the experiment over the cost limits before any trajectory is generated."""
+        from .. import cost
+
+        trials = trials or self.default_trials
+        duration_s = duration_s or self.default_duration_s
+        base = spec.ring.neurons if spec else 120
+        runs = len(self.neurons_per_condition) * trials
+        parallel = max(1, min(workers or os.cpu_count() or 1, runs))
+        per = [cost.brian2_run(n or base, duration_s) for n in self.neurons_per_condition for _ in range(trials)]
+        cost.check(cost.Cost(f"experiment {self.name}: {len(per)} trials of {duration_s:g} s",
+                             max(p.memory_bytes for p in per) * parallel, sum(p.wall_s for p in per) / parallel))
 
 
-def precheck(name: str, trials: int | None, duration_s: float | None, spec: Spec | None,
-             workers: int | None) -> None:
-    """Refuse an experiment over the cost limits before any trajectory is generated."""
-    from .. import cost
-
-    trials = trials or DEFAULT_TRIALS[name]
-    duration_s = duration_s or DEFAULT_DURATION_S[name]
-    conditions = {"ring360": [None], "neck": [None] * 2, "size": list(size.__defaults__[0]),
-                  "rate": [None] * len(rate.__defaults__[0])}[name]
-    base = spec.ring.neurons if spec else 120
-    parallel = max(1, min(workers or os.cpu_count() or 1, trials * len(conditions)))
-    per = [cost.brian2_run(n or base, duration_s) for n in conditions for _ in range(trials)]
-    cost.check(cost.Cost(f"experiment {name}: {len(per)} trials of {duration_s:g} s",
-                         max(p.memory_bytes for p in per) * parallel, sum(p.wall_s for p in per) / parallel))
+EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
+    Experiment("ring360", ring360, 20, 1.0, (None,), takes_source=False),
+    Experiment("neck", neck, 20, 12.0, (None, None)),
+    Experiment("size", size, 5, 12.0, tuple(size.__defaults__[0]), takes_calibrate_each=True),
+    Experiment("rate", rate, 5, 12.0, (None,) * len(rate.__defaults__[0])),
+)}
