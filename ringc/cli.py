@@ -344,7 +344,7 @@ def cmd_trajectory(args) -> int:
 
     import numpy as np
 
-    from .trajectories.csv import write_columns
+    from .spec.csvfile import write_columns
     from .trajectories.neck import neck_trajectory
 
     traj = neck_trajectory(args.regime, args.duration, args.seed, args.source)

@@ -9,7 +9,7 @@ import numpy as np
 from helpers import NECK_SPEC, PAPER_SPEC
 
 from ringc.cli import main
-from ringc.trajectories.csv import read_columns, write_columns
+from ringc.spec.csvfile import read_columns, write_columns
 
 
 def test_help_does_not_import_brian2():

@@ -304,7 +304,7 @@ def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool
     """tracking.json (summary), spikes.npz (samna-like events), decoded.csv (PVA trace and truth),
     and with plot, tracking.png (raster, decoded vs truth)."""
     from ..fileio import write_npz
-    from ..trajectories.csv import write_columns
+    from ..spec.csvfile import write_columns
 
     make_dir(out_dir)
     run, trace = result["_run"], result["_trace"]

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..fileio import make_dir
 from ..spec import load_spec
-from ..trajectories.csv import write_columns
+from ..spec.csvfile import write_columns
 from ..trajectories.generators import demo_profile
 from ..trajectories.signals import integrate_angle
 from .tracking import Truth, run_tracking, summary_lines, write_outputs

@@ -11,7 +11,7 @@ from .. import _as_spec, compile_loaded
 from ..analysis.metrics import bump_health, bump_profile_hz, error_summary
 from ..analysis.pva import AngleTrace, decode_result
 from ..fileio import make_dir, write_json, write_npz
-from ..trajectories.csv import read_signal, write_columns
+from ..spec.csvfile import read_signal, write_columns
 from ..trajectories.signals import Signal, hold_on_grid, read_velocity_csv
 
 

@@ -272,7 +272,7 @@ def load_spec(path: str | Path) -> Spec:
 
 def _check_velocity_file(spec: Spec, spec_path: Path, pos: _Positions) -> None:
     """A CSV velocity input must exist and parse; report it at the spec's line."""
-    from ..trajectories.signals import read_velocity_csv
+    from .csvfile import read_signal
 
     v = spec.velocity
     if getattr(v, "kind", None) != "csv":
@@ -282,4 +282,4 @@ def _check_velocity_file(spec: Spec, spec_path: Path, pos: _Positions) -> None:
     if not csv_path.is_file():
         raise SpecError([Problem(str(spec_path), line, col, "velocity.file",
                                  f"expected an existing CSV file (got {v.file!r}, looked for {csv_path})")])
-    read_velocity_csv(csv_path, v.time_column, v.velocity_column)
+    read_signal(csv_path, v.time_column, v.velocity_column, "angular velocity")

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .csv import read_columns, write_columns
+from ..spec.csvfile import read_columns, write_columns
 
 STEP_S = 1e-3
 PHASES = ("hold", "move", "limit")          # limit: commanded to move on, stopped by the joint limit

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..spec.csvfile import read_signal
 from ..spec.models import ConstantVelocity, CsvVelocity, ListVelocity, NoVelocity, Spec
-from .csv import read_signal
 
 VELOCITY_STEP_S = 1e-3  # grid of the velocity TimedArray; commands change far slower
 

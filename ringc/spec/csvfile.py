@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import DataFileError, Problem
 from ..fileio import write_text
-from ..spec.units import UNITS, _a, dimension_of
+from .units import UNITS, _a, dimension_of
 
 _HEADER = re.compile(r"^\s*([^\[\]]+?)\s*\[\s*([^\]]+?)\s*\]\s*$")
 
