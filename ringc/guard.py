@@ -16,7 +16,18 @@ import traceback
 from .errors import BackendError, InputError, Interrupted, RingcError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_BUG = 0, 1, 2, 3
-REPORT_URL = "https://github.com/ringc/ringc/issues"
+
+
+def report_url() -> str:
+    """The package's issue tracker ([project.urls] Issues in pyproject.toml)."""
+    from importlib import metadata
+
+    try:
+        urls = metadata.metadata("ringc").get_all("Project-URL") or []
+    except metadata.PackageNotFoundError:
+        urls = []
+    found = [u.split(",", 1)[1].strip() for u in urls if u.lower().startswith("issues,")]
+    return found[0] if found else "the ringc issue tracker"
 
 
 def _raise_terminated(signum, frame):
@@ -109,7 +120,7 @@ def guarded(func, args, debug: bool = False) -> int:
             raise
         kind = "internal error" if not isinstance(exc, RingcError) else f"internal error [{exc.code}]"
         _say(f"{kind}: this is a bug in ringc, not in your input: {type(exc).__name__}: {exc} "
-             f"(at {_where(exc)}). Please report it at {REPORT_URL} with the command you ran; "
+             f"(at {_where(exc)}). Please report it at {report_url()} with the command you ran; "
              "--debug shows the traceback.")
         return EXIT_BUG
     finally:
