@@ -17,8 +17,9 @@ from scipy.integrate import solve_ivp
 
 from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.biases import rheobase_input_A
-from ringc.emulator.kernel import AMPA, run_segment
-from ringc.emulator.params import neuron_params
+from ringc.emulator.chip import new_state
+from ringc.emulator.kernel import AMPA, IDC, run_segment
+from ringc.emulator.params import neuron_params, pack
 from ringc.spec import load_spec
 
 BOARD = load_board()
@@ -38,25 +39,22 @@ def emulate(p, idc_A: float, duration_s: float, inputs=(), syn_trace=False):
     """Run neuron 0 alone (no recurrent edges); inputs: steps at which source 1 sends a pulse
     into neuron 0's AMPA synapse with multiplicity 1. Returns spike steps (and the AMPA trace)."""
     n_steps = int(round(duration_s / DT_S))
-    one = lambda a: np.ascontiguousarray(np.asarray(a)[..., :1])   # noqa: E731
-    imem, isyn, iahp = np.full(1, p.io), np.zeros((4, 1)), np.zeros(1)
-    refractory, pending = np.zeros(1, dtype=np.int64), np.zeros(2, dtype=np.int64)
+    soma, isyn, counters = new_state(1, p.io)
+    neuron, synapse, constants = pack(p)
+    neuron, synapse = np.ascontiguousarray(neuron[:, :1]), np.ascontiguousarray(synapse[..., :1])
+    neuron[IDC, 0] = idc_A
     indptr = np.array([0, 0, 1], dtype=np.int64)          # source 0: the neuron (no edges); source 1: input
-    post, syn, count = (np.zeros(1, dtype=np.int64), np.full(1, AMPA, dtype=np.int64), np.ones(1, dtype=np.int64))
+    deliveries = (indptr, np.zeros(1, dtype=np.int64), np.full(1, AMPA, dtype=np.int64), np.ones(1, dtype=np.int64))
     in_step = np.asarray(inputs, dtype=np.int64)
-    in_source = np.ones(len(in_step), dtype=np.int64)
-    out_step, out_neuron = np.zeros(100_000, dtype=np.int64), np.zeros(100_000, dtype=np.int64)
-    args = (p.tau_mem_s[:1], p.gain_ratio[:1], p.itau_mem[:1], np.array([idc_A]), p.ispkthr[:1], p.ireset, p.io,
-            p.refractory_steps[:1], p.inmda_thr[:1], p.ahp_decay[:1], p.ahp_jump[:1], one(p.syn_decay),
-            one(p.syn_jump), *p.feedback, indptr, post, syn, count, 1)
+    inputs = (in_step, np.ones(len(in_step), dtype=np.int64))
+    outputs = (np.zeros(100_000, dtype=np.int64), np.zeros(100_000, dtype=np.int64))
+    args = (soma, isyn, counters, neuron, synapse, constants, deliveries, inputs, outputs, 0)
     if not syn_trace:
-        n = run_segment(n_steps, 0, DT_S, 0, 0.0, imem, isyn, iahp, refractory, pending, *args,
-                        in_step, in_source, out_step, out_neuron, 0)
-        return out_step[:n]
+        n = run_segment(n_steps, 0, DT_S, 0, 0.0, *args)
+        return outputs[0][:n]
     trace = np.zeros(n_steps)
     for step in range(n_steps):
-        run_segment(1, step, DT_S, 0, 0.0, imem, isyn, iahp, refractory, pending, *args,
-                    in_step, in_source, out_step, out_neuron, 0)
+        run_segment(1, step, DT_S, 0, 0.0, *args)
         trace[step] = isyn[AMPA, 0]
     return trace
 

@@ -12,8 +12,8 @@ import numpy as np
 from ..backends.dynapse1.board import Board
 from ..errors import InputError
 from .inputs import HostSchedule
-from .kernel import run_segment
-from .params import neuron_params
+from .kernel import IMEM, run_segment
+from .params import neuron_params, pack
 from .router import Router
 
 SPIKE_DTYPE = np.dtype([("chip", np.int16), ("core", np.int16), ("neuron", np.int16), ("t_us", np.int64)])
@@ -31,6 +31,13 @@ class ChipRun:
     dt_s: float
 
 
+def new_state(n: int, io: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(soma [IMEM | IAHP, n] at rest, isyn [type, n], counters [REFRACTORY_LEFT | PENDING, n + 1])."""
+    soma = np.zeros((2, n))
+    soma[IMEM] = io
+    return soma, np.zeros((4, n)), np.zeros((2, n + 1), dtype=np.int64)
+
+
 class Chip:
     def __init__(self, placement: dict, board: Board, mismatch_seed: int = 0, mismatch_cv: float | None = None,
                  dt_s: float = MAX_DT_S):
@@ -41,6 +48,7 @@ class Chip:
         self.dt_s = dt_s
         self.router = Router(placement)
         self.params = neuron_params(placement, board, mismatch_seed, mismatch_cv, dt_s)
+        self.packed = pack(self.params)
         self._tables: dict[int, object] = {}
         neurons = placement["neurons"]
         self.address = np.array([[r["chip"], r["core"], r["neuron"]] for r in neurons], dtype=np.int16).reshape(-1, 3)
@@ -59,13 +67,10 @@ class Chip:
         p = self.params
         n = self.router.n_neurons
         steps = int(round(duration_s / self.dt_s))
-        imem = np.full(n, p.io)
+        soma, isyn, counters = new_state(n, p.io)
         if init_seed is not None:   # a random initial membrane state (repetitions differ like chip runs)
-            imem = p.io + np.random.default_rng(init_seed).uniform(0, 0.5, n) * p.ispkthr
-        isyn = np.zeros((4, n))
-        iahp = np.zeros(n)
-        refractory_left = np.zeros(n, dtype=np.int64)
-        pending = np.zeros(n + 1, dtype=np.int64)
+            soma[IMEM] = p.io + np.random.default_rng(init_seed).uniform(0, 0.5, n) * p.ispkthr
+        neuron, synapse, constants = self.packed
         in_step, in_source = self._input_events(schedule, steps)
         capacity = int(n * duration_s * max_rate_hz) + 16
         out_step = np.zeros(capacity, dtype=np.int64)
@@ -80,11 +85,9 @@ class Chip:
             d = self.table(k)
             lo, hi = np.searchsorted(in_step, [start, stop])
             seed = int(np.random.SeedSequence([noise_seed, segment]).generate_state(1)[0] % (2**31 - 1))
-            n_out = run_segment(stop - start, start, self.dt_s, seed, noise_A, imem, isyn, iahp, refractory_left, pending,
-                                p.tau_mem_s, p.gain_ratio, p.itau_mem, p.idc, p.ispkthr, p.ireset, p.io,
-                                p.refractory_steps, p.inmda_thr, p.ahp_decay, p.ahp_jump, p.syn_decay,
-                                p.syn_jump, *p.feedback, d.indptr, d.post, d.syn, d.count, n,
-                                in_step[lo:hi], in_source[lo:hi], out_step, out_neuron, n_out)
+            n_out = run_segment(stop - start, start, self.dt_s, seed, noise_A, soma, isyn, counters,
+                                neuron, synapse, constants, (d.indptr, d.post, d.syn, d.count),
+                                (in_step[lo:hi], in_source[lo:hi]), (out_step, out_neuron), n_out)
         if n_out > capacity:
             raise InputError(f"more than {max_rate_hz:g} Hz per neuron on average; raise max_rate_hz")
         index = out_neuron[:n_out]

@@ -95,14 +95,39 @@ def _soma_step(im, dt, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_no
     return im
 
 
+# Row indices of the packed arrays the step loop takes (params.pack, chip.new_state).
+TAU_MEM, GAIN_RATIO, ITAU_MEM, IDC, ISPKTHR, REFRACTORY_STEPS, INMDA_THR, AHP_DECAY, AHP_JUMP = range(9)
+NEURON_ROWS = 9                                         # neuron[row, i]: per-neuron parameters
+IRESET, IO, FB_GAIN, FB_TH, FB_NORM = range(5)          # constants[...]: board-wide currents
+DECAY, JUMP = 0, 1                                      # synapse[DECAY | JUMP, type, i]
+IMEM, IAHP = 0, 1                                       # soma[row, i]: state
+REFRACTORY_LEFT, PENDING = 0, 1                         # counters[row, ...]: integer state
+
+
 @numba.njit(cache=True, nogil=True)
-def run_segment(n_steps, first_step, dt, noise_seed, noise_A, imem, isyn, iahp, refractory_left, pending,
-                tau_mem, gain_ratio, itau_mem, idc, ispkthr, ireset, io, refractory_steps, inmda_thr,
-                ahp_decay, ahp_jump, syn_decay, syn_jump, fb_gain, fb_th, fb_norm,
-                indptr, post, syn, count, n_neurons,
-                input_step, input_source, out_step, out_neuron, n_out):
-    """Advance the state n_steps; spikes go to out_step/out_neuron from n_out on.
-    `pending` holds last step's spiking neurons (count in pending[0]). Returns n_out."""
+def run_segment(n_steps, first_step, dt, noise_seed, noise_A, soma, isyn, counters, neuron, synapse, constants,
+                deliveries, inputs, outputs, n_out):
+    """Advance the state n_steps; spikes go to outputs = (step, neuron) arrays from n_out on.
+
+    State (updated in place): soma [IMEM | IAHP, n], isyn [type, n], counters [REFRACTORY_LEFT, n + 1]
+    and [PENDING, n + 1] (last step's spiking neurons, their count first). Parameters: neuron
+    [NEURON_ROWS, n], synapse [DECAY | JUMP, type, n], constants (IRESET ... FB_NORM).
+    deliveries = (indptr, post, syn, count) CSR by source; inputs = (step, source) of FPGA events.
+    Returns n_out."""
+    imem, iahp = soma[IMEM], soma[IAHP]
+    refractory_left, pending = counters[REFRACTORY_LEFT], counters[PENDING]
+    tau_mem, gain_ratio, itau_mem, idc = neuron[TAU_MEM], neuron[GAIN_RATIO], neuron[ITAU_MEM], neuron[IDC]
+    ispkthr, inmda_thr, ahp_decay, ahp_jump = neuron[ISPKTHR], neuron[INMDA_THR], neuron[AHP_DECAY], neuron[AHP_JUMP]
+    syn_decay, syn_jump = synapse[DECAY], synapse[JUMP]
+    ireset, io = constants[IRESET], constants[IO]
+    fb_gain, fb_th, fb_norm = constants[FB_GAIN], constants[FB_TH], constants[FB_NORM]
+    indptr, post, syn, count = deliveries
+    input_step, input_source = inputs
+    out_step, out_neuron = outputs
+    n_neurons = soma.shape[1]
+    refractory_steps = np.empty(n_neurons, dtype=np.int64)
+    for i in range(n_neurons):
+        refractory_steps[i] = int(neuron[REFRACTORY_STEPS, i] + 0.5)
     n = n_neurons
     rng = np.empty(1, dtype=np.uint64)
     rng[0] = numba.uint64(noise_seed) * numba.uint64(6364136223846793005) + numba.uint64(1442695040888963407)

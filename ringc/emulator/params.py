@@ -42,6 +42,20 @@ class NeuronParams:
     feedback: tuple[float, float, float]
 
 
+def pack(p: NeuronParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(neuron [NEURON_ROWS, n], synapse [DECAY | JUMP, type, n], constants): the step loop's
+    parameters as three arrays (kernel.py's row indices) instead of 20 arguments."""
+    from . import kernel as k
+
+    rows = {k.TAU_MEM: p.tau_mem_s, k.GAIN_RATIO: p.gain_ratio, k.ITAU_MEM: p.itau_mem, k.IDC: p.idc,
+            k.ISPKTHR: p.ispkthr, k.REFRACTORY_STEPS: p.refractory_steps, k.INMDA_THR: p.inmda_thr,
+            k.AHP_DECAY: p.ahp_decay, k.AHP_JUMP: p.ahp_jump}
+    neuron = np.ascontiguousarray(np.stack([np.asarray(rows[r], dtype=float) for r in range(k.NEURON_ROWS)]))
+    synapse = np.ascontiguousarray(np.stack([p.syn_decay, p.syn_jump]).astype(float))
+    constants = np.array([p.ireset, p.io, *p.feedback], dtype=float)
+    return neuron, synapse, constants
+
+
 def mismatch_factors(board: Board, seed: int, cv: float) -> dict[str, np.ndarray]:
     """name -> factors over the whole board [chip index, core, neuron] (synapse ones [4, chip, core, neuron])."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x51]))
