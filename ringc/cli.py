@@ -208,6 +208,7 @@ def cmd_calibrate(args) -> int:
     from .backends import get_target
     from .backends.dynapse1.placement_file import write_placement
     from .experiments import chip_runs
+    from .experiments.results import public
     from .fileio import write_json
 
     if args.spec is None and args.placement is None:
@@ -228,7 +229,7 @@ def cmd_calibrate(args) -> int:
     print("\n".join(chip_runs.sweep_lines(sweep)[1:]))
     in_place = args.placement and not args.output
     target = Path(args.placement) if in_place else Path(args.output or "ringc-calibration") / "placement.json"
-    record = {**chip_runs.public(sweep), "mismatch_seed": session.mismatch_seed}
+    record = {**public(sweep), "mismatch_seed": session.mismatch_seed}
     for path in (write_placement(target, placement), write_json(target.with_name("calibration.json"), record)):
         print(f"wrote {path}")
     return EXIT_OK

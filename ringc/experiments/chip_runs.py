@@ -24,6 +24,7 @@ from ..errors import InputError
 from ..fileio import make_dir, write_json
 from .chip_encoding import k_schedule_dither, k_schedule_round
 from .chip_protocols import ChipSession, acceleration, cued_populations, drift, sweep_speeds, translation, velocity_sweep
+from .results import public
 
 
 @dataclass
@@ -76,10 +77,6 @@ def on_board_only(placement: dict, board) -> tuple[dict, int]:
 
     kept = [r for r in placement["neurons"] if on_board(r)]
     return dict(placement, neurons=kept), len(placement["neurons"]) - len(kept)
-
-
-def public(result: dict) -> dict:
-    return {k: v for k, v in result.items() if not k.startswith("_")}
 
 
 def _emulator_cost(session: ChipSession, runs: int, seconds: float):

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..backends import EMULATED_TARGET, get_target
 from ..errors import InputError
+from .results import public
 
 TUNE_MISMATCH_SEEDS = (100,)
 TUNE_TRAJECTORY_SEEDS = (1000, 1001)
@@ -153,8 +154,7 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
 
 def public_record(found: dict) -> dict:
     """The search without placements (tune.json)."""
-    strip = lambda t: {k: v for k, v in t.items() if not k.startswith("_")}   # noqa: E731
-    return {"best": strip(found["best"]), "tried": [strip(t) for t in found["tried"]],
+    return {"best": public(found["best"]), "tried": public(found["tried"]),
             "elapsed_s": found["elapsed_s"], "tune_mismatch_seeds": list(TUNE_MISMATCH_SEEDS),
             "tune_trajectory_seeds": list(TUNE_TRAJECTORY_SEEDS), "trajectory_s": found["trajectory_s"]}
 

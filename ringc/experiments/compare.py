@@ -13,7 +13,8 @@ from ..backends import DEFAULT_TARGET, EMULATED_TARGET
 from ..fileio import make_dir, write_json
 from ..trajectories.signals import integrate_angle
 from .chip_protocols import ChipSession
-from .chip_runs import calibrate, load_chip, public, track
+from .chip_runs import calibrate, load_chip, track
+from .results import public
 from .tracking import Truth, read_truth, run_tracking
 
 

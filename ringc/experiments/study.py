@@ -23,6 +23,7 @@ from ..guard import end_pool, worker_init
 from ..spec import Spec, load_spec
 from ..spec.models import VelocityMap
 from ..trajectories.neck import PHASES, NeckTrajectory, neck_trajectory, numpy_neck
+from .results import public
 
 NECK_SPEC = "icub_neck_yaw.yaml"
 PAPER = {  # SUMMARY.md
@@ -155,10 +156,6 @@ def paired(a, b) -> dict:
             "mean_difference_deg": float((a - b).mean()), "n": int(len(a))}
 
 
-def strip(results: list[dict]) -> list[dict]:
-    return [{k: v for k, v in r.items() if not k.startswith("_")} for r in results]
-
-
 def ring360(trials: int = 20, seed: int = 0, duration_s: float = 1.0, spec: Spec | None = None,
             workers: int | None = None) -> dict:
     """Unbounded ring over the full circle, driven by the instantaneous velocity; 100 ms cue + 900 ms."""
@@ -168,7 +165,7 @@ def ring360(trials: int = 20, seed: int = 0, duration_s: float = 1.0, spec: Spec
     results = run_trials([Trial(spec, tr, use_instantaneous_velocity=True) for tr in trajs], workers, "ring360")
     return {"experiment": "ring360", "spec": spec.name, "trials": trials, "seeds": [seed + t for t in range(trials)],
             "duration_s": duration_s, "mae_deg": mean_sd([r["mae_deg"] for r in results]),
-            "paper": PAPER["ring360"], "per_trial": strip(results), "_results": results}
+            "paper": PAPER["ring360"], "per_trial": public(results), "_results": results}
 
 
 def neck(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec | None = None,
@@ -190,7 +187,7 @@ def neck(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec |
                                for m, rs in (("bounded", b), ("unbounded", u))},
             "phase_mae_deg": {m: {p: mean_sd([r["phase_mae_deg"][p] for r in rs]) for p in PHASES}
                               for m, rs in (("bounded", b), ("unbounded", u))},
-            "per_trial": {"bounded": strip(b), "unbounded": strip(u)},
+            "per_trial": {"bounded": public(b), "unbounded": public(u)},
         }
     return out
 

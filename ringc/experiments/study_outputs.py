@@ -9,15 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..fileio import make_dir, write_bytes, write_json, write_text
-
-
-def public(value):
-    """Drop the in-memory `_` entries (traces for figures) before writing JSON."""
-    if isinstance(value, dict):
-        return {k: public(v) for k, v in value.items() if not str(k).startswith("_")}
-    if isinstance(value, list):
-        return [public(v) for v in value]
-    return value
+from .results import public
 
 
 def _plt():
