@@ -64,6 +64,7 @@ def test_tune_with_a_tiny_budget_writes_a_spec_that_compiles(tmp_path, capsys):
     assert main(["check", str(tuned), "--target", "dynapse1"]) == 0
 
 
+@pytest.mark.long
 def test_tracking_writes_spikes_trace_plot_and_warns_about_another_chip(tmp_path, capsys):
     chip = tmp_path / "chip"
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)]) == 0

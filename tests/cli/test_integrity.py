@@ -57,6 +57,7 @@ def _wait_for(proc: subprocess.Popen, seconds: float, condition=lambda: False) -
         time.sleep(0.1)
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_during_run_keeps_the_earlier_results(tmp_path, signum, code):
     out = tmp_path / "out"

@@ -52,6 +52,7 @@ def test_trajectory_csv_round_trip(tmp_path):
     assert (tmp_path / "neck.csv").read_text().splitlines()[0].startswith("time [s],angle [deg],velocity [deg/s]")
 
 
+@pytest.mark.long
 def test_g_sin_refinement_moves_the_gain_towards_one():
     spec = load_spec(PAPER_SPEC)
     velocities = (0.7, 1.4)
@@ -76,6 +77,7 @@ def neck_short():
     return study.neck(trials=3, duration_s=6.0, spec=load_spec(NECK_SPEC), workers=2)
 
 
+@pytest.mark.long
 def test_bounded_ring_beats_unbounded_in_wide_motion(neck_short):
     wide = neck_short["regimes"]["wide"]
     bounded = [r["mae_deg"] for r in wide["per_trial"]["bounded"]]
@@ -97,6 +99,7 @@ def test_experiment_cli_writes_results_and_the_report(tmp_path, capsys):
     assert main(["report", str(tmp_path / "empty")]) == 2
 
 
+@pytest.mark.long
 def test_small_rings_and_low_rates_track_worse():
     """The direction of the size and rate effects (full sweeps: README)."""
     spec = load_spec(NECK_SPEC)

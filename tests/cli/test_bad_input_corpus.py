@@ -15,10 +15,10 @@ from pathlib import Path
 
 import pytest
 import yaml
-from helpers import PAPER_SPEC, RING40_SPEC
+from helpers import PAPER_SPEC, RING40_SPEC, ROOT
 
 SPEC = yaml.safe_load(PAPER_SPEC.read_text())
-BOARD_TEXT = (Path(__file__).parents[1] / "targets" / "dynapse1.yaml").read_text()
+BOARD_TEXT = (ROOT / "targets" / "dynapse1.yaml").read_text()
 
 
 @dataclass

@@ -112,6 +112,7 @@ def test_bump_persists_after_the_cue_and_drifts_at_most_one_population(placement
     assert np.median(pooled) <= 1.0
 
 
+@pytest.mark.long
 def test_speed_rises_with_connections_and_stops_when_they_are_removed(placement):
     session = ChipSession(placement, BOARD, mismatch_seed=1)
     sweep = velocity_sweep(session, repetitions=1)
@@ -137,6 +138,7 @@ def test_negative_k_moves_the_bump_the_other_way(placement):
     assert forward > 0 > backward
 
 
+@pytest.mark.long
 def test_cli_protocol_calibrate_and_track(tmp_path, capsys):
     out = tmp_path / "chip"
     assert main(["run", str(RING40_SPEC), "--target", "dynapse1", "--protocol", "translation", "-o", str(out),

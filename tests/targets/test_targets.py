@@ -4,14 +4,13 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-from pathlib import Path
 
 import pytest
-from helpers import PAPER_SPEC, RING40_SPEC
+from helpers import DATA, PAPER_SPEC, RING40_SPEC, ROOT
 
 from ringc.cli import main
 
-GOLDEN = Path(__file__).parent / "data" / "ir"
+GOLDEN = DATA / "ir"
 PIPELINES = {("brian2", PAPER_SPEC): ("lower", "kernels", "boundary"),
              ("dynapse1", RING40_SPEC): ("lower", "coarsen", "kernels", "boundary", "quantize")}
 
@@ -43,7 +42,7 @@ def test_an_unknown_target_lists_the_registered_ones(capsys):
 
 def test_no_target_name_outside_the_backends():
     found = subprocess.run(["git", "grep", "-n", '"dynapse1"\\|"brian2"', "ringc"], capture_output=True, text=True,
-                           cwd=Path(__file__).parents[1]).stdout.splitlines()
+                           cwd=ROOT).stdout.splitlines()
     assert [line for line in found if not line.startswith("ringc/backends/")] == []
 
 
