@@ -377,9 +377,20 @@ def cmd_demo(args) -> int:
     return run_demo(args.output)
 
 
+def _limit_options(parser: argparse.ArgumentParser, default=None) -> None:
+    """--max-memory-gb / --max-hours, before or after the command (`ringc experiment neck --max-hours 8`)."""
+    parser.add_argument("--max-memory-gb", type=_number(float, 0.01, 1e6, "GiB, a number from 0.01 to 1e6"),
+                        default=default, help="refuse work estimated to need more memory (default 8, or "
+                        "RINGC_MAX_MEMORY_GB)")
+    parser.add_argument("--max-hours", type=_number(float, 1e-4, 1e5, "hours, a number from 0.0001 to 1e5"),
+                        default=default, help="refuse work estimated to take longer (default 4, or RINGC_MAX_HOURS)")
+
+
 def _command(sub, name: str, help: str, **kwargs) -> argparse.ArgumentParser:  # noqa: A002 (argparse's name)
     """A sub-command whose `--help` starts with what it does (the list's one-liner, as a sentence)."""
-    return sub.add_parser(name, help=help, description=f"{help[0].upper()}{help[1:]}.", **kwargs)
+    p = sub.add_parser(name, help=help, description=f"{help[0].upper()}{help[1:]}.", **kwargs)
+    _limit_options(p, default=argparse.SUPPRESS)      # keeps a value given before the command
+    return p
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -389,10 +400,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser.add_argument("--version", action="version", version=f"ringc {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
-    parser.add_argument("--max-memory-gb", type=_number(float, 0.01, 1e6, "GiB, a number from 0.01 to 1e6"),
-                        help="refuse work estimated to need more memory (default 8, or RINGC_MAX_MEMORY_GB)")
-    parser.add_argument("--max-hours", type=_number(float, 1e-4, 1e5, "hours, a number from 0.0001 to 1e5"),
-                        help="refuse work estimated to take longer (default 4, or RINGC_MAX_HOURS)")
+    _limit_options(parser)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = _command(sub, "demo", help="compile the default spec, track a known velocity profile, print MAE, save a plot")

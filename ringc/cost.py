@@ -19,6 +19,7 @@ BYTES_PER_DENSE_WEIGHT = 3 * 8 * 2          # W_sym, W_asym_pos, W_asym_neg (flo
 BYTES_PER_BRIAN2_SYNAPSE = 110             # measured: (0.40 - 0.17) GB / (1500^2 - 120^2) synapses
 BRIAN2_BASE_BYTES = 170e6
 BRIAN2_WALL_S_PER_SIM_S = 0.42             # the fixed cost of a time step (numpy codegen, dt 0.1 ms)
+BRIAN2_BUILD_S = 1.0                       # building the network of one run (12 s neck run: 7.5 s wall incl. start-up)
 BRIAN2_WALL_S_PER_SIM_S_PER_SYNAPSE = 1e-6
 EMULATOR_WALL_S_PER_SIM_S = 0.006
 EMULATOR_WALL_S_PER_NEURON_SIM_S = 5.5e-5  # full 4-chip board: 4.4 emulated s per wall s (benchmarks/emulator_speed.py)
@@ -52,7 +53,8 @@ def velocity_samples(duration_s: float, step_s: float = 1e-3) -> Cost:
 
 def brian2_run(neurons: int, duration_s: float, dt_s: float = 1e-4, runs: int = 1, workers: int = 1) -> Cost:
     synapses = float(neurons) ** 2
-    per_run = duration_s * (1e-4 / dt_s) * (BRIAN2_WALL_S_PER_SIM_S + BRIAN2_WALL_S_PER_SIM_S_PER_SYNAPSE * synapses)
+    per_run = BRIAN2_BUILD_S + duration_s * (1e-4 / dt_s) * (BRIAN2_WALL_S_PER_SIM_S
+                                                            + BRIAN2_WALL_S_PER_SIM_S_PER_SYNAPSE * synapses)
     memory = (BRIAN2_BASE_BYTES + BYTES_PER_BRIAN2_SYNAPSE * synapses + 16 * 0.25 * neurons * 100 * duration_s) \
         * min(workers, runs)
     what = f"{runs} Brian2 run{'s' if runs > 1 else ''} of {duration_s:g} s with {neurons} neurons"
