@@ -64,7 +64,7 @@ def load_chip(spec_path: str | Path | None, target: str, placement_path: str | P
     spec = load_spec(spec_path)
     compiled = compile_loaded(spec, spec_path, target)
     if not compiled.fits:
-        raise InputError(f"{spec_path}: does not fit board {compiled.board.name!r}: {compiled.errors[0].line()} "
+        raise DesignRuleError(f"{spec_path}: does not fit board {compiled.board.name!r}: {compiled.errors[0].line()} "
                          f"(`ringc check {spec_path} --target {target}` prints the whole report)")
     return Loaded(compiled.placement, compiled.board, spec, str(spec_path))
 
