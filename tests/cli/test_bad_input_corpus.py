@@ -2,8 +2,8 @@
 
 For every case: the exit code is 2 (bad input) or 1 (a design that does not fit),
 stderr names where the problem is, no traceback and no "internal error" (the guard's
-exit 3), and nothing was written into the output folder. `python tests/test_bad_input_corpus.py`
-prints the counts (tried / clear / traceback / hang / accepted)."""
+exit 3), and nothing was written into the output folder. `python -m pytest -s
+tests/cli/test_bad_input_corpus.py -k every` prints the counts (tried / clear / traceback / hang / accepted)."""
 from __future__ import annotations
 
 import copy
@@ -328,30 +328,3 @@ def test_a_read_only_output_folder_is_refused_before_any_work(tmp_path, capsys, 
     outcome = run_case(Case("ro", ["compile", str(PAPER_SPEC), "-o", str(tmp_path / "out")]), tmp_path, capsys)
     assert outcome["code"] == 2 and "not writable" in outcome["err"] and not outcome["new_files"]
 
-
-if __name__ == "__main__":      # the counts for a closing note, without pytest
-    import sys
-    import tempfile
-
-    class _Capture:
-        def readouterr(self):
-            out, err = sys.stdout.getvalue(), sys.stderr.getvalue()
-            sys.stdout.seek(0), sys.stdout.truncate(), sys.stderr.seek(0), sys.stderr.truncate()
-            return type("C", (), {"out": out, "err": err})()
-
-    import io
-
-    from ringc import compile_loaded
-    from ringc.spec import load_spec
-    base = compile_loaded(load_spec(RING40_SPEC), RING40_SPEC, "dynapse1").placement
-    cases, counts, real = all_cases(base), {}, (sys.stdout, sys.stderr)
-    with tempfile.TemporaryDirectory() as tmp:
-        sys.stdout, sys.stderr = io.StringIO(), io.StringIO()
-        try:
-            for i, case in enumerate(cases):
-                case.files.setdefault("p.json", json.dumps(base))
-                result = verdict(case, run_case(case, Path(tmp) / f"c{i}", _Capture()))
-                counts[result] = counts.get(result, 0) + 1
-        finally:
-            sys.stdout, sys.stderr = real
-    print(f"tried {len(cases)}: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
