@@ -60,3 +60,12 @@ def test_the_ir_after_each_pass_matches_its_golden_file(target, spec, capsys):
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(text)
         assert text == path.read_text(), f"IR after {name} differs from {path}"
+
+
+def test_every_registered_target_with_options_has_its_spec_section():
+    """spec.targets and the registry agree: each target's options_field is a section of the spec."""
+    from ringc import backends
+    from ringc.spec.models import Targets
+
+    fields = {backends.get_target(name).options_field for name in backends.target_names()} - {None}
+    assert fields == set(Targets.model_fields)
