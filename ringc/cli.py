@@ -55,24 +55,17 @@ def cmd_check(args) -> int:
     spec = load_spec(args.spec)
     target = get_target(args.target)
     status = target.check(spec, args.spec, args.target or target.name, args.format)
-    note = _defaults_note(args.spec) if args.format == "text" else None
+    note = _defaults_note(spec) if args.format == "text" else None
     if note:
         print(note, file=sys.stderr)
     return status
 
 
-def _defaults_note(spec_path: Path) -> str | None:
-    """`name: mine` alone is valid and silently becomes the paper's ring: say so."""
-    import yaml
-
-    from .spec.models import Spec
-
-    try:
-        given = set(yaml.safe_load(spec_path.read_text(encoding="utf-8")) or {})
-    except (yaml.YAMLError, OSError, TypeError):
-        return None
-    sections = [k for k in Spec.model_fields if k not in ("format", "version", "name", "description")]
-    missing = [k for k in sections if k not in given]
+def _defaults_note(spec) -> str | None:
+    """`name: mine` alone is valid and silently becomes the paper's ring: say so
+    (pydantic records which sections the file gave: `model_fields_set`)."""
+    sections = [k for k in type(spec).model_fields if k not in ("format", "version", "name", "description")]
+    missing = [k for k in sections if k not in spec.model_fields_set]
     if len(missing) <= len(sections) // 2:
         return None
     return (f"note: {len(missing)} of {len(sections)} sections take their defaults, the paper's ring "
@@ -215,12 +208,10 @@ def cmd_calibrate(args) -> int:
         raise_input("give a spec or --placement FILE")
     if args.placement is None and not get_target(args.target).emulated:
         return _calibrate_brian2(args)
-    from .experiments.chip_protocols import cued_populations
     from .progress import Progress
 
     loaded, session = _chip_session(args)
-    runs = (2 * session.max_k + 1) * len(cued_populations(session)) * args.repetitions
-    progress = Progress("calibrating on the emulator", total=runs)
+    progress = Progress("calibrating on the emulator", total=chip_runs.calibration_runs(session, args.repetitions))
     placement, sweep = chip_runs.calibrate(session, args.repetitions, progress=progress)
     velocity = placement["velocity"]
     cal = velocity["calibration"]

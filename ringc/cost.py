@@ -68,6 +68,12 @@ def emulator_runs(neurons: int, duration_s: float, runs: int = 1) -> Cost:
                 memory, per_run * runs)
 
 
+def in_parallel(what: str, runs: list[Cost], workers: int) -> Cost:
+    """Runs spread over `workers` processes: each holds one run's memory, the wall time divides."""
+    parallel = max(1, min(workers, len(runs)))
+    return Cost(what, max(r.memory_bytes for r in runs) * parallel, sum(r.wall_s for r in runs) / parallel)
+
+
 def _human_time(seconds: float) -> str:
     if seconds < 120:
         return f"{seconds:.0f} s"

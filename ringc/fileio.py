@@ -52,6 +52,15 @@ class _Transaction:
 _active: _Transaction | None = None
 
 
+def _read_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _read_umask()     # once, at import: os.umask is process-wide and set-and-restore is not thread-safe
+
+
 @contextlib.contextmanager
 def transaction():
     """All writes inside reach their final names together at the end, or none do."""
@@ -81,14 +90,19 @@ def _folder_lock(folder: Path):
         os.close(fd)
 
 
-def make_dir(path: str | Path) -> Path:
-    """mkdir -p that remembers what it created, so a failed command removes it again."""
-    path = Path(path)
-    missing = []
-    probe = path
+def _missing_parents(path: Path) -> tuple[list[Path], Path]:
+    """(the folders mkdir -p would create, deepest first; the nearest path that exists)."""
+    missing, probe = [], path
     while not probe.exists() and probe != probe.parent:
         missing.append(probe)
         probe = probe.parent
+    return missing, probe
+
+
+def make_dir(path: str | Path) -> Path:
+    """mkdir -p that remembers what it created, so a failed command removes it again."""
+    path = Path(path)
+    missing, _ = _missing_parents(path)
     path.mkdir(parents=True, exist_ok=True)
     if _active is not None:
         _active.created_dirs += reversed(missing)
@@ -102,11 +116,7 @@ def check_output_dir(path: str | Path, what: str = "output folder") -> None:
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise OutputError(f"{path}: expected an {what} (it is a file); give another -o")
-    probe = path
-    while not probe.exists():
-        if probe == probe.parent:
-            break
-        probe = probe.parent
+    _, probe = _missing_parents(path)
     if not probe.is_dir():
         raise OutputError(f"{path}: cannot create the {what}: {probe} is a file")
     if not os.access(probe, os.W_OK | os.X_OK):
@@ -170,7 +180,7 @@ def write_bytes(path: str | Path, data: bytes) -> Path:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~_UMASK)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -188,12 +198,6 @@ def remove_output(path: str | Path) -> None:
         _active.removals.append(path)
     else:
         path.unlink(missing_ok=True)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def write_text(path: str | Path, text: str) -> Path:

@@ -110,7 +110,7 @@ def guarded(func, args, debug: bool = False) -> int:
         _say("error: out of memory; make the network, the duration or the trial count smaller "
              "(ringc estimates the cost first: see --max-memory-gb)")
         return EXIT_FAILED
-    except (RingcError, Exception) as exc:
+    except Exception as exc:
         cause = _interruption_in(exc)
         if cause is not None:
             interrupted = cause if isinstance(cause, Interrupted) else Interrupted("SIGINT")

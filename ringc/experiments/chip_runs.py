@@ -183,11 +183,16 @@ def protocol_lines(name: str, result: dict) -> list[str]:
     return protocol(name).lines(result)
 
 
+def calibration_runs(session: ChipSession, repetitions: int) -> int:
+    """Emulator runs of `calibrate`: every k = -K..K, cued population and repetition."""
+    return (2 * session.max_k + 1) * len(cued_populations(session)) * repetitions
+
+
 def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populations=None) -> tuple[dict, dict]:
     """(calibrated placement, sweep result): the speed(k) table for k = -K..K and the
     deg/s per connection of the weighted fit where the bump moves (all k if it never
     stops), written into `velocity` with the mismatch seed of this chip."""
-    _emulator_cost(session, (2 * session.max_k + 1) * len(cued_populations(session)) * repetitions, 12.0)
+    _emulator_cost(session, calibration_runs(session, repetitions), 12.0)
     sweep = velocity_sweep(session, repetitions=repetitions, progress=progress, populations=populations)
     negative = sweep_speeds(session, range(-session.max_k, 0), repetitions, progress, sweep["cued_populations"])
     table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"]}

@@ -109,10 +109,8 @@ def pool_map(func, items: list, workers: int | None = None):
 def trials_cost(trials: list[Trial], workers: int | None = None, label: str = ""):
     from .. import cost
 
-    parallel = max(1, min(workers or os.cpu_count() or 1, len(trials)))
     per = [cost.brian2_run(t.spec.ring.neurons, t.trajectory.duration_s, t.spec.simulation.dt) for t in trials]
-    return cost.Cost(f"{len(trials)} {label} trials".replace("  ", " "), max(p.memory_bytes for p in per) * parallel,
-                     sum(p.wall_s for p in per) / parallel)
+    return cost.in_parallel(f"{len(trials)} {label} trials".replace("  ", " "), per, workers or os.cpu_count() or 1)
 
 
 def run_trials(trials: list[Trial], workers: int | None = None, label: str = "", progress: bool = True) -> list[dict]:
@@ -282,11 +280,9 @@ class Experiment:
         trials = trials or self.default_trials
         duration_s = duration_s or self.default_duration_s
         base = spec.ring.neurons if spec else 120
-        runs = len(self.neurons_per_condition) * trials
-        parallel = max(1, min(workers or os.cpu_count() or 1, runs))
         per = [cost.brian2_run(n or base, duration_s) for n in self.neurons_per_condition for _ in range(trials)]
-        cost.check(cost.Cost(f"experiment {self.name}: {len(per)} trials of {duration_s:g} s",
-                             max(p.memory_bytes for p in per) * parallel, sum(p.wall_s for p in per) / parallel))
+        cost.check(cost.in_parallel(f"experiment {self.name}: {len(per)} trials of {duration_s:g} s", per,
+                                    workers or os.cpu_count() or 1))
 
 
 EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (

@@ -217,12 +217,17 @@ def bundled_board_names() -> list[str]:
     return sorted(p.name[:-5] for p in resources.files("ringc.data.targets").iterdir() if p.name.endswith(".yaml"))
 
 
+def is_board_file(selector: str | Path) -> bool:
+    """A `--target` value that names a user's board description, not a registered target."""
+    return str(selector).endswith((".yaml", ".yml"))
+
+
 def load_board(name_or_path: str | Path = "dynapse1") -> Board:
     """A bundled board by name (`dynapse1`) or a user's YAML file; errors located as FILE:LINE:COL."""
     from ...spec.loader import parse_model_text
 
     text_name = str(name_or_path)
-    if text_name.endswith((".yaml", ".yml")) or "/" in text_name:
+    if is_board_file(text_name) or "/" in text_name:
         from ...fileio import read_input_text
 
         text, file = read_input_text(text_name, 4 * 2**20, "a board file", SpecError), text_name

@@ -4,10 +4,7 @@ board) or a board .yaml file."""
 from __future__ import annotations
 
 from ..target import Target
-
-
-def is_board_file(selector: str) -> bool:
-    return str(selector).endswith((".yaml", ".yml"))
+from .board import is_board_file
 
 
 class Dynapse1Target(Target):
