@@ -520,9 +520,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .guard import guarded
+    from .guard import before_guard, guarded
 
-    args = build_parser().parse_args(argv)
+    args = before_guard(lambda: build_parser().parse_args(argv))
     return guarded(_checked_then_run, args, debug=args.debug)
 
 

@@ -51,6 +51,19 @@ def end_pool(pool) -> None:
         process.join(timeout=5)
 
 
+def before_guard(start):
+    """start() (parse the command line, import the guard) with Ctrl-C there an interruption too:
+    exit 130 and the guard's words, never a traceback or a death by signal."""
+    try:
+        return start()
+    except BaseException as exc:
+        cause = _interruption_in(exc)
+        if cause is None:
+            raise
+        _say(f"ringc: {cause if isinstance(cause, Interrupted) else Interrupted('SIGINT')}")
+        raise SystemExit(cause.exit_code if isinstance(cause, Interrupted) else 130) from None
+
+
 def _say(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
@@ -76,10 +89,10 @@ def _interruption_in(exc: BaseException) -> BaseException | None:
 
 
 def guarded(func, args, debug: bool = False) -> int:
-    from .fileio import transaction
-
     previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
+        from .fileio import transaction  # inside the try: Ctrl-C during this import is an interruption too
+
         with transaction():
             return func(args)
     except InputError as exc:

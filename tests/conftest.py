@@ -17,3 +17,12 @@ def neck_spec():
     from ringc.spec import load_spec
 
     return load_spec(NECK_SPEC)
+
+
+@pytest.fixture(scope="session")
+def ring40_spec():
+    from helpers import RING40_SPEC
+
+    from ringc.spec import load_spec
+
+    return load_spec(RING40_SPEC)

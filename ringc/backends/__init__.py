@@ -49,4 +49,10 @@ def target_names() -> list[str]:
     return list(TARGETS)
 
 
-__all__ = ["Target", "TARGETS", "DEFAULT_TARGET", "EMULATED_TARGET", "register", "get_target", "target_names"]
+def product_types() -> tuple[type, ...]:
+    """Every registered target's IR products (for reading an IR back from JSON)."""
+    return tuple(kind for name in TARGETS for kind in _load(name).product_types())
+
+
+__all__ = ["Target", "TARGETS", "DEFAULT_TARGET", "EMULATED_TARGET", "register", "get_target", "target_names",
+           "product_types"]

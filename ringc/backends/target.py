@@ -11,8 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import networkx as nx
-
+from ..ir import IR
 from ..passes import Pass, run_passes
 
 
@@ -32,7 +31,12 @@ class Target:
     def pipeline(self, spec, selector: str) -> tuple[Pass, ...]:
         raise NotImplementedError
 
-    def build_ir(self, spec, selector: str, after=None) -> nx.DiGraph:
+    def product_types(self) -> tuple[type, ...]:
+        """The IR products (ir/products.Product) this target's own passes add, so an IR read
+        from JSON gets them back typed."""
+        return ()
+
+    def build_ir(self, spec, selector: str, after=None) -> IR:
         """Lower the spec and run this target's pipeline; `after(name, ir)` sees each pass's output."""
         from ..ir import lower
 

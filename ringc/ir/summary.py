@@ -3,10 +3,12 @@ from __future__ import annotations
 
 import math
 
-import networkx as nx
 import numpy as np
 
-from .verify import COUNTS, MATRICES
+from .network import IR
+from .serialize import graph_form
+
+MATRICES = ("W_sym", "W_asym_pos", "W_asym_neg", "count_exc", "count_inh")
 
 
 def _fmt(value) -> str:
@@ -24,28 +26,29 @@ def _matrix_stats(w: np.ndarray) -> str:
             f"mean {w.mean():+.4f}, {100 * (w < 0).mean():.1f}% negative, {100 * (w > 0).mean():.1f}% positive")
 
 
-def summary_lines(ir: nx.DiGraph) -> list[str]:
-    g = ir.graph
+def summary_lines(ir: IR) -> list[str]:
+    form = graph_form(ir)
+    g = form["graph"]
     lines = [f"IR {g['name']} ({g['format']} v{g['version']}): dt {g['dt_s'] * 1e3:g} ms, "
              f"duration {g['duration_s']:g} s, seed {g['seed']}",
-             f"nodes ({ir.number_of_nodes()}):"]
-    for node, data in ir.nodes(data=True):
-        lines.append(f"  {node} [{data['kind']}]")
+             f"nodes ({len(form['nodes'])}):"]
+    for data in form["nodes"]:
+        lines.append(f"  {data['id']} [{data['kind']}]")
         for key, value in data.items():
-            if key == "kind":
+            if key in ("id", "kind"):
                 continue
             if key.endswith("_rad") and isinstance(value, float):     # the name's unit, degrees beside it
                 value = f"{value:.6g} ({math.degrees(value):.4g} deg)"
             elif key.endswith("_rad") and isinstance(value, list) and all(isinstance(v, float) for v in value):
                 value = f"{[round(v, 6) for v in value]} ({', '.join(f'{math.degrees(v):.4g}' for v in value)} deg)"
             lines.append(f"      {key}: {_fmt(value)}")
-    lines.append(f"edges ({ir.number_of_edges()}):")
-    for src, dst, data in ir.edges(data=True):
-        lines.append(f"  {src} -> {dst} [{data['kind']}]")
+    lines.append(f"edges ({len(form['edges'])}):")
+    for data in form["edges"]:
+        lines.append(f"  {data['source']} -> {data['target']} [{data['kind']}]")
         for key, value in data.items():
-            if key == "kind":
+            if key in ("source", "target", "kind"):
                 continue
-            if key in MATRICES + COUNTS:
+            if key in MATRICES:
                 text = _matrix_stats(value)
             elif key == "velocity_connections":
                 text = f"{len(value)} ranked connections (post, direction, rank, pre)"

@@ -8,8 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-import networkx as nx
-
+from ..ir.network import IR
 from ..ir.verify import verify
 from .boundary import boundary
 from .kernels import kernels
@@ -17,10 +16,11 @@ from .kernels import kernels
 
 @dataclass(frozen=True)
 class Pass:
-    """One pass: a name (for --print-after, goldens and errors) and a pure function of the IR."""
+    """One pass: a name (for --print-after, goldens and errors) and a pure function IR -> new IR
+    (the IR is frozen: a pass builds changed rings with dataclasses.replace)."""
 
     name: str
-    apply: Callable[[nx.DiGraph], nx.DiGraph]
+    apply: Callable[[IR], IR]
 
 
 KERNELS = Pass("kernels", kernels)
@@ -28,7 +28,7 @@ BOUNDARY = Pass("boundary", boundary)
 GENERIC_PIPELINE: tuple[Pass, ...] = (KERNELS, BOUNDARY)
 
 
-def run_passes(ir: nx.DiGraph, passes: tuple[Pass, ...] = GENERIC_PIPELINE, after=None) -> nx.DiGraph:
+def run_passes(ir: IR, passes: tuple[Pass, ...] = GENERIC_PIPELINE, after=None) -> IR:
     """Run `passes` in order; `after(pass_name, ir)` sees the IR after each (for --print-after)."""
     verify(ir)
     if after:

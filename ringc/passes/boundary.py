@@ -12,9 +12,11 @@
   region: their drive is lowered, so no bump holds there."""
 from __future__ import annotations
 
-import networkx as nx
+from dataclasses import replace
+
 import numpy as np
 
+from ..ir import IR, Kernel, Limits, Ring
 from ..ir.lower import wrap_angle
 
 LIMIT_TOLERANCE_RAD = 1e-9
@@ -33,26 +35,26 @@ def attenuation_minus(joint_rad: np.ndarray, lower_rad: float, zero_inside_rad: 
     return np.clip((joint_rad - lower_rad - zero_inside_rad) / ramp_rad, 0.0, 1.0)
 
 
-def boundary(ir: nx.DiGraph) -> nx.DiGraph:
-    out = ir.copy()
-    for node, pop in out.nodes(data=True):
-        if pop["kind"] != "population" or pop["joint_limits_rad"] is None:
-            continue
-        lower, upper = pop["joint_limits_rad"]
-        params = pop["boundary"]
-        joint = joint_angle(pop["preferred_angle_rad"], pop["joint_centre_rad"])
-        in_range = (joint >= lower - LIMIT_TOLERANCE_RAD) & (joint <= upper + LIMIT_TOLERANCE_RAD)
-        a_plus = attenuation_plus(joint, upper, params["zero_inside_rad"], params["ramp_width_rad"])
-        a_minus = attenuation_minus(joint, lower, params["zero_inside_rad"], params["ramp_width_rad"])
-        margin = params["out_of_range_margin_rad"]
-        unstable = (joint < lower - margin) | (joint > upper + margin)
-        out.nodes[node].update(in_range=in_range, unstable=unstable, a_plus=a_plus, a_minus=a_minus)
-        for src in out.predecessors(node):
-            if out.nodes[src]["kind"] == "drive":
-                drive = out.nodes[src]["current"].copy()
-                drive[unstable] += params["out_of_range_drive_offset"]
-                out.nodes[src]["current"] = drive
-        edge = out.edges[node, node]
-        edge["W_asym_pos"] = edge["W_asym_pos"] * a_plus[None, :]
-        edge["W_asym_neg"] = edge["W_asym_neg"] * a_minus[None, :]
-    return out
+def bounded_ring(ring: Ring) -> Ring:
+    """The ring with its in-range mask, Limits, lowered unstable drive and attenuated couplings."""
+    if ring.boundary is None:
+        return ring
+    pop, rule = ring.population, ring.boundary
+    lower, upper = pop.joint_limits_rad
+    joint = joint_angle(pop.preferred_angle_rad, pop.joint_centre_rad)
+    in_range = (joint >= lower - LIMIT_TOLERANCE_RAD) & (joint <= upper + LIMIT_TOLERANCE_RAD)
+    a_plus = attenuation_plus(joint, upper, rule.zero_inside_rad, rule.ramp_width_rad)
+    a_minus = attenuation_minus(joint, lower, rule.zero_inside_rad, rule.ramp_width_rad)
+    margin = rule.out_of_range_margin_rad
+    unstable = (joint < lower - margin) | (joint > upper + margin)
+    drive = ring.drive.current.copy()
+    drive[unstable] += rule.out_of_range_drive_offset
+    kernel = ring.require(Kernel, "the boundary pass")
+    kernel = replace(kernel, W_asym_pos=kernel.W_asym_pos * a_plus[None, :],
+                     W_asym_neg=kernel.W_asym_neg * a_minus[None, :])
+    out = replace(ring, population=replace(pop, in_range=in_range), drive=replace(ring.drive, current=drive))
+    return out.with_product(kernel).with_product(Limits(unstable=unstable, a_plus=a_plus, a_minus=a_minus))
+
+
+def boundary(ir: IR) -> IR:
+    return ir.map_rings(bounded_ring)

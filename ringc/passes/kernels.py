@@ -9,8 +9,9 @@ W_asym_pos and W_asym_neg are the couplings used for v > 0 and v < 0; they are
 equal until the `boundary` pass attenuates them."""
 from __future__ import annotations
 
-import networkx as nx
 import numpy as np
+
+from ..ir import IR, Kernel, Ring
 
 
 def angle_difference(post_rad: np.ndarray, pre_rad: np.ndarray) -> np.ndarray:
@@ -26,14 +27,13 @@ def asymmetric_kernel(dtheta: np.ndarray, g_sin: float) -> np.ndarray:
     return g_sin * np.sin(dtheta)
 
 
-def kernels(ir: nx.DiGraph) -> nx.DiGraph:
-    out = ir.copy()
-    for pre, post, edge in out.edges(data=True):
-        if edge["kind"] != "recurrent":
-            continue
-        dtheta = angle_difference(out.nodes[post]["preferred_angle_rad"], out.nodes[pre]["preferred_angle_rad"])
-        w_asym = asymmetric_kernel(dtheta, edge["g_sin"])
-        edge["W_sym"] = symmetric_kernel(dtheta, edge["g_inh"], edge["g_cos"])
-        edge["W_asym_pos"] = w_asym
-        edge["W_asym_neg"] = w_asym.copy()
-    return out
+def ring_kernel(ring: Ring) -> Kernel:
+    angles = ring.population.preferred_angle_rad
+    dtheta = angle_difference(angles, angles)
+    w_asym = asymmetric_kernel(dtheta, ring.recurrent.g_sin)
+    return Kernel(W_sym=symmetric_kernel(dtheta, ring.recurrent.g_inh, ring.recurrent.g_cos),
+                  W_asym_pos=w_asym, W_asym_neg=w_asym)
+
+
+def kernels(ir: IR) -> IR:
+    return ir.map_rings(lambda ring: ring.with_product(ring_kernel(ring)))

@@ -214,7 +214,9 @@ def test_signals_at_random_points_of_compile_leave_a_complete_old_set_or_a_compl
         time.sleep(rng.uniform(0.2, 2.0))
         proc.send_signal(rng.choice([signal.SIGINT, signal.SIGTERM]))
         _, err = proc.communicate(timeout=60)
-        assert proc.returncode in (0, 130, 143), err
+        # 130/143 from ringc's guard; or death by SIGINT, which CPython chooses itself (exit_sigint) when a
+        # KeyboardInterrupt passed through an import it ran: a shell reports that as 130 too
+        assert proc.returncode in (0, 130, 143, -signal.SIGINT), err
         assert "Traceback" not in err
         now = _digest(out)
         spec_names = {json.loads((out / "placement.json").read_text())["spec"],

@@ -26,5 +26,5 @@ class IrJsonTarget(Target):
 
     def check(self, spec, spec_path, selector, fmt):
         ir = self.build_ir(spec, selector)
-        print(f"{spec_path}: ok for irjson ({ir.number_of_nodes()} IR nodes)")
+        print(f"{spec_path}: ok for irjson ({len(ir.rings)} ring(s), {sum(r.size for r in ir.rings)} neurons)")
         return 0

@@ -1,39 +1,43 @@
 """Lowering, passes and the IR's JSON form."""
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
 
 from ringc import build_ir
 from ringc.errors import IRError
-from ringc.ir import from_json, lower, to_json, verify
-from ringc.passes.boundary import attenuation_minus, attenuation_plus
+from ringc.ir import Drive, Kernel, Limits, from_json, lower, to_json, verify
+from ringc.passes import Pass, run_passes
+from ringc.passes.boundary import attenuation_minus, attenuation_plus, boundary
 
 
 def test_lowering_builds_one_ring_with_inputs_and_readout(paper_spec):
     ir = verify(lower(paper_spec))
-    kinds = {n: d["kind"] for n, d in ir.nodes(data=True)}
-    assert kinds == {"paper_ring120": "population", "paper_ring120.drive": "drive", "paper_ring120.cue": "cue",
-                     "paper_ring120.velocity": "velocity", "paper_ring120.readout": "readout"}
-    pop = ir.nodes["paper_ring120"]
-    assert np.allclose(pop["preferred_angle_rad"], 2 * np.pi * np.arange(120) / 120)
-    cue = ir.edges["paper_ring120.cue", "paper_ring120"]["current"]
+    assert ir.ring_names == ["paper_ring120"]
+    ring = ir.ring("paper_ring120")
+    assert ring.products == () and ring.boundary is None
+    assert np.allclose(ring.population.preferred_angle_rad, 2 * np.pi * np.arange(120) / 120)
+    cue = ring.cue.current
     assert np.argmax(cue) == 30 and cue.max() == pytest.approx(3.0)  # 90 deg = neuron 30
+    assert ring.recurrent.modulator == "paper_ring120.velocity" and ring.readout.method == "pva"
 
 
 def test_kernels_follow_the_paper(paper_spec):
-    ir = build_ir(paper_spec)
-    edge = ir.edges["paper_ring120", "paper_ring120"]
-    w_sym, w_asym = edge["W_sym"], edge["W_asym_pos"]
+    ring = build_ir(paper_spec).ring("paper_ring120")
+    kernel = ring.product(Kernel)
+    w_sym, w_asym = kernel.W_sym, kernel.W_asym_pos
     post, pre = 10, 40  # theta_post - theta_pre = -90 deg
     assert w_sym[post, post] == pytest.approx(-16.46 + 15.86)
     assert w_sym[post, pre] == pytest.approx(-16.46)
     assert w_asym[post, pre] == pytest.approx(0.13 * math.sin(math.radians(-90)))
     assert (w_sym < 0).all(), "g_inh + g_cos < 0: every recurrent weight inhibits"
-    assert np.array_equal(edge["W_asym_pos"], edge["W_asym_neg"])
-    assert edge["spike_scale"] == pytest.approx(0.020 / 0.010 / 120)
+    assert np.array_equal(kernel.W_asym_pos, kernel.W_asym_neg)
+    assert ring.recurrent.spike_scale == pytest.approx(0.020 / 0.010 / 120)
 
 
 def test_attenuation_is_piecewise_linear():
@@ -45,52 +49,85 @@ def test_attenuation_is_piecewise_linear():
 
 
 def test_boundary_pass_masks_range_and_lowers_drive(neck_spec):
-    ir = build_ir(neck_spec)
-    pop = ir.nodes["icub_neck_yaw"]
-    joint_deg = np.degrees(np.angle(np.exp(1j * pop["preferred_angle_rad"])))
-    assert np.array_equal(pop["in_range"], np.abs(joint_deg) <= 50 + 1e-9)
-    drive = ir.nodes["icub_neck_yaw.drive"]["current"]
+    ring = build_ir(neck_spec).ring("icub_neck_yaw")
+    joint_deg = np.degrees(np.angle(np.exp(1j * ring.population.preferred_angle_rad)))
+    assert np.array_equal(ring.population.in_range, np.abs(joint_deg) <= 50 + 1e-9)
+    drive = ring.drive.current
     assert np.allclose(drive[np.abs(joint_deg) > 82 + 1e-9], 2.5 - 1.6)
     assert np.allclose(drive[np.abs(joint_deg) <= 82 - 1e-9], 2.5)
-    edge = ir.edges["icub_neck_yaw", "icub_neck_yaw"]
+    kernel = ring.product(Kernel)
     pre_beyond_upper = joint_deg >= 50 - 1e-9
-    assert np.all(edge["W_asym_pos"][:, pre_beyond_upper & (joint_deg < 180)] == 0)
-    assert not np.array_equal(edge["W_asym_pos"], edge["W_asym_neg"])
+    assert np.all(kernel.W_asym_pos[:, pre_beyond_upper & (joint_deg < 180)] == 0)
+    assert not np.array_equal(kernel.W_asym_pos, kernel.W_asym_neg)
+    assert np.array_equal(ring.unstable, ring.product(Limits).unstable) and ring.unstable.any()
 
 
 def test_unbounded_spec_is_untouched_by_boundary(paper_spec):
-    ir = build_ir(paper_spec)
-    assert ir.nodes["paper_ring120"]["in_range"].all()
-    assert np.all(ir.nodes["paper_ring120.drive"]["current"] == 2.5)
+    ring = build_ir(paper_spec).ring("paper_ring120")
+    assert ring.population.in_range.all() and ring.product(Limits) is None
+    assert np.all(ring.drive.current == 2.5)
 
 
-@pytest.mark.parametrize("spec_name", ["paper_spec", "neck_spec"])
-def test_json_round_trip_is_exact(spec_name, request):
-    ir = build_ir(request.getfixturevalue(spec_name))
+@pytest.mark.parametrize("spec_name", ["paper_spec", "neck_spec", "ring40_spec"])
+@pytest.mark.parametrize("target", ["brian2", "dynapse1"])
+def test_json_round_trip_is_exact(spec_name, target, request):
+    ir = build_ir(request.getfixturevalue(spec_name), target)
     text = to_json(ir)
     back = from_json(text)
     assert to_json(back) == text
-    for node, data in ir.nodes(data=True):
-        for key, value in data.items():
-            if isinstance(value, np.ndarray):
-                assert np.array_equal(back.nodes[node][key], value) and back.nodes[node][key].dtype == value.dtype
-    for s, t, data in ir.edges(data=True):
-        for key, value in data.items():
-            if isinstance(value, np.ndarray):
-                assert np.array_equal(back.edges[s, t][key], value)
+    for ring, back_ring in zip(ir.rings, back.rings):
+        assert {type(p) for p in back_ring.products} == {type(p) for p in ring.products}   # typed again
+        for product in ring.products:
+            for f in fields(product):
+                value = getattr(product, f.name)
+                if isinstance(value, np.ndarray):
+                    got = getattr(back_ring.product(type(product)), f.name)
+                    assert np.array_equal(got, value) and got.dtype == value.dtype
 
 
-def test_verify_catches_broken_ir(paper_spec):
+def test_the_ir_is_frozen_and_passes_leave_their_input_alone(neck_spec):
+    lowered = lower(neck_spec)
+    before = to_json(lowered)
+    passed = run_passes(lowered)
+    assert to_json(lowered) == before, "a pass changed its input"
+    ring = passed.rings[0]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        ring.name = "other"
+    with pytest.raises(ValueError, match="read-only"):
+        ring.product(Kernel).W_sym[0, 0] = 1.0
+    with pytest.raises(ValueError, match="read-only"):
+        ring.drive.current[0] = 0.0
+    with pytest.raises(TypeError):
+        ring.velocity.source["kind"] = "constant"
+
+
+def test_verify_and_the_constructors_catch_broken_ir(paper_spec, neck_spec):
     ir = build_ir(paper_spec)
-    broken = ir.copy()
-    broken.edges["paper_ring120", "paper_ring120"]["W_sym"] = np.zeros((3, 3))
-    with pytest.raises(IRError, match="W_sym must be finite with shape"):
-        verify(broken)
-    broken = ir.copy()
-    broken.remove_node("paper_ring120.drive")
-    with pytest.raises(IRError, match="has no drive"):
-        verify(broken)
-    broken = ir.copy()
-    broken.add_edge("paper_ring120.readout", "paper_ring120", kind="current")
-    with pytest.raises(IRError, match="cannot join readout to population"):
-        verify(broken)
+    ring = ir.rings[0]
+    with pytest.raises(IRError, match=r"W_sym must have shape \[post, pre\] = \(120, 120\)"):
+        ring.with_product(Kernel(W_sym=np.zeros((3, 3)), W_asym_pos=np.zeros((3, 3)), W_asym_neg=np.zeros((3, 3))))
+    with pytest.raises(IRError, match=r"drive.current: expected shape \(120,\)"):
+        replace(ring, drive=Drive(current=np.ones(7)))
+    with pytest.raises(IRError, match="non-finite"):
+        Drive(current=np.array([1.0, np.nan]))
+    with pytest.raises(IRError, match="ring names must be unique"):
+        replace(ir, rings=(ring, ring))
+    with pytest.raises(IRError, match="a pass must return an IR"):
+        run_passes(ir, (Pass("broken", lambda ir: None),))
+    with pytest.raises(IRError, match="needs the Kernel product"):
+        boundary(lower(neck_spec))
+    sneaky = build_ir(paper_spec)
+    object.__setattr__(sneaky.rings[0].population, "threshold", -5.0)     # behind the frozen field's back
+    with pytest.raises(IRError, match="threshold must exceed reset"):
+        verify(sneaky)
+
+
+def test_ir_json_that_is_not_an_ir_is_refused(paper_spec):
+    data = json.loads(to_json(build_ir(paper_spec)))
+    data["graph"]["format"] = "something.else"
+    with pytest.raises(IRError, match="not a ringc.ir v1 document"):
+        from_json(json.dumps(data))
+    data = json.loads(to_json(build_ir(paper_spec)))
+    data["nodes"][0]["mystery"] = 1
+    with pytest.raises(IRError, match=r"unknown attributes \['mystery'\]"):
+        from_json(json.dumps(data))

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ringc import build_ir
-from ringc.ir import from_json, to_json
+from ringc.ir import Kernel, from_json, to_json
 from ringc.spec import Spec, parse_spec_text
 
 finite = dict(allow_nan=False, allow_infinity=False)
@@ -44,8 +44,7 @@ def test_ir_json_round_trip_is_exact(spec):
     ir = build_ir(spec)
     text = to_json(ir)
     assert to_json(from_json(text)) == text
-    edge = ir.edges["prop_ring", "prop_ring"]
-    assert edge["W_sym"].shape == (spec.ring.neurons, spec.ring.neurons)
+    assert ir.ring("prop_ring").product(Kernel).W_sym.shape == (spec.ring.neurons, spec.ring.neurons)
 
 
 @settings(max_examples=40, deadline=None)
@@ -58,12 +57,13 @@ def test_spec_yaml_round_trip(spec):
 @settings(max_examples=40, deadline=None)
 @given(specs())
 def test_in_range_neurons_lie_within_limits(spec):
-    pop = build_ir(spec).nodes["prop_ring"]
+    ring = build_ir(spec).ring("prop_ring")
+    pop = ring.population
     if spec.joint_limits is None:
-        assert pop["in_range"].all()
+        assert pop.in_range.all()
         return
     lo, hi = spec.joint_limits.lower, spec.joint_limits.upper
-    joint = pop["joint_centre_rad"] + np.angle(np.exp(1j * (pop["preferred_angle_rad"] - pop["joint_centre_rad"])))
-    assert np.array_equal(pop["in_range"], (joint >= lo - 1e-9) & (joint <= hi + 1e-9))   # a neuron at a limit is in
-    assert not (pop["unstable"] & pop["in_range"]).any()
-    assert math.isclose(pop["joint_centre_rad"], (lo + hi) / 2)
+    joint = pop.joint_centre_rad + np.angle(np.exp(1j * (pop.preferred_angle_rad - pop.joint_centre_rad)))
+    assert np.array_equal(pop.in_range, (joint >= lo - 1e-9) & (joint <= hi + 1e-9))   # a neuron at a limit is in
+    assert not (ring.unstable & pop.in_range).any()
+    assert math.isclose(pop.joint_centre_rad, (lo + hi) / 2)

@@ -7,10 +7,10 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-import networkx as nx
 import numpy as np
 
 from ...errors import BackendError
+from ...ir import IR
 from ...trajectories.signals import VELOCITY_STEP_S, Signal
 from .inputs import network_inputs, single_ring
 
@@ -67,7 +67,7 @@ class Brian2Model:
     """A compiled ring. `run(duration_s, velocity=...)` simulates further and
     returns all spikes so far; `network` and `handles` are the Brian2 objects."""
 
-    def __init__(self, ir: nx.DiGraph, velocity: Signal, device: str = "runtime", codegen: str = "numpy"):
+    def __init__(self, ir: IR, velocity: Signal, device: str = "runtime", codegen: str = "numpy"):
         import brian2 as b2
 
         self.ir = ir
@@ -93,7 +93,7 @@ class Brian2Model:
     def _build(self):
         from .network_code import build_network
 
-        return build_network(self.params, self.arrays, self._velocity, VELOCITY_STEP_S, name=self.ring)
+        return build_network(self.params, self.arrays, self._velocity, VELOCITY_STEP_S, name=self.ring.name)
 
     def _now_s(self) -> float:
         return 0.0 if self.handles is None else float(self.handles.network.t / self._b2.second)
@@ -114,7 +114,7 @@ class Brian2Model:
     def run(self, duration_s: float, velocity=None, progress: bool = False) -> RunResult:
         from ... import cost
 
-        cost.check(cost.brian2_run(self.ir.nodes[self.ring]["size"], duration_s, self.ir.graph["dt_s"]))
+        cost.check(cost.brian2_run(self.ring.size, duration_s, self.ir.dt_s))
         b2 = self._b2
         now = self._now_s()
         self._set_velocity(velocity, now, duration_s)
@@ -148,16 +148,16 @@ class Brian2Model:
     def _result(self, handles) -> RunResult:
         b2 = self._b2
         duration = float(handles.network.t / b2.second)
-        readout = self.ir.nodes[f"{self.ring}.readout"]
-        limits = self.ir.nodes[self.ring]["joint_limits_rad"]
+        readout = self.ring.readout
+        limits = self.ring.population.joint_limits_rad
         return RunResult(
             spike_times_s=np.asarray(handles.spikes.t / b2.second, dtype=float),
             spike_indices=np.asarray(handles.spikes.i[:], dtype=int),
             preferred_angle_rad=self.arrays["preferred_angle_rad"],
             duration_s=duration,
-            joint_centre_rad=float(self.ir.nodes[self.ring]["joint_centre_rad"]),
+            joint_centre_rad=float(self.ring.population.joint_centre_rad),
             velocity=Signal(VELOCITY_STEP_S, self._velocity[: int(round(duration / VELOCITY_STEP_S))].copy()),
-            pva_window_s=float(readout["window_s"]),
-            readout_step_s=float(readout["step_s"]),
+            pva_window_s=float(readout.window_s),
+            readout_step_s=float(readout.step_s),
             joint_limits_rad=None if limits is None else (float(limits[0]), float(limits[1])),
         )

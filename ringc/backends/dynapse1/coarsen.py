@@ -8,11 +8,13 @@ With normalisation 1/N the per-spike scale follows the new neuron count."""
 from __future__ import annotations
 
 import functools
+from dataclasses import replace
 
-import networkx as nx
 import numpy as np
 
+from ...ir import IR, Kernel, Limits, Ring
 from ...ir.lower import cue_current, preferred_angles
+from .products import Coarsening
 
 
 def population_angles(populations: int, neurons_per_population: int) -> np.ndarray:
@@ -20,34 +22,28 @@ def population_angles(populations: int, neurons_per_population: int) -> np.ndarr
     return np.repeat(preferred_angles(populations), neurons_per_population)
 
 
-def coarsen(ir: nx.DiGraph, populations: int, neurons_per_population: int) -> nx.DiGraph:
+def coarsen_ring(ring: Ring, populations: int, neurons_per_population: int) -> Ring:
+    size = populations * neurons_per_population
+    angles = population_angles(populations, neurons_per_population)
+    cue = ring.cue
+    recurrent = ring.recurrent
+    if recurrent.normalisation == "1/N":
+        recurrent = replace(recurrent, spike_scale=recurrent.spike_scale * ring.size / size)
+    coarse = replace(
+        ring.without(Kernel, Limits),      # made again at population angles by the later passes
+        population=replace(ring.population, size=size, preferred_angle_rad=angles, in_range=None),
+        drive=replace(ring.drive, current=np.full(size, float(np.mean(ring.drive.current)))),
+        cue=replace(cue, current=cue_current(angles, cue.angle_rad, cue.amplitude, cue.width_rad)),
+        recurrent=recurrent)
+    return coarse.with_product(Coarsening(population=np.repeat(np.arange(populations), neurons_per_population),
+                                          populations=populations, neurons_per_population=neurons_per_population))
+
+
+def coarsen(ir: IR, populations: int, neurons_per_population: int) -> IR:
     from ... import cost
 
-    out = ir.copy()
-    size = populations * neurons_per_population
-    cost.check(cost.dense_ir(size))
-    for node, pop in list(out.nodes(data=True)):
-        if pop["kind"] != "population":
-            continue
-        old_size = pop["size"]
-        angles = population_angles(populations, neurons_per_population)
-        out.nodes[node].update(size=size, preferred_angle_rad=angles, in_range=np.ones(size, dtype=bool),
-                               population=np.repeat(np.arange(populations), neurons_per_population),
-                               populations=populations, neurons_per_population=neurons_per_population)
-        for src in out.predecessors(node):
-            source = out.nodes[src]
-            if source["kind"] == "drive":
-                source["current"] = np.full(size, float(np.mean(source["current"])))
-            elif source["kind"] == "cue":
-                out.edges[src, node]["current"] = cue_current(angles, source["angle_rad"], source["amplitude"],
-                                                              source["width_rad"])
-        if out.has_edge(node, node):
-            edge = out.edges[node, node]
-            if edge.get("normalisation", "1/N") == "1/N":
-                edge["spike_scale"] = edge["spike_scale"] * old_size / size
-            for name in ("W_sym", "W_asym_pos", "W_asym_neg"):
-                edge.pop(name, None)
-    return out
+    cost.check(cost.dense_ir(populations * neurons_per_population))
+    return ir.map_rings(lambda ring: coarsen_ring(ring, populations, neurons_per_population))
 
 
 def coarsen_pass(populations: int, neurons_per_population: int):

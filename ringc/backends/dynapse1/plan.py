@@ -11,15 +11,15 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field
 
-import networkx as nx
 import numpy as np
 
 from ...errors import InputError, Problem
-from ...ir.lower import populations as ring_names
+from ...ir import IR, Ring
 from ...ir.lower import wrap_angle
 from ...spec.models import Dynapse1Options
 from .biases import derive_biases
 from .board import Board, bias_problem
+from .products import Coarsening, Quantisation
 
 
 @dataclass
@@ -79,42 +79,41 @@ def cue_rates(angle_deg_per_population: np.ndarray, cue_angle_rad: float, peak_h
     return peak_hz * np.exp(-0.5 * (d / width_rad) ** 2)
 
 
-def ring_plans(ir: nx.DiGraph, options: Dynapse1Options, board: Board, spec_file: str = "<spec>") -> list[RingPlan]:
-    plans = []
-    for name in ring_names(ir):
-        pop = ir.nodes[name]
-        edge = ir.edges[name, name]
-        unstable = np.asarray(pop.get("unstable", np.zeros(pop["size"], dtype=bool)))
-        roles = ["unstable" if u else "ring" for u in unstable]
-        cue = ir.nodes[f"{name}.cue"]
-        angles_deg = np.degrees(pop["preferred_angle_rad"])
-        m = pop["neurons_per_population"]
-        allowed = options.chips if options.chips is not None else board.chip_ids
-        unknown = [c for c in allowed if c not in board.chip_ids]
-        if unknown:
-            raise InputError([Problem(spec_file, None, None, "targets.dynapse1.chips",
-                                      f"expected chips of board {board.name!r} ({board.chip_ids}) (got {unknown})")])
-        plans.append(RingPlan(
-            name=name, populations=pop["populations"], neurons_per_population=m,
-            population=np.asarray(pop["population"]), angle_deg=angles_deg, role=roles,
-            count_exc=np.asarray(edge["count_exc"]), count_inh=np.asarray(edge["count_inh"]),
-            velocity=np.asarray(edge["velocity_connections"]), unit_weight=edge["unit_weight"],
-            velocity_coupling_per_rad_s=edge["velocity_coupling_per_rad_s"],
-            kernel_quantization=edge["kernel_quantization"], options=options,
-            biases=resolve_biases(board, options, _derived_biases(ir, name, board, options, set(roles)), spec_file),
-            cue_rates_hz=cue_rates(angles_deg[::m], cue["angle_rad"], options.cue.peak_rate, options.cue.width),
-            cue_angle_deg=float(np.degrees(cue["angle_rad"])), cue_start_s=float(cue["start_s"]), allowed_chips=list(allowed)))
-    return plans
+def ring_plans(ir: IR, options: Dynapse1Options, board: Board, spec_file: str = "<spec>") -> list[RingPlan]:
+    allowed = options.chips if options.chips is not None else board.chip_ids
+    unknown = [c for c in allowed if c not in board.chip_ids]
+    if unknown:
+        raise InputError([Problem(spec_file, None, None, "targets.dynapse1.chips",
+                                  f"expected chips of board {board.name!r} ({board.chip_ids}) (got {unknown})")])
+    return [ring_plan(ring, options, board, allowed, spec_file) for ring in ir.rings]
 
 
-def _derived_biases(ir: nx.DiGraph, name: str, board: Board, options: Dynapse1Options, roles: set[str]) -> dict:
+def ring_plan(ring: Ring, options: Dynapse1Options, board: Board, allowed: list[int], spec_file: str) -> RingPlan:
+    coarse = ring.require(Coarsening, "a DYNAP-SE1 plan")
+    counts = ring.require(Quantisation, "a DYNAP-SE1 plan")
+    roles = ["unstable" if u else "ring" for u in ring.unstable]
+    angles_deg = np.degrees(ring.population.preferred_angle_rad)
+    m = coarse.neurons_per_population
+    cue = ring.cue
+    return RingPlan(
+        name=ring.name, populations=coarse.populations, neurons_per_population=m,
+        population=np.asarray(coarse.population), angle_deg=angles_deg, role=roles,
+        count_exc=np.asarray(counts.count_exc), count_inh=np.asarray(counts.count_inh),
+        velocity=np.asarray(counts.velocity_connections), unit_weight=counts.unit_weight,
+        velocity_coupling_per_rad_s=counts.velocity_coupling_per_rad_s,
+        kernel_quantization=counts.kernel_quantization.as_dict(), options=options,
+        biases=resolve_biases(board, options, _derived_biases(ring, board, options, set(roles)), spec_file),
+        cue_rates_hz=cue_rates(angles_deg[::m], cue.angle_rad, options.cue.peak_rate, options.cue.width),
+        cue_angle_deg=float(np.degrees(cue.angle_rad)), cue_start_s=float(cue.start_s), allowed_chips=list(allowed))
+
+
+def _derived_biases(ring: Ring, board: Board, options: Dynapse1Options, roles: set[str]) -> dict:
     """Per role, the biases realising the ring's LIF parameters (the unstable role: its lower drive)."""
-    pop = ir.nodes[name]
-    edge = ir.edges[name, name]
-    drive = np.asarray(ir.nodes[f"{name}.drive"]["current"])
-    unstable = np.asarray(pop.get("unstable", np.zeros(pop["size"], dtype=bool)))
-    span = pop["threshold"] - pop["reset"]
-    unit = float(edge["spike_scale"] * edge["unit_weight"] / span)
+    pop = ring.population
+    drive = ring.drive.current
+    unstable = ring.unstable
+    span = pop.threshold - pop.reset
+    unit = float(ring.recurrent.spike_scale * ring.require(Quantisation, "bias derivation").unit_weight / span)
     # the velocity type first, so a type it shares with the kernel or the cue keeps the kernel's unit
     weights = {options.velocity.synapse: unit * options.velocity.weight}
     weights.update({t: unit for t in (options.excitatory_synapse, options.inhibitory_synapse, options.cue.synapse)})
@@ -122,7 +121,7 @@ def _derived_biases(ir: nx.DiGraph, name: str, board: Board, options: Dynapse1Op
     for role in roles:
         mask = unstable if role == "unstable" else ~unstable
         out[role] = derive_biases(
-            board, tau_m_s=pop["tau_m_s"], tau_syn_s=pop["tau_syn_s"], refractory_s=pop["refractory_s"],
-            drive_units=float((drive[mask].mean() - pop["reset"]) / span),
+            board, tau_m_s=pop.tau_m_s, tau_syn_s=pop.tau_syn_s, refractory_s=pop.refractory_s,
+            drive_units=float((drive[mask].mean() - pop.reset) / span),
             weight_units=weights)
     return out

@@ -28,10 +28,11 @@ from __future__ import annotations
 
 import functools
 
-import networkx as nx
 import numpy as np
 
+from ...ir import IR, Kernel, Ring
 from ...ir.lower import wrap_angle
+from .products import Coarsening, KernelFit, Quantisation
 
 
 def population_sums(w_post_pre: np.ndarray, population: np.ndarray, populations: int) -> np.ndarray:
@@ -142,46 +143,47 @@ def within_reach(coupling: np.ndarray, angles: np.ndarray, reach_rad: float | No
     return np.where(distance <= reach_rad + 1e-9, coupling, 0.0)
 
 
-def quantize(ir: nx.DiGraph, cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign",
-             velocity_reach_rad: float | None = None) -> nx.DiGraph:
-    out = ir.copy()
-    for pre_node, post_node, edge in out.edges(data=True):
-        if edge["kind"] != "recurrent":
-            continue
-        pop = out.nodes[post_node]
-        population, populations, m = pop["population"], pop["populations"], pop["neurons_per_population"]
-        x = population_sums(edge["W_sym"], population, populations)
-        angles = pop["preferred_angle_rad"]
-        local = population_sums(edge["g_cos"] * np.cos(angles[:, None] - angles[None, :]), population, populations)
-        exc, inh = split_kernel(x, kernel_split, local)
-        peak = max(float(exc.max()), float(inh.max()))
-        if peak > 0:
-            # Scale to a peak of 1 (any gain, however small, gets a finite CAM scale) and drop
-            # the last bits, so mirror-image entries (d and P - d) are equal and round alike:
-            # the realised kernel stays symmetric.
-            exc, inh = np.round(exc / peak, 12), np.round(inh / peak, 12)
-        scale = best_scale(exc, inh, cam_budget)
-        c_exc, c_inh = counts_at(scale, exc, inh)
-        unit = peak / scale if scale else 0.0
-        realised = (c_exc - c_inh) * unit
-        ahead = within_reach(edge["W_asym_pos"], angles, velocity_reach_rad)
-        behind = within_reach(-edge["W_asym_neg"], angles, velocity_reach_rad)
-        velocity = (velocity_connections(ahead, population, m, max_velocity_connections, +1)
-                    + velocity_connections(behind, population, m, max_velocity_connections, -1))
-        # velocity coupling per unit of v (rad/s) that one post neuron receives from ahead-exciting pres
-        coupling_per_rad_s = float(population_sums(np.maximum(edge["W_asym_pos"], 0.0), population,
-                                                   populations).sum(axis=1).max())
-        edge.update(
-            velocity_coupling_per_rad_s=coupling_per_rad_s,
-            count_exc=spread_over_neurons(c_exc, population, m),
-            count_inh=spread_over_neurons(c_inh, population, m),
-            unit_weight=unit, kernel_split=kernel_split, cam_budget=int(cam_budget),
-            velocity_connections=np.array(velocity, dtype=np.int64).reshape(-1, 4),
-            kernel_quantization={**kernel_profile_error(x, realised),
-                                 "ideal_profile": x[0].tolist(), "realised_profile": realised[0].tolist(),
-                                 "exc_counts": c_exc[0].tolist(), "inh_counts": c_inh[0].tolist()},
-        )
-    return out
+def quantize_ring(ring: Ring, cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign",
+                  velocity_reach_rad: float | None = None) -> Ring:
+    kernel = ring.require(Kernel, "the quantize pass")
+    coarse = ring.require(Coarsening, "the quantize pass")
+    population, populations, m = coarse.population, coarse.populations, coarse.neurons_per_population
+    x = population_sums(kernel.W_sym, population, populations)
+    angles = ring.population.preferred_angle_rad
+    local = population_sums(ring.recurrent.g_cos * np.cos(angles[:, None] - angles[None, :]), population, populations)
+    exc, inh = split_kernel(x, kernel_split, local)
+    peak = max(float(exc.max()), float(inh.max()))
+    if peak > 0:
+        # Scale to a peak of 1 (any gain, however small, gets a finite CAM scale) and drop
+        # the last bits, so mirror-image entries (d and P - d) are equal and round alike:
+        # the realised kernel stays symmetric.
+        exc, inh = np.round(exc / peak, 12), np.round(inh / peak, 12)
+    scale = best_scale(exc, inh, cam_budget)
+    c_exc, c_inh = counts_at(scale, exc, inh)
+    unit = peak / scale if scale else 0.0
+    realised = (c_exc - c_inh) * unit
+    ahead = within_reach(kernel.W_asym_pos, angles, velocity_reach_rad)
+    behind = within_reach(-kernel.W_asym_neg, angles, velocity_reach_rad)
+    velocity = (velocity_connections(ahead, population, m, max_velocity_connections, +1)
+                + velocity_connections(behind, population, m, max_velocity_connections, -1))
+    # velocity coupling per unit of v (rad/s) that one post neuron receives from ahead-exciting pres
+    coupling_per_rad_s = float(population_sums(np.maximum(kernel.W_asym_pos, 0.0), population,
+                                               populations).sum(axis=1).max())
+    fit = KernelFit(**kernel_profile_error(x, realised), ideal_profile=x[0].tolist(),
+                    realised_profile=realised[0].tolist(), exc_counts=c_exc[0].tolist(), inh_counts=c_inh[0].tolist())
+    return ring.with_product(Quantisation(
+        velocity_coupling_per_rad_s=coupling_per_rad_s,
+        count_exc=spread_over_neurons(c_exc, population, m),
+        count_inh=spread_over_neurons(c_inh, population, m),
+        unit_weight=unit, kernel_split=kernel_split, cam_budget=int(cam_budget),
+        velocity_connections=np.array(velocity, dtype=np.int64).reshape(-1, 4),
+        kernel_quantization=fit))
+
+
+def quantize(ir: IR, cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign",
+             velocity_reach_rad: float | None = None) -> IR:
+    return ir.map_rings(lambda ring: quantize_ring(ring, cam_budget, max_velocity_connections, kernel_split,
+                                                   velocity_reach_rad))
 
 
 def quantize_pass(cam_budget: int, max_velocity_connections: int, kernel_split: str = "sign",

@@ -26,6 +26,11 @@ class Dynapse1Target(Target):
 
         return dynapse1_passes(self.options(spec), self.board(selector))
 
+    def product_types(self):
+        from .products import Coarsening, Quantisation
+
+        return (Coarsening, Quantisation)
+
     def compile(self, spec, spec_path, selector, **options):
         from .compile import compile_placement
 
