@@ -28,7 +28,7 @@ def spec_for(populations: int, m: int) -> Spec:
 
 def emulator_rate(spec: Spec, board, duration_s: float) -> tuple[float, float, int]:
     placement = compile_placement(spec, board).placement
-    chip = Chip(placement, board, mismatch_seed=1)
+    chip = Chip(placement, mismatch_seed=1)
     schedule = HostSchedule(trains=cue_trains(placement, spec.name, math.pi / 2, 0.0, 1.0))
     start = time.perf_counter()
     chip.run(0.01, schedule)

@@ -12,6 +12,7 @@ import statistics
 import time
 
 from ringc.backends.dynapse1 import check_placement, compile_placement, load_board
+from ringc.backends.dynapse1.hardware.placement import Placement
 from ringc.spec import Spec
 
 BUDGET_S = 2.0
@@ -29,11 +30,11 @@ def timed(specs, board, runs: int) -> tuple[float, float, int, int]:
         compiled = compile_placement(specs, board)      # passes, placement, routing and the DRC
         compile_s.append(time.perf_counter() - start)
         start = time.perf_counter()
-        violations = check_placement(compiled.placement, board)   # the DRC alone, as on a loaded file
+        violations = check_placement(Placement(compiled.placement.document, board))   # the DRC alone, fresh indexes
         drc_s.append(time.perf_counter() - start)
     assert compiled.fits and not [v for v in violations if v.severity == "error"]
-    cams = sum(len(r["cam"]) for r in compiled.placement["neurons"])
-    return statistics.median(compile_s), statistics.median(drc_s), len(compiled.placement["neurons"]), cams
+    cams = sum(len(r["cam"]) for r in compiled.placement.neurons)
+    return statistics.median(compile_s), statistics.median(drc_s), len(compiled.placement.neurons), cams
 
 
 def main() -> None:

@@ -166,7 +166,7 @@ def _chip_session(args):
         raise_input("--seed is a Brian2 run's simulation seed; for the emulated chip give --mismatch-seed N "
                     "(which chip)")
     seed = args.mismatch_seed if args.mismatch_seed is not None else (loaded.spec.simulation.seed if loaded.spec else 0)
-    return loaded, ChipSession(loaded.placement, loaded.board, mismatch_seed=seed)
+    return loaded, ChipSession(loaded.placement, mismatch_seed=seed)
 
 
 def _run_chip(args) -> int:
@@ -199,7 +199,6 @@ def _run_chip(args) -> int:
 
 def cmd_calibrate(args) -> int:
     from .backends import get_target
-    from .backends.dynapse1.placement_file import write_placement
     from .experiments import chip_runs
     from .experiments.results import public
     from .fileio import write_json
@@ -213,7 +212,7 @@ def cmd_calibrate(args) -> int:
     loaded, session = _chip_session(args)
     progress = Progress("calibrating on the emulator", total=chip_runs.calibration_runs(session, args.repetitions))
     placement, sweep = chip_runs.calibrate(session, args.repetitions, progress=progress)
-    velocity = placement["velocity"]
+    velocity = placement.velocity
     cal = velocity["calibration"]
     print(f"{session.ring}: {velocity['deg_per_s_per_connection']:.1f} deg/s per velocity connection "
           f"(k {cal['ks'][0]}..{cal['ks'][-1]}, weighted R^2 {cal['r_squared']:.3f}, mismatch seed {session.mismatch_seed})")
@@ -221,7 +220,7 @@ def cmd_calibrate(args) -> int:
     in_place = args.placement and not args.output
     target = Path(args.placement) if in_place else Path(args.output or "ringc-calibration") / "placement.json"
     record = {**public(sweep), "mismatch_seed": session.mismatch_seed}
-    for path in (write_placement(target, placement), write_json(target.with_name("calibration.json"), record)):
+    for path in (placement.write(target), write_json(target.with_name("calibration.json"), record)):
         print(f"wrote {path}")
     return EXIT_OK
 

@@ -42,7 +42,7 @@ def _raster(ax, run, session) -> None:
     """Spikes by population, the neurons of a population stacked within its row."""
     pop = session.population[run.neuron_index]
     m = session.record["neurons_per_population"]
-    local = np.array([r["neuron"] for r in session.placement["neurons"]])[run.neuron_index] % m
+    local = np.array([r["neuron"] for r in session.placement.neurons])[run.neuron_index] % m
     ax.scatter(run.time_s, pop + local / m, s=0.4, color="k", rasterized=True)
 
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..backends.dynapse1.board import Board
+from ..backends.dynapse1.hardware.placement import Placement
 from ..errors import InputError
 from .inputs import HostSchedule
 from .kernel import IMEM, run_segment
@@ -39,18 +39,18 @@ def new_state(n: int, io: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 class Chip:
-    def __init__(self, placement: dict, board: Board, mismatch_seed: int = 0, mismatch_cv: float | None = None,
+    def __init__(self, placement: Placement, mismatch_seed: int = 0, mismatch_cv: float | None = None,
                  dt_s: float = MAX_DT_S):
         if not 0 < dt_s <= MAX_DT_S:
             raise InputError(f"emulator dt must be in (0, 0.1 ms] (got {dt_s * 1e3:g} ms)")
         self.placement = placement
-        self.board = board
+        self.board = placement.board
         self.dt_s = dt_s
         self.router = Router(placement)
-        self.params = neuron_params(placement, board, mismatch_seed, mismatch_cv, dt_s)
+        self.params = neuron_params(placement, mismatch_seed, mismatch_cv, dt_s)
         self.packed = pack(self.params)
         self._tables: dict[int, object] = {}
-        neurons = placement["neurons"]
+        neurons = placement.neurons
         self.address = np.array([[r["chip"], r["core"], r["neuron"]] for r in neurons], dtype=np.int16).reshape(-1, 3)
         self.generator_source = {g: self.router.n_neurons + j for j, g in enumerate(self.router.generator_ids)}
 

@@ -67,13 +67,13 @@ def poisson_train(rate_hz: float, start_s: float, stop_s: float, tick_s: float, 
     return np.unique(np.round(np.sort(rng.uniform(start_s, stop_s, n)) / tick_s) * tick_s)
 
 
-def cue_trains(placement: dict, ring: str, cue_angle_rad: float, start_s: float, duration_s: float, *,
+def cue_trains(placement, ring: str, cue_angle_rad: float, start_s: float, duration_s: float, *,
                kind: str = "relay", peak_rate_hz: float | None = None, width_rad: float | None = None,
                tick_s: float = 1e-5, rng: np.random.Generator | None = None) -> list[Train]:
     """One train per cue generator of `ring`: a Gaussian over its populations centred at cue_angle_rad.
 
     kind: `relay` (LIF relay: Gaussian current whose peak gives peak_rate_hz), `regular`, `poisson`."""
-    record = next(r for r in placement["rings"] if r["name"] == ring)
+    record = placement.ring(ring)
     peak = record["cue_peak_rate_hz"] if peak_rate_hz is None else peak_rate_hz
     width = math.radians(record["cue_width_deg"]) if width_rad is None else width_rad
     angles = np.radians(record["population_angle_deg"])
@@ -86,7 +86,7 @@ def cue_trains(placement: dict, ring: str, cue_angle_rad: float, start_s: float,
         rates = peak * gauss
     rng = rng or np.random.default_rng(0)
     out = []
-    for g in placement["spike_generators"]:
+    for g in placement.spike_generators:
         if g.get("ring") != ring or g.get("role") != "cue":
             continue
         rate = float(rates[g["population"]])

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..backends.dynapse1.biases import SYNAPSE_BIASES, bias_current_A
-from ..backends.dynapse1.board import Board
+from ..backends.dynapse1.hardware.board import Board
+from ..backends.dynapse1.hardware.placement import Placement
 from .router import SYN_INDEX
 
 NEURON_CURRENTS = ("itau_mem", "igain_mem", "idc", "iref", "ispkthr", "itau_ahp", "igain_ahp", "iw_ahp", "inmda")
@@ -68,14 +69,14 @@ def mismatch_factors(board: Board, seed: int, cv: float) -> dict[str, np.ndarray
     return out
 
 
-def neuron_params(placement: dict, board: Board, seed: int, cv: float | None = None,
-                  dt_s: float = 1e-4) -> NeuronParams:
+def neuron_params(placement: Placement, seed: int, cv: float | None = None, dt_s: float = 1e-4) -> NeuronParams:
+    board = placement.board
     cv = board.mismatch_cv if cv is None else cv
     lay = board.layout
     factors = mismatch_factors(board, seed, cv)
     chip_row = {c.id: i for i, c in enumerate(board.chips)}
-    biases = {(c["chip"], c["core"]): c["biases"] for c in placement["cores"]}
-    neurons = placement["neurons"]
+    biases = {(c["chip"], c["core"]): c["biases"] for c in placement.cores}
+    neurons = placement.neurons
     n = len(neurons)
     where = tuple(np.array([[chip_row[r["chip"]], r["core"], r["neuron"]] for r in neurons], dtype=np.int64).T) \
         if n else (np.zeros(0, int),) * 3

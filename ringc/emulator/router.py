@@ -6,7 +6,8 @@ tag g); every CAM entry in those cores holding that tag gives one pulse of its
 synapse type (DESIGN.md, facts 1.2-1.4). Nothing here reads `connections`:
 aliasing, idle velocity slots and hand edits act exactly as on the chip.
 
-Sources are numbered neurons first (placement order), then generators."""
+Sources are numbered neurons first (placement order), then generators; a neuron placed
+twice (an --unchecked placement) is addressed by its first record."""
 from __future__ import annotations
 
 from collections import defaultdict
@@ -14,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..backends.dynapse1.routing import sent_tags
+from ..backends.dynapse1.hardware.placement import Placement
 
 SYN_INDEX = {"AMPA": 0, "NMDA": 1, "GABA_A": 2, "GABA_B": 3}
 
@@ -31,19 +32,20 @@ class Deliveries:
 
 
 class Router:
-    def __init__(self, placement: dict):
-        neurons = placement["neurons"]
+    """The delivery tables of a Placement, from its raw CAM/SRAM tables and its indexes
+    (`index`, `arriving`: built once by the Placement, shared with the design-rule check)."""
+
+    def __init__(self, placement: Placement):
+        neurons = placement.neurons
         self.n_neurons = len(neurons)
-        self.generator_ids = [g["id"] for g in placement["spike_generators"]]
+        self.generator_ids = [g["id"] for g in placement.spike_generators]
         self.n_sources = self.n_neurons + len(self.generator_ids)
-        self.index = {(r["chip"], r["core"], r["neuron"]): i for i, r in enumerate(neurons)}
-        arriving: dict[tuple[int, int], dict[int, list[int]]] = defaultdict(lambda: defaultdict(list))
-        for chip, core, tag, source in sent_tags(neurons, placement["spike_generators"]):
-            arriving[chip, core][tag].append(source)
+        self.index = placement.index
+        arriving = placement.arriving
         self.arriving = arriving
         # the host can only write CAM slots that exist (a hand-edited placement run with
         # --unchecked may name others: those writes fail on the chip and are skipped here)
-        self.velocity = [v for v in placement["velocity"]["connections"] if tuple(v["neuron"]) in self.index
+        self.velocity = [v for v in placement.velocity_connections if tuple(v["neuron"]) in self.index
                          and 0 <= v["cam_slot"] < len(neurons[self.index[tuple(v["neuron"])]]["cam"])]
         slots = defaultdict(set)
         for v in self.velocity:

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.populations import angular_speed, mean_ci, population_distance, population_trace, weighted_fit
-from ..backends.dynapse1.board import Board
+from ..backends.dynapse1.hardware.board import Board
+from ..backends.dynapse1.hardware.placement import Placement
 from ..emulator import Chip, HostSchedule, cue_trains
 
 PROTOCOLS = ("drift", "translation", "velocity-sweep", "acceleration")
@@ -32,20 +33,23 @@ WINDOW_S = 0.05          # PVA window of the hardware analysis
 class ChipSession:
     """One emulated chip running one ring of a placement."""
 
-    placement: dict
-    board: Board
+    placement: Placement
     mismatch_seed: int = 0
     ring: str | None = None
 
     def __post_init__(self):
-        self.ring = self.ring or self.placement["rings"][0]["name"]
-        self.record = next(r for r in self.placement["rings"] if r["name"] == self.ring)
-        self.chip = Chip(self.placement, self.board, self.mismatch_seed)
+        self.record = self.placement.ring(self.ring)
+        self.ring = self.record["name"]
+        self.chip = Chip(self.placement, self.mismatch_seed)
         self.population = np.array([r["population"] if r.get("ring") == self.ring else -1
-                                    for r in self.placement["neurons"]])
+                                    for r in self.placement.neurons])
         self.angles = np.radians(self.record["population_angle_deg"])
         self.populations = len(self.angles)
         self.max_k = self.record["velocity_max_connections"]
+
+    @property
+    def board(self) -> Board:
+        return self.placement.board
 
     def run(self, duration_s: float, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
             cue_kind: str = "relay"):

@@ -11,7 +11,6 @@ from a placement, with results written as JSON and figures.
   truth (a CSV) or the integrated velocity."""
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +19,7 @@ from typing import Callable
 import numpy as np
 
 from ..analysis.metrics import error_summary
+from ..backends.dynapse1.hardware.placement import Placement
 from ..errors import InputError
 from ..fileio import make_dir, write_json
 from .chip_encoding import k_schedule_dither, k_schedule_round
@@ -29,10 +29,13 @@ from .results import public
 
 @dataclass
 class Loaded:
-    placement: dict
-    board: object
+    placement: Placement
     spec: object | None
     origin: str
+
+    @property
+    def board(self):
+        return self.placement.board
 
 
 def load_chip(spec_path: str | Path | None, target: str, placement_path: str | Path | None = None,
@@ -42,22 +45,22 @@ def load_chip(spec_path: str | Path | None, target: str, placement_path: str | P
     `unchecked`: then it runs as the chip would (neurons the board lacks cannot be
     programmed and are left out, with a warning)."""
     from ..backends.dynapse1 import check_placement
-    from ..backends.dynapse1.placement_file import load_placement
+    from ..backends.dynapse1.hardware.placement_file import load_placement
     from ..errors import DesignRuleError
 
     if placement_path is not None:
-        placement, board = load_placement(placement_path)
-        errors = [v for v in check_placement(placement, board) if v.severity == "error"]
+        placement = load_placement(placement_path)
+        errors = [v for v in check_placement(placement) if v.severity == "error"]
         if errors and not unchecked:
             lines = [v.line() for v in errors[:5]] + ([f"... and {len(errors) - 5} more"] if len(errors) > 5 else [])
             raise DesignRuleError(f"{placement_path} fails the design-rule check ({len(errors)} errors):\n  "
                                   + "\n  ".join(lines) + f"\n`ringc check {placement_path}` prints the whole report; "
                                   "--unchecked runs it anyway, as the chip would")
         if errors:
-            placement, dropped = on_board_only(placement, board)
+            placement, dropped = on_board_only(placement)
             warn(f"warning: running a placement with {len(errors)} design-rule errors (--unchecked)"
                  + (f"; {dropped} neurons the board lacks are left out" if dropped else ""))
-        return Loaded(placement, board, None, str(placement_path))
+        return Loaded(placement, None, str(placement_path))
     from .. import compile_loaded
     from ..spec import load_spec
 
@@ -66,23 +69,25 @@ def load_chip(spec_path: str | Path | None, target: str, placement_path: str | P
     if not compiled.fits:
         raise DesignRuleError(f"{spec_path}: does not fit board {compiled.board.name!r}: {compiled.errors[0].line()} "
                          f"(`ringc check {spec_path} --target {target}` prints the whole report)")
-    return Loaded(compiled.placement, compiled.board, spec, str(spec_path))
+    return Loaded(compiled.placement, spec, str(spec_path))
 
 
-def on_board_only(placement: dict, board) -> tuple[dict, int]:
+def on_board_only(placement: Placement) -> tuple[Placement, int]:
     """The placement without neuron records the board cannot hold (the chip has no such address)."""
+    board = placement.board
+
     def on_board(r) -> bool:
         return r["chip"] in board.chip_ids and 0 <= r["core"] < board.cores_per_chip and \
             0 <= r["neuron"] < board.neurons_per_core
 
-    kept = [r for r in placement["neurons"] if on_board(r)]
-    return dict(placement, neurons=kept), len(placement["neurons"]) - len(kept)
+    kept = [r for r in placement.neurons if on_board(r)]
+    return placement.with_neurons(kept), len(placement.neurons) - len(kept)
 
 
 def _emulator_cost(session: ChipSession, runs: int, seconds: float):
     from .. import cost
 
-    return cost.check(cost.emulator_runs(len(session.placement["neurons"]), seconds, runs))
+    return cost.check(cost.emulator_runs(len(session.placement.neurons), seconds, runs))
 
 
 def _drift_lines(result: dict) -> list[str]:
@@ -188,7 +193,7 @@ def calibration_runs(session: ChipSession, repetitions: int) -> int:
     return (2 * session.max_k + 1) * len(cued_populations(session)) * repetitions
 
 
-def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populations=None) -> tuple[dict, dict]:
+def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populations=None) -> tuple[Placement, dict]:
     """(calibrated placement, sweep result): the speed(k) table for k = -K..K and the
     deg/s per connection of the weighted fit where the bump moves (all k if it never
     stops), written into `velocity` with the mismatch seed of this chip."""
@@ -204,16 +209,16 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
 
         raise BackendError("the calibration measured no finite bump speed (no bump held, or nothing ran); "
                            "the placement is left as it was")
-    placement = copy.deepcopy(session.placement)
-    placement["velocity"]["deg_per_s_per_connection"] = fit["slope_deg_s_per_connection"]
-    placement["velocity"]["speed_table_deg_s"] = {str(k): round(table[k], 4) for k in sorted(table)}
-    placement["velocity"]["calibration"] = {
-        "method": "velocity-sweep k = -K..K: mean speed per k (speed_table_deg_s) and the inverse-variance "
-                  "weighted line fit where the bump moves", "ks": fit["ks"],
-        "intercept_deg_s": fit["intercept_deg_s"], "r_squared": fit["r_squared"],
-        "repetitions_per_population": repetitions, "cued_populations": sweep["cued_populations"],
-        "mismatch_seed": session.mismatch_seed, "onset_k": fit["ks"][0],
-    }
+    placement = session.placement.with_velocity(
+        deg_per_s_per_connection=fit["slope_deg_s_per_connection"],
+        speed_table_deg_s={str(k): round(table[k], 4) for k in sorted(table)},
+        calibration={
+            "method": "velocity-sweep k = -K..K: mean speed per k (speed_table_deg_s) and the inverse-variance "
+                      "weighted line fit where the bump moves", "ks": fit["ks"],
+            "intercept_deg_s": fit["intercept_deg_s"], "r_squared": fit["r_squared"],
+            "repetitions_per_population": repetitions, "cued_populations": sweep["cued_populations"],
+            "mismatch_seed": session.mismatch_seed, "onset_k": fit["ks"][0],
+        })
     return placement, sweep
 
 
@@ -231,7 +236,7 @@ def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "
                origin: str = "PLACEMENT") -> tuple[list[tuple[float, int]], str]:
     """(the host's k(t) for a velocity Signal, the encoding used: dithering needs a table,
     without one the placement's gain is rounded; chip_encoding.py)."""
-    record = session.placement["velocity"]
+    record = session.placement.velocity
     table = record.get("speed_table_deg_s")
     if encoding == "dither" and table:
         return k_schedule_dither(velocity.values, velocity.step_s, {int(k): v for k, v in table.items()},
@@ -244,7 +249,7 @@ def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "
 
 def calibration_warning(session: ChipSession) -> str | None:
     """A note when the calibration was measured on another chip (mismatch seed) than this run's."""
-    measured = session.placement["velocity"].get("calibration", {}).get("mismatch_seed")
+    measured = (session.placement.velocity.get("calibration") or {}).get("mismatch_seed")
     if measured is not None and measured != session.mismatch_seed:
         return (f"note: the velocity calibration was measured on mismatch seed {measured}, this run uses "
                 f"{session.mismatch_seed}: another chip; recalibrate with `ringc calibrate --placement P "

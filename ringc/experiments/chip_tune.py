@@ -103,12 +103,12 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
         return {"fits": False, "error": compiled.errors[0].line()}
     per_set = {name: [] for name in trajs_by_set}
     for mseed in mismatch_seeds:
-        calibrated, sweep = _calibrate(ChipSession(compiled.placement, board, mseed), repetitions, positions)
-        session = ChipSession(calibrated, board, mseed)
+        calibrated, sweep = _calibrate(ChipSession(compiled.placement, mseed), repetitions, positions)
+        session = ChipSession(calibrated, mseed)
         for name, trajs in trajs_by_set.items():
             per_set[name].append({"mismatch_seed": mseed,
                                   "mae_deg": [track_trajectory(session, t, seed=i) for i, t in enumerate(trajs)],
-                                  "speed_table_deg_s": calibrated["velocity"]["speed_table_deg_s"],
+                                  "speed_table_deg_s": calibrated.velocity["speed_table_deg_s"],
                                   "weighted_fit_all_k": sweep["weighted_fit"]})
         if progress:
             progress()
@@ -137,12 +137,11 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
             break
         t0 = time.monotonic()
         record = evaluate(apply(spec, cand), board, TUNE_MISMATCH_SEEDS, {"limited": trajs})
-        placement = record.pop("placement", None)
+        record.pop("placement", None)          # the search keeps scores, not placements
         if record["fits"]:
             record.update(record.pop("sets")["limited"])
         tried.append({"candidate": asdict(cand), "label": cand.label(), **record,
                       "seconds": round(time.monotonic() - t0, 1)})
-        tried[-1]["_placement"] = placement
         score = f"MAE {record['mean_mae_deg']:.2f} deg" if record["fits"] else f"does not fit: {record['error']}"
         log(f"[{i}/{len(pool)}] {cand.label()}: {score} ({tried[-1]['seconds']:g} s)")
     fitting = [t for t in tried if t["fits"]]

@@ -33,19 +33,19 @@ def compare(spec_path, target: str, placement_path, velocity_path, truth_path, d
         truth = Truth(t, integrate_angle(spec.cue.angle, velocity, t))
     brian = run_tracking(spec_path, velocity=velocity, truth=truth, duration_s=duration_s)
     loaded = load_chip(spec_path, target, placement_path)
-    session = ChipSession(loaded.placement, loaded.board, mismatch_seed=spec.simulation.seed if seed is None else seed)
-    calibrated_here = not loaded.placement["velocity"].get("deg_per_s_per_connection")
+    session = ChipSession(loaded.placement, mismatch_seed=spec.simulation.seed if seed is None else seed)
+    calibrated_here = not loaded.placement.velocity.get("deg_per_s_per_connection")
     if calibrated_here:
         placement, _ = calibrate(session, repetitions=1)
-        session = ChipSession(placement, loaded.board, mismatch_seed=session.mismatch_seed)
+        session = ChipSession(placement, mismatch_seed=session.mismatch_seed)
     chip = track(session, velocity, duration_s, spec.cue.angle, truth)
     result = {
         "spec": spec.name, "duration_s": duration_s, "mismatch_seed": session.mismatch_seed,
         "calibrated_here": calibrated_here,
-        "deg_per_s_per_connection": session.placement["velocity"]["deg_per_s_per_connection"],
+        "deg_per_s_per_connection": session.placement.velocity["deg_per_s_per_connection"],
         # keyed by target name (the registry's): the simulated ring and the emulated chip
         DEFAULT_TARGET: {"neurons": spec.ring.neurons, "spikes": brian.summary["spikes"], **brian.summary.get("errors", {})},
-        EMULATED_TARGET: {"neurons": len(loaded.placement["neurons"]), "spikes": chip["spikes"], **chip["errors"]},
+        EMULATED_TARGET: {"neurons": len(loaded.placement.neurons), "spikes": chip["spikes"], **chip["errors"]},
     }
     if out_dir:
         make_dir(Path(out_dir))

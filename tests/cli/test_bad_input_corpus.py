@@ -245,7 +245,7 @@ def placement(tmp_path_factory):
     from ringc import compile_loaded
     from ringc.spec import load_spec
 
-    return compile_loaded(load_spec(RING40_SPEC), RING40_SPEC, "dynapse1").placement
+    return compile_loaded(load_spec(RING40_SPEC), RING40_SPEC, "dynapse1").placement.document
 
 
 def _files_under(folder: Path) -> set[str]:

@@ -113,12 +113,12 @@ def test_dithered_k_moves_a_linear_chip_ring_between_two_levels():
     spec = chip_tune.apply(load_spec(RING40_SPEC), chip_tune.Candidate(120, 1, 30.0, 0.1, 2))
     board = load_board().model_copy(update={"mismatch_cv": 0.0})
     placement = compile_placement(spec, board).placement
-    levels = {k: float(np.mean(v)) for k, v in sweep_speeds(ChipSession(placement, board, 1), [1, 2], 1,
+    levels = {k: float(np.mean(v)) for k, v in sweep_speeds(ChipSession(placement, 1), [1, 2], 1,
                                                               populations=[0, 60]).items()}
-    placement["velocity"]["speed_table_deg_s"] = {"0": 0.0, "1": levels[1], "2": levels[2],
-                                                  "-1": -levels[1], "-2": -levels[2]}
+    placement = placement.with_velocity(speed_table_deg_s={"0": 0.0, "1": levels[1], "2": levels[2],
+                                                           "-1": -levels[1], "-2": -levels[2]})
     v_deg_s = (levels[1] + levels[2]) / 2
-    result = track(ChipSession(placement, board, 1), Signal(1e-3, np.full(8000, math.radians(v_deg_s))), 8.0, 0.0)
+    result = track(ChipSession(placement, 1), Signal(1e-3, np.full(8000, math.radians(v_deg_s))), 8.0, 0.0)
     speed = math.degrees(angular_speed(result["_trace"], 2.0, 8.0))
     assert 10.0 < levels[1] < levels[2]
     assert levels[1] < speed < levels[2]

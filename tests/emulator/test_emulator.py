@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from helpers import RING40_SPEC
 
-from ringc.backends.dynapse1 import compile_placement, load_board
-from ringc.backends.dynapse1.board import hops
+from ringc.backends.dynapse1 import Placement, compile_placement, load_board
+from ringc.backends.dynapse1.hardware.board import hops
 from ringc.cli import main
 from ringc.emulator import Chip, HostSchedule, cue_trains
 from ringc.emulator.router import SYN_INDEX, Router
@@ -27,7 +27,7 @@ def placement():
 
 
 def cue(placement, population=3, duration_s=1.0):
-    angle = math.radians(placement["rings"][0]["population_angle_deg"][population])
+    angle = math.radians(placement.rings[0]["population_angle_deg"][population])
     return cue_trains(placement, "dynapse1_ring40", angle, 0.0, duration_s)
 
 
@@ -41,7 +41,7 @@ def test_router_delivers_exactly_the_intended_connections_when_idle(placement):
             got[s, int(d.post[e]), int(d.syn[e])] = int(d.count[e])
     gen = {f"gen:{g}": router.n_neurons + j for j, g in enumerate(router.generator_ids)}
     want = {}
-    for c in placement["connections"]:
+    for c in placement.connections:
         pre = gen[c["pre"]] if isinstance(c["pre"], str) else router.index[tuple(c["pre"])]
         want[pre, router.index[tuple(c["post"])], SYN_INDEX[c["syn"]]] = c["count"]
     assert got == want
@@ -52,16 +52,16 @@ def test_router_adds_exactly_the_ranked_velocity_connections(placement):
     base = router.deliveries(0)
     for k in (3, -5):
         d = router.deliveries(k)
-        assert d.count.sum() - base.count.sum() == len(placement["neurons"]) * abs(k)
+        assert d.count.sum() - base.count.sum() == len(placement.neurons) * abs(k)
         entries = router.velocity_entries(k)
         assert {v["direction"] for v in entries} == {int(np.sign(k))} and max(v["rank"] for v in entries) == abs(k)
 
 
 def test_same_seed_same_spikes_other_seed_other_chip(placement):
     schedule = HostSchedule(trains=cue(placement))
-    a = Chip(placement, BOARD, mismatch_seed=4).run(2.0, schedule, noise_seed=1)
-    b = Chip(placement, BOARD, mismatch_seed=4).run(2.0, schedule, noise_seed=1)
-    c = Chip(placement, BOARD, mismatch_seed=5).run(2.0, schedule, noise_seed=1)
+    a = Chip(placement, mismatch_seed=4).run(2.0, schedule, noise_seed=1)
+    b = Chip(placement, mismatch_seed=4).run(2.0, schedule, noise_seed=1)
+    c = Chip(placement, mismatch_seed=5).run(2.0, schedule, noise_seed=1)
     assert len(a.events) > 1000 and np.array_equal(a.events, b.events)
     assert not np.array_equal(a.events, c.events)
     assert a.events.dtype.names == ("chip", "core", "neuron", "t_us")
@@ -70,42 +70,44 @@ def test_same_seed_same_spikes_other_seed_other_chip(placement):
 def test_aliasing_injected_into_the_tables_changes_the_activity(placement):
     """A neuron on chip 1 with a ring neuron's id, routed into the ring's core: its
     spikes reach that ring neuron's listeners, as on the chip (CAM clash)."""
-    aliased = copy.deepcopy(placement)
-    twin = copy.deepcopy(aliased["neurons"][5])
+    edited = placement.document_copy()
+    twin = copy.deepcopy(edited["neurons"][5])
     twin.update(chip=1, cam=[], sram=[{"target_chip": 0, "core_mask": 1, "virtual_core": 0, **hops(BOARD, 1, 0)}],
                 ring="", bias_group="twin")
-    aliased["neurons"].append(twin)
-    aliased["cores"].append({**copy.deepcopy(aliased["cores"][0]), "chip": 1, "bias_group": "twin"})
+    edited["neurons"].append(twin)
+    edited["cores"].append({**copy.deepcopy(edited["cores"][0]), "chip": 1, "bias_group": "twin"})
+    aliased = Placement(edited, BOARD)
     schedule = HostSchedule(trains=cue(placement))
-    clean = Chip(placement, BOARD, 2).run(2.0, schedule, noise_seed=1)
-    dirty = Chip(aliased, BOARD, 2).run(2.0, schedule, noise_seed=1)
-    ring = dirty.neuron_index < len(placement["neurons"])
+    clean = Chip(placement, 2).run(2.0, schedule, noise_seed=1)
+    dirty = Chip(aliased, 2).run(2.0, schedule, noise_seed=1)
+    ring = dirty.neuron_index < len(placement.neurons)
     assert np.bincount(clean.neuron_index, minlength=40).tolist() != \
         np.bincount(dirty.neuron_index[ring], minlength=40).tolist()
 
 
 def test_idle_slots_deliver_nothing_even_if_written_into_the_file(placement):
     """Removing the idle velocity slots from the CAMs changes nothing at k = 0."""
-    stripped = copy.deepcopy(placement)
-    for r in stripped["neurons"]:
+    edited = placement.document_copy()
+    for r in edited["neurons"]:
         r["cam"] = r["cam"][:-8]
-    stripped["velocity"]["connections"] = []
+    edited["velocity"]["connections"] = []
+    stripped = Placement(edited, BOARD)
     schedule = HostSchedule(trains=cue(placement))
-    a = Chip(placement, BOARD, 3).run(1.5, schedule, noise_seed=2)
-    b = Chip(stripped, BOARD, 3).run(1.5, schedule, noise_seed=2)
+    a = Chip(placement, 3).run(1.5, schedule, noise_seed=2)
+    b = Chip(stripped, 3).run(1.5, schedule, noise_seed=2)
     assert np.array_equal(a.events, b.events)
 
 
 def test_time_step_above_a_tenth_of_a_millisecond_is_refused(placement):
     with pytest.raises(InputError):
-        Chip(placement, BOARD, dt_s=2e-4)
+        Chip(placement, dt_s=2e-4)
 
 
 def test_bump_persists_after_the_cue_and_drifts_at_most_one_population(placement):
     """Default biases and CV 0.2 mismatch, three chips, every population cued: 1 s cue, 5 s free."""
     pooled, lost = [], []
     for seed in (0, 1, 2):
-        result = drift(ChipSession(placement, BOARD, mismatch_seed=seed))
+        result = drift(ChipSession(placement, mismatch_seed=seed))
         pooled += [e for window in result["error_populations"] for e in window]
         lost.append(result["bump_lost_fraction"])
     assert lost == [0.0, 0.0, 0.0]
@@ -114,7 +116,7 @@ def test_bump_persists_after_the_cue_and_drifts_at_most_one_population(placement
 
 @pytest.mark.long
 def test_speed_rises_with_connections_and_stops_when_they_are_removed(placement):
-    session = ChipSession(placement, BOARD, mismatch_seed=1)
+    session = ChipSession(placement, mismatch_seed=1)
     sweep = velocity_sweep(session, repetitions=1)
     means = [x["mean_deg_s"] for x in sweep["per_k"]]
     assert abs(means[0]) < 1.0                                    # k = 0: the bump stays
@@ -132,7 +134,7 @@ def test_speed_rises_with_connections_and_stops_when_they_are_removed(placement)
 def test_negative_k_moves_the_bump_the_other_way(placement):
     from ringc.analysis.populations import angular_speed
 
-    session = ChipSession(placement, BOARD, mismatch_seed=1)
+    session = ChipSession(placement, mismatch_seed=1)
     forward = angular_speed(session.run(9.0, 0, k_steps=[(2.0, 6)])[1], 2.5, 9.0)
     backward = angular_speed(session.run(9.0, 0, k_steps=[(2.0, -6)])[1], 2.5, 9.0)
     assert forward > 0 > backward
@@ -174,11 +176,7 @@ def test_run_and_calibrate_without_input_are_input_errors(capsys):
 
 
 def test_compare_prints_brian2_and_the_chip_side_by_side(placement, tmp_path, capsys):
-    from ringc.backends.dynapse1.placement_file import write_placement
-
-    calibrated = copy.deepcopy(placement)
-    calibrated["velocity"]["deg_per_s_per_connection"] = 430.0
-    path = write_placement(tmp_path / "placement.json", calibrated)
+    path = placement.with_velocity(deg_per_s_per_connection=430.0).write(tmp_path / "placement.json")
     velocity = tmp_path / "v.csv"
     velocity.write_text("time [s],velocity [deg/s]\n0,0\n1.2,60\n2.2,0\n")
     capsys.readouterr()

@@ -15,7 +15,7 @@ import pytest
 from helpers import RING40_SPEC
 from scipy.integrate import solve_ivp
 
-from ringc.backends.dynapse1 import compile_placement, load_board
+from ringc.backends.dynapse1 import Placement, compile_placement, load_board
 from ringc.backends.dynapse1.biases import rheobase_input_A
 from ringc.emulator.chip import new_state
 from ringc.emulator.kernel import AMPA, IDC, run_segment
@@ -31,7 +31,7 @@ DT_S = 1e-4
 def one_neuron():
     """The analog parameters of the paper ring's first neuron, no mismatch."""
     placement = compile_placement(load_spec(RING40_SPEC), BOARD).placement
-    p = neuron_params(placement, NOISE_FREE, seed=0, cv=0.0, dt_s=DT_S)
+    p = neuron_params(Placement(placement.document, NOISE_FREE), seed=0, cv=0.0, dt_s=DT_S)
     return p
 
 

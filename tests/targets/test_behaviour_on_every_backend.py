@@ -44,7 +44,7 @@ def _chip_ring() -> Ring:
 
     spec = load_spec(RING40_SPEC)
     compiled = compile_loaded(spec, RING40_SPEC, "dynapse1")
-    session = ChipSession(compiled.placement, compiled.board, mismatch_seed=1)
+    session = ChipSession(compiled.placement, mismatch_seed=1)
     cue_population = int(np.argmin(np.abs(np.angle(np.exp(1j * (session.angles - spec.cue.angle))))))
 
     def run(seconds: float, direction: int):

@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from .board import Board
+from .hardware.board import Board
 
 SYNAPSE_BIASES = {  # type -> (tau bias, gain bias)
     "AMPA": ("NPDPIE_TAU_F_P", "NPDPIE_THR_F_P"),

@@ -11,21 +11,21 @@ cAER / CortexControl (format: cAER modules/netparser/README, facts 4.3).
   them at run time (placement.json `velocity`)."""
 from __future__ import annotations
 
-from .board import Board
+from .hardware.placement import Placement
 
 
 def _address(chip: int, core: int, neuron: int) -> str:
     return f"U{chip:02d}-C{core:02d}-N{neuron:03d}"
 
 
-def netparser_problem(placement: dict) -> str | None:
+def netparser_problem(placement: Placement) -> str | None:
     """Why network.txt cannot describe this placement, or None.
 
     cAER's netparser writes each source's SRAM with virtual core = the source's physical
     core (modules/netparser: the tag is core*256 + neuron). A placement that spreads a
     ring over chips gives some neurons another virtual core so that tags do not clash;
     netparser would program other tags than placement.json and the CAMs would clash."""
-    moved = sum(1 for r in placement["neurons"] for s in r["sram"] if s["virtual_core"] != r["core"])
+    moved = sum(1 for r in placement.neurons for s in r["sram"] if s["virtual_core"] != r["core"])
     if not moved:
         return None
     return (f"{moved} SRAM entries use a virtual core other than the neuron's physical core (the ring spans "
@@ -34,9 +34,10 @@ def netparser_problem(placement: dict) -> str | None:
             "(targets.dynapse1.chips: [0])")
 
 
-def connections_text(placement: dict, board: Board) -> str:
+def connections_text(placement: Placement) -> str:
+    board = placement.board
     lines = []
-    for c in placement["connections"]:
+    for c in placement.connections:
         if isinstance(c["pre"], str):
             tag = int(c["pre"].split(":")[1])
             pre = _address(4, tag // 256, tag % 256)
@@ -46,8 +47,9 @@ def connections_text(placement: dict, board: Board) -> str:
     return "\n".join(lines) + "\n"
 
 
-def biases_text(placement: dict, board: Board) -> str:
+def biases_text(placement: Placement) -> str:
+    board = placement.board
     top = len(board.coarse_max_current_A) - 1
     lines = [f"U{c['chip']}-C{c['core']}-{name}-{top - coarse}-{fine}-{str(board.high_current(name)).lower()}"
-             for c in placement["cores"] for name, (coarse, fine) in sorted(c["biases"].items())]
+             for c in placement.cores for name, (coarse, fine) in sorted(c["biases"].items())]
     return "\n".join(lines) + "\n"

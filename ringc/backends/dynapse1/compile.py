@@ -1,4 +1,4 @@
-"""Spec(s) -> placement dict + every design-rule finding, for one board.
+"""Spec(s) -> Placement + every design-rule finding, for one board.
 
 Pipeline: lower -> coarsen -> kernels -> boundary -> quantize (verify() after
 each) -> ring plans -> place -> route -> drc. Several specs (one ring per
@@ -11,9 +11,10 @@ from ...errors import InputError, Problem
 from ...ir import lower
 from ...passes import BOUNDARY, KERNELS, Pass, run_passes
 from ...spec.models import Dynapse1Options, Spec
-from .board import Board
 from .coarsen import coarsen_pass
 from .drc import drc
+from .hardware.board import Board
+from .hardware.placement import Placement
 from .place import place
 from .plan import ring_plans
 from .quantize import quantize_pass
@@ -23,9 +24,12 @@ from .violations import ERROR, WARNING, Violation
 
 @dataclass
 class Compiled:
-    placement: dict
+    placement: Placement
     violations: list[Violation]
-    board: Board
+
+    @property
+    def board(self) -> Board:
+        return self.placement.board
 
     @property
     def errors(self) -> list[Violation]:
@@ -62,9 +66,8 @@ def compile_placement(specs: list[Spec] | Spec, board: Board, spec_files: list[s
         ir = run_passes(lower(spec), dynapse1_passes(options, board))
         plans += ring_plans(ir, options, board, file)
     placed, cores, refusals = place(plans, board)
-    placement = build_placement(board, plans, placed, cores, "+".join(names))
-    placement["unplaced"] = [v.as_dict() for v in refusals]
-    return Compiled(placement, check_placement(placement, board) + coarsening_warnings(specs), board)
+    placement = build_placement(board, plans, placed, cores, "+".join(names), [v.as_dict() for v in refusals])
+    return Compiled(placement, check_placement(placement) + coarsening_warnings(specs))
 
 
 def coarsening_warnings(specs: list[Spec]) -> list[Violation]:
@@ -81,7 +84,7 @@ def coarsening_warnings(specs: list[Spec]) -> list[Violation]:
     return out
 
 
-def check_placement(placement: dict, board: Board) -> list[Violation]:
+def check_placement(placement: Placement) -> list[Violation]:
     """DRC100 for each ring that could not be placed, then every design rule."""
-    refusals = [Violation(**u) for u in placement.get("unplaced", [])]
-    return refusals + drc(placement, board)
+    refusals = [Violation(**u) for u in placement.unplaced]
+    return refusals + drc(placement)

@@ -12,7 +12,6 @@ from pathlib import Path
 from ...fileio import make_dir, remove_output, write_text
 from .caer import biases_text, connections_text, netparser_problem
 from .compile import Compiled
-from .placement_file import write_placement
 from .report import build_report, report_json, report_text
 
 
@@ -20,15 +19,15 @@ def emit_placement(compiled: Compiled, out_dir: str | Path, report: dict | None 
     """report: the resource report if the caller already built it (it is not built twice)."""
     out = Path(out_dir)
     make_dir(out)
-    report = report or build_report(compiled.placement, compiled.board, compiled.violations)
+    report = report or build_report(compiled.placement, compiled.violations)
     paths = [
-        write_placement(out / "placement.json", compiled.placement),
+        compiled.placement.write(out / "placement.json"),
         write_text(out / "report.txt", report_text(report)),
         write_text(out / "report.json", report_json(report)),
-        write_text(out / "biases.txt", biases_text(compiled.placement, compiled.board)),
+        write_text(out / "biases.txt", biases_text(compiled.placement)),
     ]
     if netparser_problem(compiled.placement):      # DRC204 in the report says why
         remove_output(out / "network.txt")
     else:
-        paths.insert(3, write_text(out / "network.txt", connections_text(compiled.placement, compiled.board)))
+        paths.insert(3, write_text(out / "network.txt", connections_text(compiled.placement)))
     return paths

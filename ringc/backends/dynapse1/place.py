@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .board import Board
+from .hardware.board import Board
 from .plan import RingPlan
 from .violations import ERROR, Violation
 

@@ -18,7 +18,7 @@ from ...ir import IR, Ring
 from ...ir.lower import wrap_angle
 from ...spec.models import Dynapse1Options
 from .biases import derive_biases
-from .board import Board, bias_problem
+from .hardware.board import Board, bias_problem
 from .products import Coarsening, Quantisation
 
 

@@ -8,7 +8,7 @@ from collections import Counter
 
 import numpy as np
 
-from .board import Board
+from .hardware.placement import Placement, key_of
 from .violations import ERROR, WARNING, Violation, hw_name
 
 MAX_LINES_PER_CODE = 12
@@ -20,17 +20,14 @@ def _stats(values: list[int]) -> dict:
     return {"min": int(min(values)), "median": float(np.median(values)), "max": int(max(values))}
 
 
-def build_report(placement: dict, board: Board, violations: list[Violation]) -> dict:
-    neurons = placement["neurons"]
-    slots: dict[tuple, set] = {}
-    for v in placement["velocity"]["connections"]:
-        slots.setdefault(tuple(v["neuron"]), set()).add(v["cam_slot"])
-    rings = {x["name"]: x for x in placement["rings"]}
-    gen_tags = {g["tag"] for g in placement["spike_generators"]}
+def build_report(placement: Placement, violations: list[Violation]) -> dict:
+    board = placement.board
+    neurons = placement.neurons
+    rings = {x["name"]: x for x in placement.rings}
+    gen_tags = {g["tag"] for g in placement.spike_generators}
     cam_used, cam_reserve, cam_input, cam_recurrent, sram_used = [], [], [], [], []
     for r in neurons:
-        k = (r["chip"], r["core"], r["neuron"])
-        held = slots.get(k, set())
+        held = placement.velocity_slots_of(key_of(r))
         ring = rings.get(r.get("ring"))
         k_reserve = ring["velocity_max_connections"] if ring else len(held)
         n_input = sum(1 for i, c in enumerate(r["cam"]) if c["tag"] in gen_tags and i not in held)
@@ -40,13 +37,13 @@ def build_report(placement: dict, board: Board, violations: list[Violation]) -> 
         cam_recurrent.append(len(r["cam"]) - k_reserve - n_input)
         sram_used.append(len(r["sram"]))
     per_core = Counter((r["chip"], r["core"]) for r in neurons)
-    core_groups = {(c["chip"], c["core"]): c.get("bias_group", "") for c in placement["cores"]}
+    core_groups = {(c["chip"], c["core"]): c.get("bias_group", "") for c in placement.cores}
     errors = [v for v in violations if v.severity == ERROR]
     warnings = [v for v in violations if v.severity == WARNING]
     source_tags = {(r["chip"], s["virtual_core"] * 256 + r["neuron"]) for r in neurons for s in r["sram"]}
     return {
         "format": "ringc.dynapse1.report", "version": 1,
-        "spec": placement.get("spec", ""), "board": board.name,
+        "spec": placement.spec, "board": board.name,
         "board_size": {"chips": len(board.chips), "cores_per_chip": board.cores_per_chip,
                        "neurons_per_core": board.neurons_per_core},
         "fits": not errors,
@@ -60,18 +57,18 @@ def build_report(placement: dict, board: Board, violations: list[Violation]) -> 
             "kernel_split": x["kernel_split"], "unit_weight": x["unit_weight"],
             "kernel": {k: x["kernel_quantization"][k] for k in
                        ("correlation", "relative_rms_error", "max_abs_error", "exc_counts", "inh_counts")},
-        } for x in placement["rings"]],
+        } for x in placement.rings],
         "cores": [{"core": f"U{chip}-C{core}", "hw": hw_name(chip, core), "neurons": n,
                    "limit": board.neurons_per_core, "bias_group": core_groups.get((chip, core), "")}
                   for (chip, core), n in sorted(per_core.items())],
         "cam": {"limit": board.cam_per_neuron, "used": _stats(cam_used), "recurrent": _stats(cam_recurrent),
                 "input": _stats(cam_input), "velocity_reserve": _stats(cam_reserve)},
         "sram": {"limit": board.usable_sram_per_neuron, "used": _stats(sram_used)},
-        "tags": {"neuron_tags": len(source_tags), "spike_generators": len(placement["spike_generators"]),
+        "tags": {"neuron_tags": len(source_tags), "spike_generators": len(placement.spike_generators),
                  "spike_generator_limit": board.fpga.spike_generators,
                  "idle_velocity_tags": sorted({r["cam"][i]["tag"] for r in neurons
-                                               for i in slots.get((r["chip"], r["core"], r["neuron"]), ())})},
-        "unplaced": [u["where"] for u in placement.get("unplaced", [])],
+                                               for i in placement.velocity_slots_of(key_of(r)) if i < len(r["cam"])})},
+        "unplaced": [u["where"] for u in placement.unplaced],
         "errors": [v.as_dict() for v in errors],
         "warnings": [v.as_dict() for v in warnings],
     }

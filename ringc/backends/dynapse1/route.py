@@ -1,5 +1,5 @@
 """Routing: fill CAMs and SRAMs, pick spike-generator and idle tags, and write
-the placement as the JSON-ready dict DESIGN.md specifies.
+the Placement (the placement.json document DESIGN.md specifies, and its board).
 
 - CAM of a ring neuron, in slot order: recurrent excitatory and inhibitory
   entries (one per unit of multiplicity), then the cue generator's entries, then
@@ -19,13 +19,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .board import Board, hops
+from .hardware.board import Board, hops
+from .hardware.placement import FORMAT, VERSION, Placement
+from .hardware.routing import sent_tags
 from .place import Placed
 from .plan import RingPlan
-from .routing import sent_tags
-
-FORMAT = "ringc.dynapse1.placement"
-VERSION = 1
 
 
 def _neuron_records(plan: RingPlan, placed: Placed) -> list[dict]:
@@ -80,7 +78,7 @@ def _fill_sram(board: Board, records: list[dict], targets: dict[int, set[tuple[i
 
 
 def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Placed], cores: dict,
-                    spec_name: str) -> dict:
+                    spec_name: str, unplaced: list[dict]) -> Placement:
     records, connections, velocity, generators, rings = [], [], [], [], []
     offsets = {}
     for plan in plans:
@@ -129,14 +127,15 @@ def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Place
         plan = plan_of[ring]
         core_records.append({"chip": chip, "core": core, "bias_group": plan.bias_group(role),
                              "biases": {k: list(v) for k, v in plan.biases[role].items()}})
-    return {
+    return Placement({
         "format": FORMAT, "version": VERSION, "spec": spec_name,
         "target": board.model_dump(mode="json"),
         "rings": rings, "neurons": records, "cores": core_records,
         "spike_generators": generators,
         "velocity": {"connections": velocity, "deg_per_s_per_connection": None},
         "connections": connections,
-    }
+        "unplaced": unplaced,
+    }, board)
 
 
 def _free_tag(board: Board, forbidden: set[int], highest_first: bool = False) -> int | None:

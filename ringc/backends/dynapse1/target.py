@@ -4,7 +4,7 @@ board) or a board .yaml file."""
 from __future__ import annotations
 
 from ..target import Target
-from .board import is_board_file
+from .hardware.board import is_board_file
 
 
 class Dynapse1Target(Target):
@@ -17,7 +17,7 @@ class Dynapse1Target(Target):
         return selector == self.name or is_board_file(selector)
 
     def board(self, selector: str):
-        from .board import load_board
+        from .hardware.board import load_board
 
         return load_board(selector)
 
@@ -41,27 +41,27 @@ class Dynapse1Target(Target):
         from .report import build_report
 
         compiled = self.compile(spec, spec_path, selector)
-        report = build_report(compiled.placement, compiled.board, compiled.violations)
+        report = build_report(compiled.placement, compiled.violations)
         paths = emit_placement(compiled, out_dir, report)
-        return paths, print_report(compiled.placement, compiled.board, compiled.violations, "text", report)
+        return paths, print_report(compiled.placement, compiled.violations, "text", report)
 
     def check_file(self, path, fmt: str) -> int:
         """`ringc check placement.json`: the design-rule check of a placement file."""
         from .compile import check_placement
-        from .placement_file import load_placement
+        from .hardware.placement_file import load_placement
 
-        placement, board = load_placement(path)
-        return print_report(placement, board, check_placement(placement, board), fmt)
+        placement = load_placement(path)
+        return print_report(placement, check_placement(placement), fmt)
 
     def check(self, spec, spec_path, selector, fmt):
         compiled = self.compile(spec, spec_path, selector)
-        return print_report(compiled.placement, compiled.board, compiled.violations, fmt)
+        return print_report(compiled.placement, compiled.violations, fmt)
 
 
-def print_report(placement: dict, board, violations, fmt: str, report: dict | None = None) -> int:
+def print_report(placement, violations, fmt: str, report: dict | None = None) -> int:
     """The resource report on stdout; exit status 0 if it fits, 1 if not."""
     from .report import build_report, report_json, report_text
 
-    report = report or build_report(placement, board, violations)
+    report = report or build_report(placement, violations)
     print(report_json(report) if fmt == "json" else report_text(report), end="")
     return 0 if report["fits"] else 1

@@ -8,8 +8,8 @@ import pytest
 from helpers import DATA, RING40_SPEC, dynapse1_spec
 
 from ringc.backends.dynapse1 import check_placement, compile_placement, load_board
-from ringc.backends.dynapse1.drc import build_tables, derived_connections
-from ringc.backends.dynapse1.placement_file import parse_placement, placement_json
+from ringc.backends.dynapse1.drc import derived_connections
+from ringc.backends.dynapse1.hardware.placement_file import parse_placement
 from ringc.cli import main
 from ringc.spec import load_spec
 
@@ -27,14 +27,14 @@ def ring40(board):
 def test_ring40_fits_and_uses_the_papers_mapping(ring40):
     p = ring40.placement
     assert ring40.fits and not ring40.violations
-    assert len(p["neurons"]) == 40 and {r["population"] for r in p["neurons"]} == set(range(10))
-    assert {(r["chip"], r["core"]) for r in p["neurons"]} == {(0, 0)}
-    assert all(r["neuron"] != 0 for r in p["neurons"])   # neuron 0 of core 0 is never used
-    assert max(len(r["cam"]) for r in p["neurons"]) <= 64
+    assert len(p.neurons) == 40 and {r["population"] for r in p.neurons} == set(range(10))
+    assert {(r["chip"], r["core"]) for r in p.neurons} == {(0, 0)}
+    assert all(r["neuron"] != 0 for r in p.neurons)   # neuron 0 of core 0 is never used
+    assert max(len(r["cam"]) for r in p.neurons) <= 64
 
 
 def test_ring40_kernel_is_cosine_shaped(ring40):
-    q = ring40.placement["rings"][0]["kernel_quantization"]
+    q = ring40.placement.rings[0]["kernel_quantization"]
     assert q["correlation"] >= 0.9
     ideal, realised = np.array(q["ideal_profile"]), np.array(q["realised_profile"])
     # strongest inhibition opposite the post population, weakest at its neighbours
@@ -48,34 +48,34 @@ def test_ring40_report_matches_golden_file(capsys):
 
 
 def test_raw_tables_deliver_exactly_the_intended_connections(ring40, board):
-    t = build_tables(ring40.placement, board)
-    assert derived_connections(t, {}) == t.intended
-    assert sum(t.intended.values()) == 40 * (64 - 8)   # 54 recurrent + 2 cue entries per neuron
+    p = ring40.placement
+    assert derived_connections(p, {}) == p.intended
+    assert sum(p.intended.values()) == 40 * (64 - 8)   # 54 recurrent + 2 cue entries per neuron
 
 
 def test_velocity_connections_are_ranked_and_direction_selective(ring40):
     p = ring40.placement
     by_neuron = {}
-    for v in p["velocity"]["connections"]:
+    for v in p.velocity_connections:
         by_neuron.setdefault((tuple(v["neuron"]), v["direction"]), []).append(v)
-    angle = {(r["chip"], r["core"], r["neuron"]): r["angle_deg"] for r in p["neurons"]}
+    angle = {(r["chip"], r["core"], r["neuron"]): r["angle_deg"] for r in p.neurons}
     assert len(by_neuron) == 80
     for (post, direction), conns in by_neuron.items():
         assert sorted(c["rank"] for c in conns) == list(range(1, 9))
         for c in conns:
             ahead = np.sin(np.radians(angle[post] - angle[tuple(c["pre"])]))
             assert np.sign(ahead) == direction     # + connections come from behind the post neuron
-    idle = {r["cam"][v["cam_slot"]]["tag"] for v in p["velocity"]["connections"]
-            for r in p["neurons"] if (r["chip"], r["core"], r["neuron"]) == tuple(v["neuron"])}
+    idle = {r["cam"][v["cam_slot"]]["tag"] for v in p.velocity_connections
+            for r in p.neurons if (r["chip"], r["core"], r["neuron"]) == tuple(v["neuron"])}
     assert idle == {1023}
 
 
 def test_placement_file_round_trips_and_rechecks(ring40, board, tmp_path):
-    text = placement_json(ring40.placement)
-    data, loaded_board = parse_placement(text)
-    assert data == json.loads(json.dumps(ring40.placement))
-    assert loaded_board == board
-    assert check_placement(data, loaded_board) == []
+    text = ring40.placement.to_json()
+    loaded = parse_placement(text)
+    assert loaded.document == json.loads(json.dumps(ring40.placement.document))
+    assert loaded.board == board
+    assert check_placement(loaded) == []
 
 
 def test_compile_writes_every_file_and_the_caer_formats(tmp_path, capsys):
@@ -137,10 +137,10 @@ def test_bounded_ring_puts_the_unstable_region_in_its_own_core(board):
     compiled = compile_placement(dynapse1_spec("neck", joint_limits=limits, populations=20, chips=[0]), board)
     assert compiled.fits
     roles = {}
-    for r in compiled.placement["neurons"]:
+    for r in compiled.placement.neurons:
         roles.setdefault((r["chip"], r["core"]), set()).add(r["role"])
     assert sorted(roles.values(), key=sorted) == [{"ring"}, {"unstable"}]
-    dc = {c["bias_group"].split("-")[0]: c["biases"]["IF_DC_P"] for c in compiled.placement["cores"]}
+    dc = {c["bias_group"].split("-")[0]: c["biases"]["IF_DC_P"] for c in compiled.placement.cores}
     assert dc["unstable"] != dc["ring"]
 
 
@@ -150,7 +150,7 @@ def test_ring_too_large_for_one_chip_spreads_over_chips(board):
              dynapse1_spec("b", populations=60, neurons_per_population=10, chips=[0, 2])]
     compiled = compile_placement(specs, board)
     assert compiled.fits, [v.line() for v in compiled.violations]
-    b_neurons = [r for r in compiled.placement["neurons"] if r["ring"] == "b"]
+    b_neurons = [r for r in compiled.placement.neurons if r["ring"] == "b"]
     assert {r["chip"] for r in b_neurons} == {0, 2}
     tags = {(s["virtual_core"], r["neuron"]) for r in b_neurons for s in r["sram"]}
     assert len(tags) == 600     # distinct tags although two chips share core and neuron ids
@@ -170,7 +170,7 @@ def test_bad_placement_files_are_located_input_errors(ring40, tmp_path, capsys):
     broken.write_text('{"format": "ringc.dynapse1.placement",\n "version": 1,\n "neurons": [}\n')
     assert main(["check", str(broken)]) == 2
     assert f"{broken}:3:" in capsys.readouterr().err
-    data = json.loads(placement_json(ring40.placement))
+    data = json.loads(ring40.placement.to_json())
     data["neurons"][3]["cam"][0]["syn"] = "GABA_C"
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(data))
@@ -180,7 +180,7 @@ def test_bad_placement_files_are_located_input_errors(ring40, tmp_path, capsys):
 
 
 def test_edited_placement_that_breaks_a_rule_loads_and_fails_the_check(ring40, tmp_path, capsys):
-    data = json.loads(placement_json(ring40.placement))
+    data = json.loads(ring40.placement.to_json())
     data["neurons"][0]["cam"] += [{"tag": 1000, "syn": "NMDA"}] * 3
     edited = tmp_path / "edited.json"
     edited.write_text(json.dumps(data))
@@ -194,7 +194,7 @@ def test_any_gain_scale_quantizes_to_the_same_symmetric_counts(board, g_inh, g_c
     """The CAM counts depend on the kernel's shape, not its scale (a subnormal gain once hung the bisection)."""
     spec = dynapse1_spec("scaled").model_copy(update={"kernel": dynapse1_spec("k").kernel.model_copy(
         update={"g_inh": g_inh, "g_cos": g_cos})})
-    q = compile_placement(spec, board).placement["rings"][0]["kernel_quantization"]
+    q = compile_placement(spec, board).placement.rings[0]["kernel_quantization"]
     if g_cos:
         assert q["inh_counts"] == [0, 1, 4, 7, 9, 11, 9, 7, 4, 1]    # the paper's shape g_inh = -g_cos
     else:
@@ -221,3 +221,24 @@ def test_a_ring_with_no_cam_left_for_its_kernel_does_not_fit(board):
     """max_connections 62 + 2 cue slots leave 0 of 64 CAM entries: FITS would be a lie (DRC112)."""
     compiled = compile_placement(dynapse1_spec("starved", velocity={"max_connections": 62}), board)
     assert [v.code for v in compiled.errors] == ["DRC112"]
+
+
+def test_one_placement_model_from_the_placer_to_the_emulator(ring40, monkeypatch):
+    """The placer's Placement is what the DRC checks and the emulator runs; the routing
+    rule is applied once per placement and its indexes are shared."""
+    from ringc.backends.dynapse1 import Placement
+    from ringc.backends.dynapse1.hardware import placement as model
+    from ringc.emulator import Chip
+
+    calls = []
+    real = model.sent_tags
+    monkeypatch.setattr(model, "sent_tags", lambda *a: calls.append(1) or real(*a))
+    fresh = Placement(ring40.placement.document, ring40.board)
+    assert check_placement(fresh) == []
+    router = Chip(fresh).router
+    assert len(calls) == 1 and router.arriving is fresh.arriving and router.index is fresh.index
+    loaded = parse_placement(fresh.to_json())
+    assert isinstance(loaded, Placement) and loaded.to_json() == fresh.to_json()
+    calibrated = fresh.with_velocity(deg_per_s_per_connection=12.5)
+    assert calibrated.velocity["deg_per_s_per_connection"] == 12.5
+    assert fresh.velocity["deg_per_s_per_connection"] is None          # a new placement, the old one unchanged

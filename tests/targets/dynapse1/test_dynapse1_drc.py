@@ -7,8 +7,8 @@ import copy
 import pytest
 from helpers import RING40_SPEC, dynapse1_spec
 
-from ringc.backends.dynapse1 import check_placement, compile_placement, load_board
-from ringc.backends.dynapse1.board import hops
+from ringc.backends.dynapse1 import Placement, check_placement, compile_placement, load_board
+from ringc.backends.dynapse1.hardware.board import hops
 from ringc.spec import load_spec
 
 BOARD = load_board()
@@ -19,7 +19,7 @@ SILENT_TAG = 1000      # nothing sends it into any core of these placements
 def clean():
     compiled = compile_placement(load_spec(RING40_SPEC), BOARD)
     assert compiled.violations == []
-    return compiled.placement
+    return compiled.placement.document     # the raw tables, to edit (deep-copied by each test)
 
 
 @pytest.fixture(scope="module")
@@ -27,11 +27,11 @@ def two_chips():
     """Two rings with the same neuron ids on chips 0 and 2 (legal: they never meet)."""
     compiled = compile_placement([dynapse1_spec("left", chips=[0]), dynapse1_spec("low", chips=[2])], BOARD)
     assert compiled.violations == []
-    return compiled.placement
+    return compiled.placement.document     # the raw tables, to edit (deep-copied by each test)
 
 
 def codes(placement):
-    found = check_placement(placement, BOARD)
+    found = check_placement(Placement(placement, BOARD))
     return {v.code for v in found if v.severity == "error"}, {v.code for v in found if v.severity == "warning"}
 
 
@@ -155,7 +155,7 @@ def test_aliasing_across_chips_is_caught_whatever_the_synapse_type(two_chips):
     low = next(r for r in p["neurons"] if r["ring"] == "low" and r["neuron"] == 5)
     low["sram"].append({"target_chip": 0, "core_mask": 1, "virtual_core": 0, **hops(BOARD, 2, 0)})
     assert codes(p) == ({"DRC106"}, set())
-    (clash,) = [v for v in check_placement(p, BOARD) if v.code == "DRC106"]
+    (clash,) = [v for v in check_placement(Placement(p, BOARD)) if v.code == "DRC106"]
     assert "C0c0n5" in clash.message and "C2c0n5" in clash.message and clash.hw == "C0c0"
 
 
@@ -163,14 +163,14 @@ def test_every_violation_is_collected(clean):
     p = copy.deepcopy(clean)
     for mutate in (extra_cam_entry, wrong_hop_fields, generator_isi_too_long):
         mutate(p)
-    found = [v.code for v in check_placement(p, BOARD)]
+    found = [v.code for v in check_placement(Placement(p, BOARD))]
     assert sorted(found) == ["DRC102", "DRC105", "DRC109"]
 
 
 def test_violation_names_user_and_hardware_terms(clean):
     p = copy.deepcopy(clean)
     extra_cam_entry(p)
-    (v,) = check_placement(p, BOARD)
+    (v,) = check_placement(Placement(p, BOARD))
     assert v.hw == "C0c0n1" and v.where == "ring dynapse1_ring40 population 0 (0 deg)"
     assert (v.used, v.limit) == (65, 64) and "velocity" in v.remedy
     assert "55 recurrent, 2 input, 8 velocity reserve" in v.message   # the injected entry counts as recurrent

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ringc.backends.dynapse1 import compile_placement, load_board
-from ringc.backends.dynapse1.drc import aliased_pairs, build_tables, derived_connections
+from ringc.backends.dynapse1.drc import aliased_pairs, derived_connections
 from ringc.spec import Spec
 
 BOARD = load_board()
@@ -44,14 +44,14 @@ def dynapse1_specs(draw, name="ring"):
 
 def assert_sound(compiled):
     assert compiled.fits, [v.line() for v in compiled.errors]
-    json.dumps(compiled.placement, allow_nan=False)     # placement.json is strict JSON: no NaN, no inf
-    t = build_tables(compiled.placement, BOARD)
-    assert aliased_pairs(t) == {}
-    assert derived_connections(t, {}) == t.intended
-    for r in compiled.placement["neurons"]:
+    p = compiled.placement
+    json.dumps(p.document, allow_nan=False)     # placement.json is strict JSON: no NaN, no inf
+    assert aliased_pairs(p) == {}
+    assert derived_connections(p, {}) == p.intended
+    for r in p.neurons:
         assert len(r["cam"]) <= BOARD.cam_per_neuron
         assert len(r["sram"]) <= BOARD.usable_sram_per_neuron
-    for ring in compiled.placement["rings"]:   # W_sym is symmetric, so are its CAM counts
+    for ring in p.rings:   # W_sym is symmetric, so are its CAM counts
         for counts in (ring["kernel_quantization"]["exc_counts"], ring["kernel_quantization"]["inh_counts"]):
             assert counts[1:] == counts[1:][::-1]
 

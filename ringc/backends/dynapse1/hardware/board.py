@@ -12,7 +12,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ...errors import Problem, SpecError
+from ....errors import Problem, SpecError
 
 SYNAPSE_NAMES = ("GABA_B", "GABA_A", "NMDA", "AMPA")
 BIAS_NAMES = (
@@ -224,11 +224,11 @@ def is_board_file(selector: str | Path) -> bool:
 
 def load_board(name_or_path: str | Path = "dynapse1") -> Board:
     """A bundled board by name (`dynapse1`) or a user's YAML file; errors located as FILE:LINE:COL."""
-    from ...spec.loader import parse_model_text
+    from ....spec.loader import parse_model_text
 
     text_name = str(name_or_path)
     if is_board_file(text_name) or "/" in text_name:
-        from ...fileio import read_input_text
+        from ....fileio import read_input_text
 
         text, file = read_input_text(text_name, 4 * 2**20, "a board file", SpecError), text_name
     elif text_name in bundled_board_names():

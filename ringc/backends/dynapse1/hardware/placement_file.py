@@ -1,5 +1,5 @@
-"""placement.json: the schema (structure only; the DRC judges limits), reading
-it back with located errors, and writing it.
+"""placement.json: the schema (structure only; the DRC judges limits) and reading it
+back, with located errors, as a Placement (placement.py).
 
 Ranges are only the bit widths of the hardware fields; whether an id fits
 the board is a design rule (DRC101...), so a hand-edited file that breaks a
@@ -12,10 +12,9 @@ from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from ...errors import DataFileError, Problem, expected_message
-from ...fileio import write_text
+from ....errors import DataFileError, Problem, expected_message
 from .board import Board
-from .route import FORMAT, VERSION
+from .placement import FORMAT, VERSION, Placement
 
 Syn = Literal["AMPA", "NMDA", "GABA_A", "GABA_B"]
 Where = tuple[int, int, int]
@@ -136,7 +135,7 @@ class Connection(_S):
     count: int = Field(ge=1)
 
 
-class Placement(_S):
+class PlacementSchema(_S):
     format: Literal["ringc.dynapse1.placement"]
     version: Literal[1]
     spec: str = ""
@@ -154,8 +153,8 @@ def _path(loc) -> str:
     return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in loc).lstrip(".")
 
 
-def parse_placement(text: str, file: str = "<placement>") -> tuple[dict, Board]:
-    """Validate the structure; return the plain dict (what the DRC and the emulator read) and its board."""
+def parse_placement(text: str, file: str = "<placement>") -> Placement:
+    """Validate the structure; the Placement of the document and its board (the file's `target`)."""
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -164,7 +163,7 @@ def parse_placement(text: str, file: str = "<placement>") -> tuple[dict, Board]:
         raise DataFileError([Problem(file, 1, 1, "format", f"expected a {FORMAT!r} file "
                                      f"(got {data.get('format') if isinstance(data, dict) else type(data).__name__!r})")])
     try:
-        model = Placement.model_validate_json(text)
+        model = PlacementSchema.model_validate_json(text)
     except ValidationError as exc:
         problems = [Problem(file, None, None, _path(e["loc"]), expected_message(e["msg"])
                             + (f" (got {e['input']!r})" if not isinstance(e.get("input"), (dict, list)) else ""))
@@ -172,30 +171,14 @@ def parse_placement(text: str, file: str = "<placement>") -> tuple[dict, Board]:
         raise DataFileError(problems) from None
     if model.version != VERSION:
         raise DataFileError([Problem(file, None, None, "version", f"expected version {VERSION}")])
-    return data, model.target
+    return Placement(data, model.target)
 
 
 MAX_PLACEMENT_BYTES = 512 * 2**20
 
 
-def load_placement(path: str | Path) -> tuple[dict, Board]:
-    from ...fileio import read_input_text
+def load_placement(path: str | Path) -> Placement:
+    from ....fileio import read_input_text
 
     text = read_input_text(path, MAX_PLACEMENT_BYTES, "a placement file", DataFileError)
     return parse_placement(text, str(path))
-
-
-def placement_json(placement: dict) -> str:
-    """Compact per record (one neuron per line) so diffs and greps stay readable."""
-    parts = []
-    for key, value in placement.items():
-        if isinstance(value, list) and value:
-            body = ",\n".join("    " + json.dumps(item, separators=(",", ":")) for item in value)
-            parts.append(f'  {json.dumps(key)}: [\n{body}\n  ]')
-        else:
-            parts.append(f"  {json.dumps(key)}: {json.dumps(value, separators=(',', ':'))}")
-    return "{\n" + ",\n".join(parts) + "\n}\n"
-
-
-def write_placement(path: str | Path, placement: dict) -> Path:
-    return write_text(path, placement_json(placement))
