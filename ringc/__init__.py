@@ -39,7 +39,8 @@ def compile(spec_or_path, target: str | None = None, **options):  # noqa: A001  
     `.run(duration_s, velocity=None|float|array)`. Options override the spec's
     `targets.brian2` section (device=..., codegen=...).
     DYNAP-SE1 (its name, or a board .yaml path) returns a Compiled placement:
-    `.placement` (the placement.json dict), `.violations`, `.fits`."""
+    `.placement` (a Placement: `.document` is placement.json, `.neurons`, `.write(path)`...),
+    `.violations`, `.fits`."""
     spec, spec_path = _as_spec(spec_or_path)
     return compile_loaded(spec, spec_path, target, **options)
 
