@@ -54,9 +54,12 @@ def compile_loaded(spec, spec_path, target: str | None = None, **options):
 
 
 def decode(result):
-    """PVA angle trace of a RunResult (see ringc.analysis.pva)."""
+    """PVA angle trace of a RunResult (see ringc.analysis.pva); of a dict ring name -> RunResult
+    (Brian2Model.run_all), one trace per ring."""
     from .analysis.pva import decode_result
 
+    if isinstance(result, dict):
+        return {name: decode_result(r) for name, r in result.items()}
     return decode_result(result)
 
 

@@ -4,7 +4,7 @@ spec (lower.py), checked (verify.py), written as exact JSON (serialize.py)."""
 from .connection import Kernel, Recurrent
 from .inputs import Cue, Drive, VelocityInput, VelocityMap
 from .lower import lower
-from .network import IR, Ring
+from .network import IR, Ring, join
 from .population import Population
 from .products import Boundary, Limits, Product
 from .readout import Readout
@@ -12,4 +12,4 @@ from .serialize import from_json, to_json
 from .verify import verify
 
 __all__ = ["IR", "Ring", "Population", "Drive", "Cue", "VelocityInput", "VelocityMap", "Recurrent", "Readout",
-           "Boundary", "Kernel", "Limits", "Product", "lower", "verify", "to_json", "from_json"]
+           "Boundary", "Kernel", "Limits", "Product", "join", "lower", "verify", "to_json", "from_json"]

@@ -21,7 +21,8 @@ from .readout import Readout
 class Ring:
     """One joint's ring attractor. `boundary` is the spec's rule for a bounded joint (None:
     unbounded); `products` are the passes' additions, in the order they were added, at most
-    one of each type (`product(Kernel)` finds one)."""
+    one of each type (`product(Kernel)` finds one). `seed` seeds the ring's own draws (its
+    initial membranes); None: the IR's seed (a ring lowered alone)."""
 
     name: str
     population: Population
@@ -32,6 +33,7 @@ class Ring:
     readout: Readout
     boundary: Boundary | None = None
     products: tuple[Product, ...] = ()
+    seed: int | None = None
 
     def __post_init__(self):
         n = self.size
@@ -74,6 +76,10 @@ class Ring:
 
     def without(self, *kinds: type) -> "Ring":
         return replace(self, products=tuple(p for p in self.products if not isinstance(p, kinds)))
+
+    def renamed(self, name: str) -> "Ring":
+        """The same ring under another name (its velocity input's name follows)."""
+        return replace(self, name=name, recurrent=replace(self.recurrent, modulator=f"{name}.velocity"))
 
     @property
     def unstable(self) -> np.ndarray:
@@ -120,3 +126,16 @@ class IR:
     def map_rings(self, change: Callable[[Ring], Ring]) -> "IR":
         """A new IR with change(ring) for every ring (the form of most passes)."""
         return replace(self, rings=tuple(change(r) for r in self.rings))
+
+
+def join(irs: list[IR], name: str, ring_names: list[str] | None = None) -> IR:
+    """Several IRs' rings as one network (several joints, or B trials of one ring): each ring
+    keeps its own seed (its IR's, unless it had one), ring_names renames them (trials of one
+    spec share its name). The IRs must share dt; the network runs as long as the longest."""
+    if len({ir.dt_s for ir in irs}) > 1:
+        raise IRError(f"rings in one network need one time step, got {sorted({ir.dt_s for ir in irs})} s")
+    rings = [replace(ring, seed=ir.seed if ring.seed is None else ring.seed) for ir in irs for ring in ir.rings]
+    if ring_names is not None:
+        rings = [ring.renamed(new) for ring, new in zip(rings, ring_names, strict=True)]
+    return IR(name=name, dt_s=irs[0].dt_s, duration_s=max(ir.duration_s for ir in irs), seed=irs[0].seed,
+              rings=tuple(rings))

@@ -35,6 +35,8 @@ def ring_form(ring: Ring) -> tuple[list[dict], list[dict]]:
     pop = {"id": ring.name, "kind": "population", **_fields(ring.population, POPULATION_FIELDS)}
     if ring.boundary is not None:
         pop["boundary"] = ring.boundary.as_dict()
+    if ring.seed is not None:
+        pop["seed"] = ring.seed
     recurrent = {"source": ring.name, "target": ring.name, "kind": "recurrent",
                  **_fields(ring.recurrent, RECURRENT_FIELDS)}
     for product in ring.products:
@@ -108,6 +110,7 @@ def _ring(name: str, nodes: dict, edges: dict) -> Ring:
     node_order = {k: i for i, k in enumerate(pop)}
     edge_order = {k: i for i, k in enumerate(recurrent)}
     boundary = pop.pop("boundary", None)
+    seed = pop.pop("seed", None)
     products = []
     for kind in _product_types():
         if kind.keys() and all(k in pop for k in kind.on_node) and all(k in recurrent for k in kind.on_edge):
@@ -133,7 +136,7 @@ def _ring(name: str, nodes: dict, edges: dict) -> Ring:
         recurrent=Recurrent(**recurrent_fields),
         readout=Readout(**{k: readout[k] for k in ("method", "window_s", "step_s")}),
         boundary=None if boundary is None else Boundary(**boundary),
-        products=tuple(p for _, p in sorted(products, key=lambda x: x[0])))
+        products=tuple(p for _, p in sorted(products, key=lambda x: x[0])), seed=seed)
 
 
 def from_dict(data: dict) -> IR:

@@ -1,4 +1,5 @@
-"""IR -> the plain parameters and arrays that network_code.build_network takes."""
+"""IR -> the plain parameters and arrays that network_code.build_network takes: the network's
+clock and seed, one parameter dict per ring, and every ring's arrays concatenated."""
 from __future__ import annotations
 
 import numpy as np
@@ -8,35 +9,44 @@ from ...ir import IR, Kernel, Ring
 
 
 def single_ring(ir: IR) -> Ring:
+    """The IR's one ring, for what only makes sense per ring (a model's run(), the module's decoder)."""
     if len(ir.rings) != 1:
-        raise BackendError(f"the brian2 target builds one ring per network for now (got {len(ir.rings)}: "
-                           f"{ir.ring_names})")
+        raise BackendError(f"expected one ring, got {len(ir.rings)} ({', '.join(ir.ring_names)}); "
+                           "use run_all() / decode per ring")
     return ir.rings[0]
 
 
-def network_inputs(ir: IR) -> tuple[dict, dict]:
-    """(params, arrays) for build_network, read from a fully passed IR."""
-    ring = single_ring(ir)
+def ring_params(ring: Ring, network_seed: int) -> dict:
     pop, cue = ring.population, ring.cue
-    kernel = ring.require(Kernel, "the brian2 target")
-    params = {
-        "n": int(pop.size),
+    return {
+        "name": ring.name, "n": int(pop.size),
         "tau_m_s": pop.tau_m_s, "tau_syn_s": pop.tau_syn_s, "refractory_s": pop.refractory_s,
         "threshold": pop.threshold, "reset": pop.reset, "noise_sigma": pop.noise_sigma,
-        "initial_v": pop.initial_v, "spike_scale": ring.recurrent.spike_scale,
+        "initial_v": pop.initial_v, "seed": int(network_seed if ring.seed is None else ring.seed),
+        "spike_scale": ring.recurrent.spike_scale,
         "cue_start_s": cue.start_s, "cue_stop_s": cue.start_s + cue.duration_s,
-        "dt_s": ir.dt_s, "seed": int(ir.seed),
     }
+
+
+def network_inputs(ir: IR) -> tuple[dict, list[dict], dict]:
+    """(params, rings, arrays) for build_network, read from a fully passed IR."""
+    kernels = [ring.require(Kernel, "the brian2 target") for ring in ir.rings]
+    maps = [ring.velocity.precompensation for ring in ir.rings]
+
+    def cat(values) -> np.ndarray:
+        return np.concatenate([np.asarray(v, dtype=float).ravel() for v in values])
+
     arrays = {
-        "preferred_angle_rad": np.asarray(pop.preferred_angle_rad, dtype=float),
-        "drive": np.asarray(ring.drive.current, dtype=float),
-        "cue_current": np.asarray(cue.current, dtype=float),
-        "W_sym": np.asarray(kernel.W_sym, dtype=float),
-        "W_asym_pos": np.asarray(kernel.W_asym_pos, dtype=float),
-        "W_asym_neg": np.asarray(kernel.W_asym_neg, dtype=float),
+        "preferred_angle_rad": cat(r.population.preferred_angle_rad for r in ir.rings),
+        "drive": cat(r.drive.current for r in ir.rings),
+        "cue_current": cat(r.cue.current for r in ir.rings),
+        "w_sym": cat(k.W_sym for k in kernels),
+        "w_asym_pos": cat(k.W_asym_pos for k in kernels),
+        "w_asym_neg": cat(k.W_asym_neg for k in kernels),
     }
-    vmap = ring.velocity.precompensation
-    if vmap:
-        arrays["velocity_map_joint_rad_s"] = np.asarray(vmap.joint_rad_s, dtype=float)
-        arrays["velocity_map_input_rad_s"] = np.asarray(vmap.input_rad_s, dtype=float)
-    return params, arrays
+    if any(maps):
+        arrays["velocity_map_joint_rad_s"] = cat(m.joint_rad_s if m else () for m in maps)
+        arrays["velocity_map_input_rad_s"] = cat(m.input_rad_s if m else () for m in maps)
+        arrays["velocity_map_offsets"] = np.concatenate([[0], np.cumsum([len(m.joint_rad_s) if m else 0
+                                                                         for m in maps])]).astype(np.int64)
+    return {"dt_s": ir.dt_s, "seed": int(ir.seed)}, [ring_params(r, ir.seed) for r in ir.rings], arrays

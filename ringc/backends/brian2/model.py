@@ -63,18 +63,43 @@ def _refuse_truncated(reached_s: float, target_s: float) -> None:
         raise Interrupted("SIGINT", f"the simulation stopped at {reached_s:.3f} s of {target_s:.3f} s")
 
 
-class Brian2Model:
-    """A compiled ring. `run(duration_s, velocity=...)` simulates further and
-    returns all spikes so far; `network` and `handles` are the Brian2 objects."""
+def _columns(value, rings: list[str], samples: int | None) -> np.ndarray | None:
+    """A velocity given for the rings as [samples, rings]: None (keep), a number or a 1-D array
+    (every ring), a 2-D array (a column per ring) or a dict ring name -> number | 1-D array."""
+    if value is None:
+        return None
+    if isinstance(value, dict):
+        unknown = sorted(set(value) - set(rings))
+        if unknown:
+            raise BackendError(f"velocity for unknown rings {unknown}; the rings are {rings}")
+        columns = [value.get(name, 0.0) for name in rings]
+        length = samples or max((np.size(c) for c in columns if not np.isscalar(c)), default=1)
+        return np.stack([np.full(length, float(c)) if np.isscalar(c) else np.asarray(c, float) for c in columns],
+                        axis=1)
+    if np.isscalar(value):
+        return np.full((samples or 1, len(rings)), float(value))
+    values = np.asarray(value, float)
+    return np.repeat(values[:, None], len(rings), axis=1) if values.ndim == 1 else values
 
-    def __init__(self, ir: IR, velocity: Signal, device: str = "runtime", codegen: str = "numpy"):
+
+class Brian2Model:
+    """Compiled rings in one brian2.Network: one joint's ring, several joints, or B trials of
+    one ring. `run(duration_s, velocity=...)` simulates further and returns all spikes so far
+    (one ring); `run_all` returns one RunResult per ring; `network` and `handles` are the
+    Brian2 objects. `velocity` is a Signal for every ring, or a dict ring name -> Signal."""
+
+    def __init__(self, ir: IR, velocity, device: str = "runtime", codegen: str = "numpy"):
         import brian2 as b2
 
         self.ir = ir
-        self.ring = single_ring(ir)
-        self.params, self.arrays = network_inputs(ir)
+        self.rings = list(ir.rings)
+        self.params, self.ring_params, self.arrays = network_inputs(ir)
+        self.offsets = np.concatenate([[0], np.cumsum([r.size for r in self.rings])]).astype(int)
         self.device = device
-        self._velocity = velocity.values.copy()
+        signals = velocity if isinstance(velocity, dict) else {r.name: velocity for r in self.rings}
+        length = max(len(s.values) for s in signals.values())
+        self._velocity = _columns({name: _padded(s.values, length) for name, s in signals.items()},
+                                  ir.ring_names, length)
         self._b2 = b2
         self._ran = False
         self.handles = None
@@ -87,34 +112,47 @@ class Brian2Model:
             raise BackendError(f"unknown brian2 device {device!r}; expected runtime or cpp_standalone")
 
     @property
+    def ring(self):
+        """The one ring of a single-ring model."""
+        return single_ring(self.ir)
+
+    @property
     def network(self):
         return None if self.handles is None else self.handles.network
 
     def _build(self):
         from .network_code import build_network
 
-        return build_network(self.params, self.arrays, self._velocity, VELOCITY_STEP_S, name=self.ring.name)
+        return build_network(self.params, self.ring_params, self.arrays, self._velocity, VELOCITY_STEP_S,
+                             name=self.ir.name)
 
     def _now_s(self) -> float:
         return 0.0 if self.handles is None else float(self.handles.network.t / self._b2.second)
 
     def _set_velocity(self, velocity, now_s: float, duration_s: float) -> None:
         """Velocity from now on: None keeps the current signal; a number is constant; an array
-        is sampled every VELOCITY_STEP_S starting now."""
+        is sampled every VELOCITY_STEP_S starting now (see _columns for several rings)."""
         start = int(round(now_s / VELOCITY_STEP_S))
         stop = start + int(np.ceil(duration_s / VELOCITY_STEP_S - 1e-9))
-        if velocity is None:
+        samples = _columns(velocity, self.ir.ring_names, stop - start)
+        if samples is None:
             needed = stop - len(self._velocity)
             if needed > 0:
-                self._velocity = np.concatenate([self._velocity, np.full(needed, self._velocity[-1])])
+                self._velocity = np.concatenate([self._velocity, np.repeat(self._velocity[-1:], needed, axis=0)])
             return
-        samples = np.full(stop - start, float(velocity)) if np.isscalar(velocity) else np.asarray(velocity, float)
-        self._velocity = np.concatenate([self._velocity[:start], np.zeros(max(0, start - len(self._velocity))), samples])
+        gap = np.zeros((max(0, start - len(self._velocity)), len(self.rings)))
+        self._velocity = np.concatenate([self._velocity[:start], gap, samples])
 
     def run(self, duration_s: float, velocity=None, progress: bool = False) -> RunResult:
+        """Simulate duration_s more of a single-ring model; all its spikes so far."""
+        name = self.ring.name
+        return self.run_all(duration_s, velocity, progress)[name]
+
+    def run_all(self, duration_s: float, velocity=None, progress: bool = False) -> dict[str, RunResult]:
+        """Simulate duration_s more of every ring; per ring name, all its spikes so far."""
         from ... import cost
 
-        cost.check(cost.brian2_run(self.ring.size, duration_s, self.ir.dt_s))
+        cost.check(cost.brian2_run(int(self.offsets[-1]), duration_s, self.ir.dt_s))
         b2 = self._b2
         now = self._now_s()
         self._set_velocity(velocity, now, duration_s)
@@ -126,38 +164,48 @@ class Brian2Model:
         self.handles.network.run(duration_s * b2.second, report=report, report_period=1 * b2.second,
                                  namespace={})
         _refuse_truncated(float(self.handles.network.t / b2.second), target_s)
-        return self._result(self.handles)
+        return self._results(self.handles)
 
-    def _run_standalone(self, duration_s: float, report) -> RunResult:
+    def _run_standalone(self, duration_s: float, report) -> dict[str, RunResult]:
         b2 = self._b2
         if self._ran:
             raise BackendError("a cpp_standalone model runs once; compile again for another run")
-        build_dir = cache_root() / "brian2-standalone" / content_hash(self.params, self.arrays, self._velocity)
+        build_dir = cache_root() / "brian2-standalone" / content_hash(
+            {"network": self.params, "rings": self.ring_params}, self.arrays, self._velocity)
         b2.set_device("cpp_standalone", directory=str(build_dir), build_on_run=True)
         try:
             self.handles = self._build()
             self.handles.network.run(duration_s * b2.second, report="text" if report else None, namespace={})
-            result = self._result(self.handles)
+            results = self._results(self.handles)
         finally:
             b2.device.reinit()
             b2.device.activate()
             b2.set_device("runtime")
         self._ran = True
-        return result
+        return results
 
-    def _result(self, handles) -> RunResult:
+    def _results(self, handles) -> dict[str, RunResult]:
         b2 = self._b2
         duration = float(handles.network.t / b2.second)
-        readout = self.ring.readout
-        limits = self.ring.population.joint_limits_rad
-        return RunResult(
-            spike_times_s=np.asarray(handles.spikes.t / b2.second, dtype=float),
-            spike_indices=np.asarray(handles.spikes.i[:], dtype=int),
-            preferred_angle_rad=self.arrays["preferred_angle_rad"],
-            duration_s=duration,
-            joint_centre_rad=float(self.ring.population.joint_centre_rad),
-            velocity=Signal(VELOCITY_STEP_S, self._velocity[: int(round(duration / VELOCITY_STEP_S))].copy()),
-            pva_window_s=float(readout.window_s),
-            readout_step_s=float(readout.step_s),
-            joint_limits_rad=None if limits is None else (float(limits[0]), float(limits[1])),
-        )
+        times = np.asarray(handles.spikes.t / b2.second, dtype=float)
+        indices = np.asarray(handles.spikes.i[:], dtype=int)
+        samples = int(round(duration / VELOCITY_STEP_S))
+        out = {}
+        for r, ring in enumerate(self.rings):
+            lo, hi = self.offsets[r], self.offsets[r + 1]
+            mine = (indices >= lo) & (indices < hi)
+            limits = ring.population.joint_limits_rad
+            out[ring.name] = RunResult(
+                spike_times_s=times[mine], spike_indices=indices[mine] - lo,
+                preferred_angle_rad=self.arrays["preferred_angle_rad"][lo:hi],
+                duration_s=duration, joint_centre_rad=float(ring.population.joint_centre_rad),
+                velocity=Signal(VELOCITY_STEP_S, self._velocity[:samples, r].copy()),
+                pva_window_s=float(ring.readout.window_s), readout_step_s=float(ring.readout.step_s),
+                joint_limits_rad=None if limits is None else (float(limits[0]), float(limits[1])))
+        return out
+
+
+def _padded(values: np.ndarray, length: int) -> np.ndarray:
+    """values held at their last sample up to `length` samples."""
+    values = np.asarray(values, float)
+    return values if len(values) >= length else np.concatenate([values, np.full(length - len(values), values[-1])])

@@ -1,20 +1,22 @@
-"""Build a ring attractor as an explicit brian2.Network.
+"""Build one or several ring attractors as one explicit brian2.Network.
 
 This file depends only on brian2 and numpy: ringc runs it in memory, and
 `ringc compile --target brian2` copies it verbatim into the generated module,
 so both paths build the same network and give the same spikes.
 
-Model (threshold units, ring-models section 4.1):
+Model (threshold units, ring-models section 4.1), for neuron i of ring r:
     tau_m dV/dt = -V + drive_i + I_syn + I_cue(t) [+ sigma sqrt(2 tau_m) xi]
     tau_syn dI_syn/dt = -I_syn
     V >= threshold -> spike, V = reset, refractory for t_ref
-    on a spike of pre onto post:
-    I_syn += spike_scale * (W_sym + v+(t) W_asym_pos + v-(t) W_asym_neg)[post, pre]
-with v+ = max(v, 0), v- = min(v, 0) the joint velocity in rad/s and
+    on a spike of pre onto post (both in ring r: the connectivity is block-diagonal):
+    I_syn += spike_scale * (W_sym + v+_r(t) W_asym_pos + v-_r(t) W_asym_neg)[post, pre]
+with v+ = max(v, 0), v- = min(v, 0) ring r's joint velocity in rad/s and
 spike_scale = kappa / tau_syn / N. Brian2's i is presynaptic, j postsynaptic.
-With a velocity map (arrays velocity_map_joint_rad_s / velocity_map_input_rad_s,
-measured by `ringc calibrate`), v is replaced by the input interpolated at v
-(precompensate): the bump's speed-vs-input curve is inverted.
+Every ring has its own parameters (per-neuron constants), velocity and cue, so rings of
+several joints, or B trials of one ring, run as one network: a ring gives the same spikes
+alone or beside others (noise off). With a velocity map (measured by `ringc calibrate`),
+v is replaced by the input interpolated at v (precompensate): the bump's speed-vs-input
+curve is inverted.
 """
 import brian2 as b2
 import numpy as np
@@ -26,15 +28,31 @@ I_cue = cue_current*int(t >= cue_start)*int(t < cue_stop) : 1
 drive : 1 (constant)
 cue_current : 1 (constant)
 preferred_angle : 1 (constant)
+tau_m : second (constant)
+tau_syn : second (constant)
+refractory_time : second (constant)
+threshold_v : 1 (constant)
+reset_v : 1 (constant)
+noise_sigma : 1 (constant)
+cue_start : second (constant)
+cue_stop : second (constant)
+spike_scale : 1 (constant)
+ring : integer (constant)
 """
-NOISE_TERM = " + noise_sigma*sqrt(2/tau_m)*xi"  # left out when noise_sigma = 0: no random draws
+NOISE_TERM = " + noise_sigma*sqrt(2/tau_m)*xi"  # left out when every noise_sigma = 0: no random draws
 SYNAPSE_MODEL = """
 w_sym : 1 (constant)
 w_asym_pos : 1 (constant)
 w_asym_neg : 1 (constant)
 """
-# v+ and v- are two TimedArrays (split once in set_velocity, not per spike)
-ON_PRE = "I_syn_post += spike_scale*(w_sym + velocity_pos(t)*w_asym_pos + velocity_neg(t)*w_asym_neg)"
+# v+ and v- are two TimedArrays [time, ring] (split once in set_velocity, not per spike)
+ON_PRE = "I_syn_post += spike_scale_post*(w_sym + velocity_pos(t, ring_post)*w_asym_pos + velocity_neg(t, ring_post)*w_asym_neg)"
+PER_NEURON = {  # neuron variable: (ring parameter, unit)
+    "tau_m": ("tau_m_s", b2.second), "tau_syn": ("tau_syn_s", b2.second),
+    "refractory_time": ("refractory_s", b2.second), "threshold_v": ("threshold", 1), "reset_v": ("reset", 1),
+    "noise_sigma": ("noise_sigma", 1), "cue_start": ("cue_start_s", b2.second), "cue_stop": ("cue_stop_s", b2.second),
+    "spike_scale": ("spike_scale", 1),
+}
 
 
 def precompensate(velocity_rad_per_s, joint_rad_s=None, input_rad_s=None):
@@ -51,77 +69,126 @@ def precompensate(velocity_rad_per_s, joint_rad_s=None, input_rad_s=None):
     return out
 
 
-class RingHandles:
-    """What a user needs after building: the Network and the objects in it."""
+def ring_offsets(rings):
+    """Index of each ring's first neuron, and the total: [0, n_0, n_0 + n_1, ...]."""
+    return np.concatenate([[0], np.cumsum([int(r["n"]) for r in rings])]).astype(int)
 
-    def __init__(self, network, neurons, synapses, spikes, namespace, velocity_step_s, velocity_map=(None, None)):
-        self.velocity_map = velocity_map
+
+def block_synapses(rings):
+    """(pre, post) of every ring's all-to-all block (self-connections included), ring after ring,
+    post-major inside a block: the weights of ring r are W[post, pre] of that ring, flattened."""
+    offsets = ring_offsets(rings)
+    pre, post = [], []
+    for r, ring in enumerate(rings):
+        n = int(ring["n"])
+        p, q = np.divmod(np.arange(n * n), n)
+        post.append(p + offsets[r])
+        pre.append(q + offsets[r])
+    return np.concatenate(pre), np.concatenate(post)
+
+
+class RingHandles:
+    """What a user needs after building: the Network and the objects in it. Ring r's neurons
+    are neurons[offsets[r]:offsets[r + 1]] (ring_names[r])."""
+
+    def __init__(self, network, neurons, synapses, spikes, namespace, velocity_step_s, rings, velocity_maps):
         self.network = network
         self.neurons = neurons
         self.synapses = synapses
         self.spikes = spikes
         self.namespace = namespace
         self.velocity_step_s = velocity_step_s
+        self.ring_names = [r["name"] for r in rings]
+        self.offsets = ring_offsets(rings)
+        self.velocity_maps = velocity_maps
 
     def set_velocity(self, velocity_rad_per_s, step_s=None):
         """Replace the joint velocity input (rad/s, sample k holds over [k*step, (k+1)*step) of
-        absolute network time; the last sample holds afterwards). Takes effect at the next run()."""
+        absolute network time; the last sample holds afterwards). A 1-D array drives every ring;
+        a 2-D array [samples, rings] one column per ring. Takes effect at the next run()."""
         step_s = self.velocity_step_s if step_s is None else step_s
         values = np.asarray(velocity_rad_per_s, dtype=float)
-        if values.ndim != 1 or values.size == 0:
-            raise ValueError("velocity must be a non-empty 1-D array of rad/s samples")
-        values = precompensate(values, *self.velocity_map)
+        rings = len(self.ring_names)
+        if values.ndim == 1:
+            values = np.repeat(values[:, None], rings, axis=1)
+        if values.ndim != 2 or values.shape[0] == 0 or values.shape[1] != rings:
+            raise ValueError(f"velocity must be a non-empty array of rad/s samples, 1-D or [samples, {rings}]")
+        values = np.stack([precompensate(values[:, r], *self.velocity_maps[r]) for r in range(rings)], axis=1)
         self.namespace["velocity_pos"] = b2.TimedArray(np.maximum(values, 0.0), dt=step_s * b2.second)
         self.namespace["velocity_neg"] = b2.TimedArray(np.minimum(values, 0.0), dt=step_s * b2.second)
         self.velocity_step_s = step_s
 
+    def ring_spikes(self, r):
+        """(times in s, indices within ring r) of ring r's spikes so far."""
+        t = np.asarray(self.spikes.t / b2.second)
+        i = np.asarray(self.spikes.i[:])
+        mine = (i >= self.offsets[r]) & (i < self.offsets[r + 1])
+        return t[mine], i[mine] - self.offsets[r]
 
-def build_network(params, arrays, velocity_rad_per_s, velocity_step_s, name="ring"):
-    """Return RingHandles for one ring.
 
-    params: n, tau_m_s, tau_syn_s, refractory_s, threshold, reset, noise_sigma,
-            initial_v ('reset' | 'uniform'), spike_scale, cue_start_s, cue_stop_s, dt_s, seed
-    arrays: preferred_angle_rad, drive, cue_current [n]; W_sym, W_asym_pos, W_asym_neg [post, pre];
-            optional velocity_map_joint_rad_s, velocity_map_input_rad_s (precompensate)
+def velocity_maps(rings, arrays):
+    """Per ring, its (joint_rad_s, input_rad_s) velocity map or (None, None)."""
+    edges = arrays.get("velocity_map_offsets")
+    if edges is None:
+        return [(None, None)] * len(rings)
+    joint, given = arrays["velocity_map_joint_rad_s"], arrays["velocity_map_input_rad_s"]
+    return [(joint[edges[r]:edges[r + 1]], given[edges[r]:edges[r + 1]]) if edges[r + 1] > edges[r] else (None, None)
+            for r in range(len(rings))]
+
+
+def initial_membranes(rings):
+    """Per ring: all at reset, or uniform in [reset, threshold) from the ring's own seed."""
+    out = []
+    for ring in rings:
+        n = int(ring["n"])
+        if ring["initial_v"] == "uniform":
+            rng = np.random.default_rng(int(ring["seed"]))
+            out.append(ring["reset"] + (ring["threshold"] - ring["reset"]) * rng.random(n))
+        else:
+            out.append(np.full(n, float(ring["reset"])))
+    return np.concatenate(out)
+
+
+def build_network(params, rings, arrays, velocity_rad_per_s, velocity_step_s, name="ring"):
+    """Return RingHandles for the rings, in one Network.
+
+    params: dt_s, seed (the network's random draws: noise)
+    rings: per ring: name, n, tau_m_s, tau_syn_s, refractory_s, threshold, reset, noise_sigma,
+           initial_v ('reset' | 'uniform'), seed (its initial membranes), spike_scale, cue_start_s, cue_stop_s
+    arrays: preferred_angle_rad, drive, cue_current [all neurons, ring after ring];
+            w_sym, w_asym_pos, w_asym_neg [every ring's W[post, pre] flattened, ring after ring];
+            optional velocity_map_joint_rad_s, velocity_map_input_rad_s, velocity_map_offsets (precompensate)
     """
-    n = int(params["n"])
-    namespace = {
-        "tau_m": params["tau_m_s"] * b2.second,
-        "tau_syn": params["tau_syn_s"] * b2.second,
-        "noise_sigma": float(params["noise_sigma"]),
-        "cue_start": params["cue_start_s"] * b2.second,
-        "cue_stop": params["cue_stop_s"] * b2.second,
-        "spike_scale": float(params["spike_scale"]),
-        "threshold_v": float(params["threshold"]),
-        "reset_v": float(params["reset"]),
-    }
+    offsets = ring_offsets(rings)
+    n = int(offsets[-1])
     clock = b2.Clock(dt=params["dt_s"] * b2.second, name=f"{name}_clock")
-    equations = NEURON_EQUATIONS.format(noise=NOISE_TERM if params["noise_sigma"] > 0 else "")
+    noisy = any(float(r["noise_sigma"]) > 0 for r in rings)
+    equations = NEURON_EQUATIONS.format(noise=NOISE_TERM if noisy else "")
+    namespace = {}
     neurons = b2.NeuronGroup(n, equations, threshold="v >= threshold_v", reset="v = reset_v",
-                             refractory=params["refractory_s"] * b2.second, method="euler",
-                             namespace=namespace, clock=clock, name=f"{name}_neurons")
+                             refractory="refractory_time", method="euler", namespace=namespace, clock=clock,
+                             name=f"{name}_neurons")
+    sizes = np.diff(offsets)
+    for variable, (key, unit) in PER_NEURON.items():
+        setattr(neurons, variable, np.repeat([float(r[key]) for r in rings], sizes) * unit)
+    neurons.ring = np.repeat(np.arange(len(rings)), sizes)
     neurons.drive = arrays["drive"]
     neurons.cue_current = arrays["cue_current"]
     neurons.preferred_angle = arrays["preferred_angle_rad"]
-    rng = np.random.default_rng(int(params["seed"]))
-    if params["initial_v"] == "uniform":
-        neurons.v = params["reset"] + (params["threshold"] - params["reset"]) * rng.random(n)
-    else:
-        neurons.v = params["reset"]
+    neurons.v = initial_membranes(rings)
     synapses = b2.Synapses(neurons, neurons, SYNAPSE_MODEL, on_pre=ON_PRE, namespace=namespace,
                            clock=clock, name=f"{name}_synapses")
-    # all-to-all, self-connections included (W_sym[i, i] = g_inh + g_cos); explicit index
-    # arrays fix the synapse order, so weights can be set without reading i, j back
-    # (cpp_standalone cannot read them before the run)
-    post, pre = np.divmod(np.arange(n * n), n)
+    # explicit index arrays fix the synapse order, so weights can be set without reading i, j
+    # back (cpp_standalone cannot read them before the run)
+    pre, post = block_synapses(rings)
     synapses.connect(i=pre, j=post)
-    synapses.w_sym = np.asarray(arrays["W_sym"])[post, pre]
-    synapses.w_asym_pos = np.asarray(arrays["W_asym_pos"])[post, pre]
-    synapses.w_asym_neg = np.asarray(arrays["W_asym_neg"])[post, pre]
+    synapses.w_sym = np.asarray(arrays["w_sym"])
+    synapses.w_asym_pos = np.asarray(arrays["w_asym_pos"])
+    synapses.w_asym_neg = np.asarray(arrays["w_asym_neg"])
     spikes = b2.SpikeMonitor(neurons, name=f"{name}_spikes")
     network = b2.Network(neurons, synapses, spikes, name=f"{name}_network")
-    velocity_map = (arrays.get("velocity_map_joint_rad_s"), arrays.get("velocity_map_input_rad_s"))
-    handles = RingHandles(network, neurons, synapses, spikes, namespace, velocity_step_s, velocity_map)
+    handles = RingHandles(network, neurons, synapses, spikes, namespace, velocity_step_s, rings,
+                          velocity_maps(rings, arrays))
     handles.set_velocity(velocity_rad_per_s, velocity_step_s)
     b2.seed(int(params["seed"]))
     return handles
