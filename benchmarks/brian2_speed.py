@@ -1,7 +1,9 @@
 """Simulated seconds per wall second for N = 120: ringc's network vs a plain
-hand-written Brian2 script of the same model, on each device, in one run.
+hand-written Brian2 script of the same model, on each device, in one run; and the
+per-trial throughput of ringc running B trials as one network (`batchB`) against the
+plain script run trial by trial.
 
-    python benchmarks/brian2_speed.py [--duration 5] [--devices numpy,cython,cpp_standalone]
+    python benchmarks/brian2_speed.py [--duration 5] [--devices numpy,cython,cpp_standalone] [--batch 40]
 
 Every measurement runs in a fresh subprocess (Brian2 devices are global state).
 "build" is code generation + compilation (for runtime: the first 10 ms run),
@@ -45,24 +47,34 @@ def plain_network(b2):
     return b2.Network(neurons, syn, spikes), spikes
 
 
-def ringc_network(b2):
+def ringc_network(b2, trials: int = 1):
+    """ringc's network of `trials` copies of the ring (trials > 1: a batch, one network)."""
     import numpy as np
 
     from ringc import build_ir
     from ringc.backends.brian2.inputs import network_inputs
     from ringc.backends.brian2.network_code import build_network
+    from ringc.ir import join
     from ringc.spec import load_spec
 
-    params, arrays = network_inputs(build_ir(load_spec(SPEC)))
-    handles = build_network(params, arrays, np.ones(10_000), 1e-3)
+    ir = build_ir(load_spec(SPEC))
+    if trials > 1:
+        ir = join([ir] * trials, "batch", ring_names=[f"trial{i}" for i in range(trials)])
+    params, rings, arrays = network_inputs(ir)
+    handles = build_network(params, rings, arrays, np.ones(10_000), 1e-3)
     return handles.network, handles.spikes
 
 
 def worker(impl: str, device: str, duration_s: float) -> dict:
+    import functools
+
     import brian2 as b2
 
     b2.defaultclock.dt = 0.1 * b2.ms
-    build_network = ringc_network if impl == "ringc" else plain_network
+    if impl.startswith("batch"):
+        build_network = functools.partial(ringc_network, trials=int(impl[5:]))
+    else:
+        build_network = ringc_network if impl == "ringc" else plain_network
     if device == "cpp_standalone":
         build_dir = ROOT / ".build" / "bench-standalone" / impl
         b2.set_device("cpp_standalone", directory=str(build_dir), build_on_run=False)
@@ -97,6 +109,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=5.0, help="simulated seconds per measurement")
     parser.add_argument("--devices", default="numpy,cython,cpp_standalone")
+    parser.add_argument("--batch", type=int, default=40, help="trials in the batched case (one network)")
     parser.add_argument("--worker", nargs=3, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
@@ -105,12 +118,18 @@ def main() -> None:
         return
     print(f"N = 120, dt = 0.1 ms, {args.duration:g} s simulated per run, v = 1 rad/s")
     print(f"{'device':<16}{'impl':<8}{'build s':>9}{'run s':>9}{'sim s/wall s':>14}{'ratio ringc/plain':>19}")
+    batch = f"batch{args.batch}"
     for device in args.devices.split(","):
-        rows = {impl: measure(impl, device, args.duration) for impl in ("plain", "ringc")}
+        rows = {impl: measure(impl, device, args.duration) for impl in ("plain", "ringc", batch)}
         for impl, row in rows.items():
             speed = args.duration / row["run_s"]
             ratio = (rows["plain"]["run_s"] / rows["ringc"]["run_s"]) if impl == "ringc" else 1.0
-            print(f"{device:<16}{impl:<8}{row['build_s']:>9.2f}{row['run_s']:>9.2f}{speed:>14.2f}{ratio:>19.2f}")
+            if impl == batch:
+                ratio = None
+            print(f"{device:<16}{impl:<8}{row['build_s']:>9.2f}{row['run_s']:>9.2f}{speed:>14.2f}"
+                  + (f"{ratio:>19.2f}" if ratio is not None else f"{'':>19}"))
+        per_trial = (args.batch * args.duration / rows[batch]["run_s"]) / (args.duration / rows["plain"]["run_s"])
+        print(f"{device:<16}per-trial throughput, ringc batch of {args.batch} / plain trial by trial: {per_trial:.1f}x")
 
 
 if __name__ == "__main__":

@@ -4,7 +4,8 @@
    90 deg must survive 1.5 s within 10 deg of the cue; among those, the pair
    whose bump peak rate is nearest 100 Hz (the paper's best rate) wins, the
    narrower bump breaking ties.
-2. Gradient-based refinement of g_sin (secant steps on f(g) = gain(g) - 1):
+2. Gradient-based refinement of g_sin (secant steps on f(g) = gain(g) - 1, the first two
+   points measured in one network):
    the gain is the least-squares factor from joint velocity to bump angular
    velocity (through the origin, so gain 1 minimises sum((speed - v)^2)),
    measured at velocities spanning the range the trajectories use; the bump
@@ -37,14 +38,22 @@ def _with(spec, **kernel):
                                    "cue": spec.cue.model_copy(update={"angle": math.radians(CUE_DEG)})})
 
 
-def _run(spec, duration_s: float, velocity: float = 0.0):
-    from .. import compile as ringc_compile
+def _runs(runs: list[tuple[object, float]], duration_s: float) -> list[tuple[object, object, float]]:
+    """(result, PVA trace, settle) of each (spec, constant velocity) run: the cue, then duration_s
+    at the velocity. All runs are rings of one Brian2 network (the specs share cue timing and
+    time step), so a calibration costs a few network runs, not one per point."""
+    from .. import build_ir
+    from ..backends.brian2.model import Brian2Model
+    from ..ir import join
+    from ..trajectories.signals import velocity_signal
 
-    model = ringc_compile(spec)
-    settle = spec.cue.start + spec.cue.duration
-    model.run(settle)
-    result = model.run(duration_s, velocity=velocity)
-    return result, decode_result(result), settle
+    settle = runs[0][0].cue.start + runs[0][0].cue.duration
+    names = [f"run{i}" for i in range(len(runs))]
+    model = Brian2Model(join([build_ir(spec) for spec, _ in runs], "calibration", ring_names=names),
+                        {name: velocity_signal(spec) for name, (spec, _) in zip(names, runs)})
+    model.run_all(settle)
+    results = model.run_all(duration_s, velocity={name: float(v) for name, (_, v) in zip(names, runs)})
+    return [(results[name], decode_result(results[name]), settle) for name in names]
 
 
 @dataclass(frozen=True)
@@ -57,8 +66,9 @@ class GridPoint:
     drift_deg: float
 
 
-def bump_quality(spec, duration_s: float = 1.5) -> GridPoint:
-    result, trace, settle = _run(spec, duration_s)
+def bump_quality(spec, run) -> GridPoint:
+    """Is the bump of `run` (cued at CUE_DEG, then held at v = 0) stable, and how does it look."""
+    result, trace, settle = run
     after = trace.time_s > settle + 0.2
     keep = np.isfinite(trace.angle_rad) & after
     final = trace.angle_rad[keep]
@@ -72,11 +82,11 @@ def bump_quality(spec, duration_s: float = 1.5) -> GridPoint:
 
 
 def grid_search(spec, factors=(0.8, 1.0, 1.2), progress=None) -> tuple[GridPoint, list[GridPoint]]:
-    points = []
-    for fi, fc in itertools.product(factors, factors):
-        points.append(bump_quality(_with(spec, g_inh=spec.kernel.g_inh * fi, g_cos=spec.kernel.g_cos * fc)))
-        if progress:
-            progress()
+    specs = [_with(spec, g_inh=spec.kernel.g_inh * fi, g_cos=spec.kernel.g_cos * fc)
+             for fi, fc in itertools.product(factors, factors)]
+    points = [bump_quality(s, run) for s, run in zip(specs, _runs([(s, 0.0) for s in specs], 1.5))]
+    if progress:
+        progress(len(points))
     stable = [p for p in points if p.stable] or points
     # peak rates within the same 10 Hz of 100 Hz tie; then the point nearest the spec's gains wins
     best = min(stable, key=lambda p: (round(abs(p.peak_rate_hz - 100.0) / 10.0),
@@ -84,35 +94,45 @@ def grid_search(spec, factors=(0.8, 1.0, 1.2), progress=None) -> tuple[GridPoint
     return best, points
 
 
+def velocity_gains(specs, velocities_rad_s, duration_s: float = 3.0) -> list[tuple[float, float, list[float]]]:
+    """Per spec, (gain, intercept rad/s of a line fit, bump speeds): every spec at every velocity
+    in one network. The gain is the least-squares factor through the origin, sum(speed v) /
+    sum(v^2): gain 1 minimises sum((speed - v)^2), i.e. the bump moves at the joint velocity
+    over the sampled range, dead zone near 0 included."""
+    v = np.asarray(velocities_rad_s, float)
+    runs = _runs([(spec, x) for spec in specs for x in v], duration_s)
+    speeds = np.reshape([bump_velocity(trace.time_s, trace.angle_rad, settle + 0.3, settle + duration_s).slope
+                         for _, trace, settle in runs], (len(specs), len(v)))
+    return [(float((s * v).sum() / (v * v).sum()), line_fit(v, s).intercept, list(s)) for s in speeds]
+
+
 def velocity_gain(spec, velocities_rad_s, duration_s: float = 3.0) -> tuple[float, float, list[float]]:
-    """(gain, intercept rad/s of a line fit, bump speeds). The gain is the least-squares factor
-    through the origin, sum(speed v) / sum(v^2): gain 1 minimises sum((speed - v)^2), i.e. the
-    bump moves at the joint velocity over the sampled range, dead zone near 0 included."""
-    speeds = []
-    for v in velocities_rad_s:
-        _, trace, settle = _run(spec, duration_s, velocity=v)
-        speeds.append(bump_velocity(trace.time_s, trace.angle_rad, settle + 0.3, settle + duration_s).slope)
-    v, s = np.asarray(velocities_rad_s, float), np.asarray(speeds)
-    fit = line_fit(v, s)
-    return float((s * v).sum() / (v * v).sum()), fit.intercept, speeds
+    return velocity_gains([spec], velocities_rad_s, duration_s)[0]
+
+
+PROBE_FACTOR = 0.85
+"""The first secant step's second point, g_sin x 0.85, is measured beside the spec's own g_sin
+(one network): uncalibrated rings run 5-15% fast (ring-models 4.1), so it usually brackets 1."""
 
 
 def refine_g_sin(spec, velocities_rad_s, tolerance: float = 0.02, max_steps: int = 4, progress=None) -> dict:
-    """Secant iterations on gain(g_sin) = 1, starting from the spec's g_sin. The gain measured
-    on a 120-neuron lattice scatters by a few percent, hence the 2% tolerance; the best step wins."""
-    history = []
+    """Secant iterations on gain(g_sin) = 1: the spec's g_sin and g_sin x PROBE_FACTOR measured
+    together, then one secant step per network run. The gain measured on a 120-neuron lattice
+    scatters by a few percent, hence the 2% tolerance; the best point wins."""
     g0 = spec.kernel.g_sin
-    gain0, b0, _ = velocity_gain(_with(spec, g_sin=g0), velocities_rad_s)
-    history.append({"g_sin": g0, "gain": gain0, "intercept_rad_s": b0})
-    g1 = g0 / gain0 if gain0 > 0 else g0 * 2
-    for _ in range(max_steps):
+    g1 = g0 * PROBE_FACTOR
+    (gain0, b0, _), (gain1, b1, _) = velocity_gains([_with(spec, g_sin=g0), _with(spec, g_sin=g1)], velocities_rad_s)
+    history = [{"g_sin": g0, "gain": gain0, "intercept_rad_s": b0}, {"g_sin": g1, "gain": gain1, "intercept_rad_s": b1}]
+    if progress:
+        progress(2)
+    for _ in range(max_steps - 1):
+        if min(abs(h["gain"] - 1.0) for h in history) <= tolerance or gain1 == gain0:
+            break
+        g0, gain0, g1 = g1, gain1, g1 - (gain1 - 1.0) * (g1 - g0) / (gain1 - gain0)
         gain1, b1, _ = velocity_gain(_with(spec, g_sin=g1), velocities_rad_s)
         history.append({"g_sin": g1, "gain": gain1, "intercept_rad_s": b1})
         if progress:
             progress()
-        if abs(gain1 - 1.0) <= tolerance or gain1 == gain0:
-            break
-        g0, gain0, g1 = g1, gain1, g1 - (gain1 - 1.0) * (g1 - g0) / (gain1 - gain0)
     best = min(history, key=lambda h: abs(h["gain"] - 1.0))
     return {"start": history[0], "best": best, "steps": history}
 
@@ -127,17 +147,14 @@ def transfer_curve(spec, inputs_rad_s=MAP_INPUTS_RAD_S, duration_s: float = 4.0,
     cues at CUE_DEG + offset x (one neuron's spacing), so the lattice phase averages out."""
     plain = spec.model_copy(update={"kernel": spec.kernel.model_copy(update={"velocity_map": None})})
     spacing_deg = 360.0 / spec.ring.neurons
-    per_cue = []
-    for offset in cue_offsets:
-        cue = plain.cue.model_copy(update={"angle": math.radians(CUE_DEG + offset * spacing_deg)})
-        shifted = plain.model_copy(update={"cue": cue})
-        speeds = []
-        for v in inputs_rad_s:
-            result, trace, settle = _run(shifted, duration_s, velocity=v)
-            speeds.append(bump_velocity(trace.time_s, trace.angle_rad, settle + 0.5, settle + duration_s).slope)
-            if progress:
-                progress()
-        per_cue.append(speeds)
+    runs = [(plain.model_copy(update={"cue": plain.cue.model_copy(
+                update={"angle": math.radians(CUE_DEG + offset * spacing_deg)})}), v)
+            for offset in cue_offsets for v in inputs_rad_s]
+    speeds = [bump_velocity(trace.time_s, trace.angle_rad, settle + 0.5, settle + duration_s).slope
+              for _, trace, settle in _runs(runs, duration_s)]
+    if progress:
+        progress(len(runs))
+    per_cue = np.reshape(speeds, (len(cue_offsets), len(inputs_rad_s)))
     return [float(x) for x in np.mean(per_cue, axis=0)]
 
 

@@ -50,20 +50,50 @@ class Trial:
     use_instantaneous_velocity: bool = False
 
 
-def run_trial(trial: Trial) -> dict:
-    """One Brian2 run on one trajectory: errors overall, per 1 s window and per motion phase."""
-    from .. import compile as ringc_compile
-    from ..analysis.metrics import angular_error, bump_health, bump_profile_hz
-    from ..analysis.pva import decode_result
+def trial_spec(trial: Trial) -> Spec:
+    """The trial's spec: cued at the trajectory's first angle."""
+    cue_angle = float(trial.trajectory.angle_rad[0])
+    return trial.spec.model_copy(update={"cue": trial.spec.cue.model_copy(update={"angle": cue_angle})})
+
+
+def trial_velocity(trial: Trial):
     from ..trajectories.signals import hold_on_grid
 
     traj = trial.trajectory
-    cue_angle = float(traj.angle_rad[0])
-    spec = trial.spec.model_copy(update={"cue": trial.spec.cue.model_copy(update={"angle": cue_angle})})
     velocity = np.gradient(traj.angle_rad, traj.time_s) if trial.use_instantaneous_velocity else traj.command_rad_s
-    signal = hold_on_grid(traj.time_s, velocity, traj.duration_s)
-    model = ringc_compile(spec)
-    result = model.run(traj.duration_s, velocity=signal.values)
+    return hold_on_grid(traj.time_s, velocity, traj.duration_s)
+
+
+def run_trial(trial: Trial) -> dict:
+    """One Brian2 run on one trajectory (one network per trial; run_batch is the fast form)."""
+    from .. import compile as ringc_compile
+
+    spec = trial_spec(trial)
+    result = ringc_compile(spec).run(trial.trajectory.duration_s, velocity=trial_velocity(trial).values)
+    return trial_result(trial, spec, result)
+
+
+def run_batch(trials: list[Trial]) -> list[dict]:
+    """Trials as rings of one Brian2 network (same time step and duration): per trial, the
+    same result as run_trial (noise off: the same spikes; see tests/experiments)."""
+    from .. import build_ir
+    from ..backends.brian2.model import Brian2Model
+    from ..ir import join
+
+    specs = [trial_spec(t) for t in trials]
+    names = [f"trial{i}" for i in range(len(trials))]
+    ir = join([build_ir(spec) for spec in specs], "batch", ring_names=names)
+    model = Brian2Model(ir, {name: trial_velocity(t) for name, t in zip(names, trials)})
+    results = model.run_all(max(t.trajectory.duration_s for t in trials))
+    return [trial_result(t, spec, results[name]) for t, spec, name in zip(trials, specs, names)]
+
+
+def trial_result(trial: Trial, spec: Spec, result) -> dict:
+    """Errors of one trial's run: overall, per 1 s window and per motion phase."""
+    from ..analysis.metrics import angular_error, bump_health, bump_profile_hz
+    from ..analysis.pva import decode_result
+
+    traj = trial.trajectory
     trace = decode_result(result)
     settle = spec.cue.start + spec.cue.duration
     keep = (trace.time_s >= settle) & np.isfinite(trace.angle_rad)
@@ -85,6 +115,24 @@ def run_trial(trial: Trial) -> dict:
         "peak_rate_hz": bump_health(rates).peak_rate_hz,
         "_trace": (trace.time_s, trace.angle_rad), "_truth": (traj.time_s, traj.angle_rad),
     }
+
+
+MAX_BATCH_SYNAPSES = 4_000_000
+"""Rings per network are capped so one batch stays near 1 GB (every synapse holds three weights)."""
+
+
+def batches(trials: list[Trial], workers: int) -> list[list[int]]:
+    """Trial indices grouped into networks: same time step and duration in one network, the
+    groups split so each worker gets a share, none above MAX_BATCH_SYNAPSES."""
+    groups: dict[tuple, list[int]] = {}
+    for i, t in enumerate(trials):
+        groups.setdefault((t.spec.simulation.dt, t.trajectory.duration_s), []).append(i)
+    out = []
+    for members in groups.values():
+        synapses = sum(trials[i].spec.ring.neurons ** 2 for i in members)
+        parts = max(min(workers, len(members)), math.ceil(synapses / MAX_BATCH_SYNAPSES))
+        out += [list(chunk) for chunk in np.array_split(members, parts) if len(chunk)]
+    return out
 
 
 def pool_map(func, items: list, workers: int | None = None):
@@ -114,20 +162,23 @@ def trials_cost(trials: list[Trial], workers: int | None = None, label: str = ""
 
 
 def run_trials(trials: list[Trial], workers: int | None = None, label: str = "", progress: bool = True) -> list[dict]:
-    """Trials in parallel; progress on stderr."""
+    """Trials batched into a few Brian2 networks (batches()), the networks in parallel; results
+    in trial order; progress on stderr."""
     from .. import cost
 
     cost.check(trials_cost(trials, workers, label))
     from ..progress import Progress
 
-    out = []
-    results = pool_map(run_trial, trials, workers)
+    groups = batches(trials, workers or os.cpu_count() or 1)
+    out: list[dict | None] = [None] * len(trials)
+    results = pool_map(run_batch, [[trials[i] for i in g] for g in groups], workers)
     shown = Progress(f"{label} trials".strip(), total=len(trials)) if progress else None
     try:
-        for result in results:
-            out.append(result)
+        for group, batch in zip(groups, results):
+            for i, result in zip(group, batch):
+                out[i] = result
             if shown:
-                shown()
+                shown(len(group))
     finally:
         results.close()
         if shown:

@@ -124,3 +124,18 @@ def test_results_json_is_strict_json(neck_short, tmp_path):
 
     data = json.loads(path.read_text(), parse_constant=refuse)
     assert data["regimes"]["limited"]["phase_mae_deg"]["bounded"]["limit"]["mean"] is None
+
+
+def test_batched_trials_equal_the_one_by_one_runs(neck_spec):
+    """run_trials puts trials in one network per worker; each trial's result is the one of
+    its own network (noise off: the same spikes, so the same numbers)."""
+    from ringc.experiments.study import Trial, batches, run_batch, run_trial, unbounded
+
+    trajs = [numpy_neck("wide", 2.0, seed) for seed in (5, 6)]
+    trials = [Trial(neck_spec, trajs[0]), Trial(unbounded(neck_spec), trajs[1]), Trial(neck_spec, trajs[1])]
+    batched = run_batch(trials)
+    for trial, together in zip(trials, batched):
+        alone = run_trial(trial)
+        assert together["mae_deg"] == alone["mae_deg"] and together["window_mae_deg"] == alone["window_mae_deg"]
+        assert np.array_equal(together["_trace"][1], alone["_trace"][1], equal_nan=True)
+    assert batches(trials, workers=2) == [[0, 1], [2]]

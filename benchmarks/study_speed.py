@@ -1,0 +1,86 @@
+"""Batched trials vs one network per trial, in one run: the neck experiment and `ringc calibrate`.
+
+    python benchmarks/study_speed.py [--trials 20] [--duration 12] [--workers 2] [--skip-calibrate]
+
+neck: the paper's neck experiment (limited and wide, bounded and unbounded rings, MuJoCo
+trajectories when installed), once as ringc runs it (trials batched into one Brian2 network
+per worker) and once one network per trial over the same worker pool. Prints the wall times,
+their ratio and the largest difference of any trial's MAE (0 when noise is off: the same spikes).
+calibrate: `calibrate_spec` on the neck spec (grid, g_sin refinement, transfer curve), batched
+vs each point in its own network."""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+GOALS_S = {"neck": 45.0, "calibrate": 15.0}     # issue 12, full form, 2 cores
+
+
+def neck_trials(trials: int, duration_s: float):
+    from ringc.experiments.study import NECK_SPEC, Trial, bundled_spec, unbounded
+    from ringc.trajectories.neck import neck_trajectory
+
+    spec = bundled_spec(NECK_SPEC)
+    out = []
+    for regime in ("limited", "wide"):
+        trajs = [neck_trajectory(regime, duration_s, seed) for seed in range(trials)]
+        out += [Trial(s, t) for t in trajs for s in (spec, unbounded(spec))]
+    return out
+
+
+def time_neck(trials: int, duration_s: float, workers: int) -> tuple[float, float, float]:
+    from ringc.experiments.study import pool_map, run_trial, run_trials
+
+    jobs = neck_trials(trials, duration_s)
+    start = time.perf_counter()
+    batched = run_trials(jobs, workers, "neck", progress=False)
+    batched_s = time.perf_counter() - start
+    start = time.perf_counter()
+    single = list(pool_map(run_trial, jobs, workers))
+    single_s = time.perf_counter() - start
+    diff = max(abs(a["mae_deg"] - b["mae_deg"]) for a, b in zip(batched, single))
+    return batched_s, single_s, diff
+
+
+def time_calibrate() -> tuple[float, float, float]:
+    from ringc.experiments import calibration
+    from ringc.spec import load_spec
+
+    spec = load_spec(ROOT / "specs" / "icub_neck_yaw.yaml")
+    batched_runs = calibration._runs
+    start = time.perf_counter()
+    batched, _ = calibration.calibrate_spec(spec, transfer=True)
+    batched_s = time.perf_counter() - start
+    calibration._runs = lambda runs, duration_s: [x for r in runs for x in batched_runs([r], duration_s)]
+    try:
+        start = time.perf_counter()
+        single, _ = calibration.calibrate_spec(spec, transfer=True)
+        single_s = time.perf_counter() - start
+    finally:
+        calibration._runs = batched_runs
+    return batched_s, single_s, abs(batched.kernel.g_sin - single.kernel.g_sin)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=20)
+    parser.add_argument("--duration", type=float, default=12.0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--skip-calibrate", action="store_true")
+    args = parser.parse_args()
+    print(f"{'case':<44}{'batched s':>10}{'one by one s':>14}{'speed-up':>10}{'max diff':>10}")
+    rows = [(f"neck {args.trials} trials x 2 regimes x 2 rings, {args.duration:g} s", "neck",
+             time_neck(args.trials, args.duration, args.workers))]
+    if not args.skip_calibrate:
+        rows.append(("calibrate icub_neck_yaw (grid, g_sin, map)", "calibrate", time_calibrate()))
+    full = args.trials == 20 and args.duration == 12.0
+    for label, key, (batched, single, diff) in rows:
+        print(f"{label:<44}{batched:>10.1f}{single:>14.1f}{single / batched:>9.1f}x{diff:>10.3g}")
+        if key == "calibrate" or full:
+            print(f"  {key}: batched / {GOALS_S[key]:g} s goal = {batched / GOALS_S[key]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
