@@ -137,7 +137,7 @@ def cmd_run(args) -> int:
     from .experiments.tracking import run_tracking, summary_lines, write_outputs
 
     tracking = run_tracking(args.spec, velocity=args.velocity, truth=args.truth, duration_s=args.duration,
-                            progress=True, seed=args.seed,
+                            progress=True, seed=args.seed, joint=args.joint,
                             cue_angle_rad=None if args.cue_angle is None else math.radians(args.cue_angle))
     for warning in tracking.warnings:
         print(warning, file=sys.stderr)
@@ -166,7 +166,10 @@ def _chip_session(args):
         raise_input("--seed is a Brian2 run's simulation seed; for the emulated chip give --mismatch-seed N "
                     "(which chip)")
     seed = args.mismatch_seed if args.mismatch_seed is not None else (loaded.spec.simulation.seed if loaded.spec else 0)
-    return loaded, ChipSession(loaded.placement, mismatch_seed=seed)
+    joint = getattr(args, "joint", None)
+    if joint is not None and joint not in [r["name"] for r in loaded.placement.rings]:
+        raise_input(f"no ring {joint!r} in this placement (rings: {', '.join(r['name'] for r in loaded.placement.rings)})")
+    return loaded, ChipSession(loaded.placement, mismatch_seed=seed, ring=joint)
 
 
 def _run_chip(args) -> int:
@@ -427,6 +430,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _command(sub, "run", help="simulate a spec (Brian2) or emulate its DYNAP-SE1 placement, decode by PVA")
     p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
     p.add_argument("--velocity", type=Path, help="CSV 'time [s],velocity [deg/s]' replacing the spec's velocity")
+    p.add_argument("--joint", help="the joint to run, of a spec with several (joints: ...)")
     p.add_argument("--truth", type=Path, help="CSV 'time [s],angle [deg]' with the true joint angle")
     p.add_argument("--duration", type=SECONDS, help="simulated seconds (default: the spec's)")
     p.add_argument("--cue-angle", type=_number(float, -360, 360, "degrees, a number from -360 to 360"),

@@ -76,11 +76,29 @@ def summarise(result, trace: AngleTrace, truth: Truth | None, settle_s: float) -
     return summary
 
 
+def one_joint(spec, joint: str | None, origin: str):
+    """The spec of one ring: a single-ring spec as it is, a joint of a multi-joint spec by name."""
+    from ..errors import InputError, Problem
+
+    names = [j.name for j in spec.joints or ()]
+    if joint is None and names:
+        raise InputError([Problem(origin, None, None, "joints", f"expected --joint NAME: this spec has "
+                                  f"{len(names)} joints ({', '.join(names)}) and a run decodes one "
+                                  "(`ringc compile` builds them all as one network)")])
+    if joint is not None and joint not in names:
+        found = f"its joints are {', '.join(names)}" if names else "it has one ring and no joints"
+        raise InputError([Problem(origin, None, None, "joints", f"expected a joint of the spec (got {joint!r}; "
+                                  f"{found})")])
+    return spec if joint is None else spec.joint(joint)
+
+
 def run_tracking(spec_or_path, velocity: Signal | str | Path | None = None, truth: Truth | str | Path | None = None,
                  duration_s: float | None = None, progress: bool = False, seed: int | None = None,
-                 cue_angle_rad: float | None = None) -> Tracking:
-    """seed overrides simulation.seed; cue_angle_rad the spec's cue angle."""
+                 cue_angle_rad: float | None = None, joint: str | None = None) -> Tracking:
+    """seed overrides simulation.seed; cue_angle_rad the spec's cue angle; joint picks one ring
+    of a multi-joint spec (its inputs are the joint's)."""
     spec, spec_path = _as_spec(spec_or_path)
+    spec = one_joint(spec, joint, str(spec_path))
     if seed is not None:
         spec = spec.model_copy(update={"simulation": spec.simulation.model_copy(update={"seed": seed})})
     if cue_angle_rad is not None:

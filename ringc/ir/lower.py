@@ -31,13 +31,15 @@ def cue_current(angles_rad: np.ndarray, cue_angle_rad: float, amplitude: float, 
 
 
 def lower(spec: Spec) -> IR:
-    """The spec's ring as an IR of one Ring (named after the spec); weights are left to the passes."""
+    """The spec's ring (named after the spec), or one ring per joint of a multi-joint spec
+    (named after the joints), as one IR; weights are left to the passes."""
     from .. import cost
 
-    n = spec.ring.neurons
-    cost.check(cost.dense_ir(n))
+    joints = spec.joint_specs()
+    for joint in joints:
+        cost.check(cost.dense_ir(joint.ring.neurons))
     return IR(name=spec.name, dt_s=spec.simulation.dt, duration_s=spec.simulation.duration,
-              seed=spec.simulation.seed, rings=(lower_ring(spec),))
+              seed=spec.simulation.seed, rings=tuple(lower_ring(j) for j in joints))
 
 
 def lower_ring(spec: Spec) -> Ring:

@@ -267,6 +267,24 @@ class Targets(Strict):
     dynapse1: Dynapse1Options = Dynapse1Options()
 
 
+JOINT_SECTIONS = ("description", "ring", "kernel", "joint_limits", "cue", "velocity", "readout")
+"""The sections a joint of a multi-joint spec may set for itself (the rest is the network's)."""
+
+
+class Joint(Strict):
+    """One joint of a multi-joint spec: its ring. Every section left out is the spec's own
+    (top level); `joint_limits: null` makes this joint unbounded under a bounded top level."""
+
+    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", description="the joint's (and its ring's) name")
+    description: str = ""
+    ring: Ring = Ring()
+    kernel: Kernel = Kernel()
+    joint_limits: JointLimits | None = None
+    cue: Cue = Cue()
+    velocity: Velocity = NoVelocity(kind="none")
+    readout: Readout = Readout()
+
+
 class Spec(Strict):
     format: Literal["ringc.spec"] = SPEC_FORMAT
     version: Literal[1] = SPEC_VERSION
@@ -280,3 +298,30 @@ class Spec(Strict):
     readout: Readout = Readout()
     simulation: Simulation = Simulation()
     targets: Targets = Targets()
+    joints: list[Joint] | None = Field(None, min_length=1, description="several joints, one ring each, in one "
+                                       "network; the sections above are their defaults")
+
+    @model_validator(mode="after")
+    def _distinct_joints(self) -> "Spec":
+        names = [j.name for j in self.joints or ()]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"expected distinct joint names (got {', '.join(twice)} more than once)")
+        return self
+
+    def joint_specs(self) -> list["Spec"]:
+        """One single-ring Spec per joint (named after it), or [self] for a one-ring spec."""
+        if not self.joints:
+            return [self]
+        base = self.model_dump(mode="json", exclude={"joints"})
+        return [Spec.model_validate({**base, "name": j.name,
+                                     **{k: v for k, v in j.model_dump(mode="json").items()
+                                        if k in JOINT_SECTIONS and k in j.model_fields_set}})
+                for j in self.joints]
+
+    def joint(self, name: str) -> "Spec":
+        """The single-ring Spec of joint `name`."""
+        for spec in self.joint_specs():
+            if spec.name == name:
+                return spec
+        raise KeyError(name)

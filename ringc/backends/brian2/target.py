@@ -17,28 +17,36 @@ class Brian2Target(Target):
 
     def compile(self, spec, spec_path, selector, **options):
         from ... import cost
-        from ...trajectories.signals import velocity_signal
         from .model import Brian2Model
 
         ir = self.build_ir(spec, selector)
         cost.check(cost.velocity_samples(spec.simulation.duration))
         settings = self.options(spec).model_copy(update=options)
-        return Brian2Model(ir, velocity_signal(spec, spec_path), device=settings.device, codegen=settings.codegen)
+        return Brian2Model(ir, joint_velocities(spec, spec_path), device=settings.device, codegen=settings.codegen)
 
     def emit(self, spec, spec_path, selector, out_dir):
-        from ...trajectories.signals import velocity_signal
         from .emit import emit_module
 
         options = self.options(spec)
-        paths = emit_module(self.build_ir(spec, selector), velocity_signal(spec, spec_path), out_dir,
+        paths = emit_module(self.build_ir(spec, selector), joint_velocities(spec, spec_path), out_dir,
                             spec_origin=str(spec_path), device=options.device, codegen=options.codegen)
         return paths, 0
 
     def check(self, spec, spec_path, selector, fmt):
-        limits = "unbounded" if spec.joint_limits is None else "bounded"
+        joints = [{"name": j.name, "neurons": j.ring.neurons,
+                   "joint_limits": "unbounded" if j.joint_limits is None else "bounded"} for j in spec.joint_specs()]
         if fmt == "json":
-            print(json.dumps({"spec": str(spec_path), "name": spec.name, "valid": True, "target": self.name,
-                              "neurons": spec.ring.neurons, "joint_limits": limits}, indent=2))
+            record = {"spec": str(spec_path), "name": spec.name, "valid": True, "target": self.name}
+            record.update(joints[0] if not spec.joints else {"joints": joints})
+            print(json.dumps(record, indent=2))
         else:
-            print(f"{spec_path}: ok ({spec.name}: {spec.ring.neurons} neurons, {limits})")
+            rings = ", ".join(f"{j['name']}: {j['neurons']} neurons, {j['joint_limits']}" for j in joints)
+            print(f"{spec_path}: ok ({rings})")
         return 0
+
+
+def joint_velocities(spec, spec_path):
+    """Each joint's velocity input (its spec's velocity section), by ring name."""
+    from ...trajectories.signals import velocity_signal
+
+    return {joint.name: velocity_signal(joint, spec_path) for joint in spec.joint_specs()}

@@ -56,6 +56,9 @@ def dynapse1_passes(options: Dynapse1Options, board: Board) -> tuple[Pass, ...]:
 def compile_placement(specs: list[Spec] | Spec, board: Board, spec_files: list[str] | None = None) -> Compiled:
     specs = [specs] if isinstance(specs, Spec) else list(specs)
     files = spec_files or [f"<spec {s.name}>" for s in specs]
+    # a multi-joint spec is one ring per joint on the board
+    files = [f for spec, f in zip(specs, files) for _ in spec.joint_specs()]
+    specs = [joint for spec in specs for joint in spec.joint_specs()]
     names = [s.name for s in specs]
     if len(set(names)) != len(names):
         raise InputError([Problem(f, None, None, "name", f"expected distinct ring names on one board (got {n!r} twice)")
