@@ -481,8 +481,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "(seeds 1-5) and trajectories (seeds 0-9), limited and wide: about 2 min for a 40-neuron ring")
     p.set_defaults(func=cmd_tune)
 
-    p = _command(sub, "experiment", help="the paper's simulation study: ring360, neck, size, rate")
-    p.add_argument("name", choices=("ring360", "neck", "size", "rate"))   # study.EXPERIMENTS (not imported for --help)
+    p = _command(sub, "experiment", help="the paper's simulation study: ring360, neck, neck3 (3 neck joints), size, rate")
+    p.add_argument("name", choices=("ring360", "neck", "neck3", "size", "rate"))   # study.EXPERIMENTS (not imported for --help)
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-study"), help="results folder (default ringc-study)")
     p.add_argument("--trials", type=TRIALS, help="trials per condition (defaults: ring360/neck 20, size/rate 5)")
     p.add_argument("--seed", type=SEED, default=0, help="base seed; trial t uses seed + t")

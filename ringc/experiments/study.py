@@ -241,6 +241,45 @@ def neck(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec |
     return out
 
 
+NECK3_SPEC = "icub_neck3.yaml"
+
+
+def neck3(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec | None = None,
+          source: str = "auto", workers: int | None = None) -> dict:
+    """The neck experiment on every joint of a 3-joint spec (pitch, roll, yaw): per trial one
+    3-DOF trajectory (MuJoCo: the joints move together), each joint's bounded and unbounded
+    ring tracking its own joint; all rings of a regime batched into a few networks."""
+    from ..trajectories.neck import neck3_trajectories
+
+    spec = spec or bundled_spec(NECK3_SPEC)
+    joints = spec.joint_specs()
+    if any(j.joint_limits is None for j in joints):
+        from ..errors import InputError
+
+        raise InputError(f"neck3 compares bounded and unbounded rings: every joint of {spec.name} needs joint_limits")
+    limits = {j.name: (math.degrees(j.joint_limits.lower), math.degrees(j.joint_limits.upper)) for j in joints}
+    out = {"experiment": "neck3", "spec": spec.name, "trials": trials, "duration_s": duration_s,
+           "seeds": [seed + t for t in range(trials)], "joints": list(limits),
+           "limits_deg": {n: list(v) for n, v in limits.items()}, "paper": PAPER["neck"], "regimes": {},
+           "_results": {}}
+    for regime in ("limited", "wide"):
+        trajs = [neck3_trajectories(regime, duration_s, seed + t, limits, source) for t in range(trials)]
+        jobs = [Trial(m, tr[j.name]) for tr in trajs for j in joints for m in (j, unbounded(j))]
+        results = run_trials(jobs, workers, f"neck3 {regime}")
+        per_joint, raw = {}, {}
+        for k, j in enumerate(joints):
+            b = results[2 * k::2 * len(joints)]
+            u = results[2 * k + 1::2 * len(joints)]
+            raw[j.name] = {"bounded": b, "unbounded": u, "trajectories": [tr[j.name] for tr in trajs]}
+            per_joint[j.name] = {
+                "bounded": mean_sd([r["mae_deg"] for r in b]), "unbounded": mean_sd([r["mae_deg"] for r in u]),
+                "paired": paired([r["mae_deg"] for r in b], [r["mae_deg"] for r in u]),
+                "per_trial": {"bounded": public(b), "unbounded": public(u)}}
+        out["_results"][regime] = raw
+        out["regimes"][regime] = {"source": trajs[0][joints[0].name].source, "joints": per_joint}
+    return out
+
+
 def _calibration_for(spec: Spec) -> dict:
     """g_sin refined for this spec and its velocity map (worker entry point for
     size(calibrate_each=True)): calibrate_spec without the (g_inh, g_cos) grid."""
@@ -339,6 +378,7 @@ class Experiment:
 EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
     Experiment("ring360", ring360, 20, 1.0, (None,), takes_source=False),
     Experiment("neck", neck, 20, 12.0, (None, None)),
+    Experiment("neck3", neck3, 20, 12.0, (None,) * 6),
     Experiment("size", size, 5, 12.0, tuple(size.__defaults__[0]), takes_calibrate_each=True),
     Experiment("rate", rate, 5, 12.0, (None,) * len(rate.__defaults__[0])),
 )}

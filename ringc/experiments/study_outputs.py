@@ -56,6 +56,25 @@ def figures(result: dict, out: Path) -> list[Path]:
         axes[1][0].set_xlabel("time (s)")
         axes[1][1].set_xlabel("window (s)")
         paths.append(_save(plt, fig, out / "neck.png"))
+    elif name == "neck3":
+        joints = result["joints"]
+        fig, axes = plt.subplots(2, len(joints), figsize=(4 * len(joints), 6), squeeze=False)
+        for row, regime in enumerate(("limited", "wide")):
+            for col, joint in enumerate(joints):
+                runs = result["_results"][regime][joint]
+                ax = axes[row][col]
+                t, truth = runs["bounded"][0]["_truth"]
+                ax.plot(t, np.degrees(truth), color="k", lw=1.5, label="ground truth")
+                for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
+                    tt, angle = runs[model][0]["_trace"]
+                    ax.plot(tt, np.degrees(np.unwrap(angle)), color=color, lw=1.0, label=model)
+                for limit in result["limits_deg"][joint]:
+                    ax.axhline(limit, color="0.5", lw=0.7, ls=":")
+                ax.set_title(f"{joint}, {regime}", fontsize=9)
+                ax.set_xlabel("time (s)")
+            axes[row][0].set_ylabel("angle (deg)")
+        axes[0][0].legend(fontsize=7, loc="upper right")
+        paths.append(_save(plt, fig, out / "neck3.png"))
     elif name in ("size", "rate"):
         fig, ax = plt.subplots(figsize=(5, 3.5))
         rows = result["per_size"] if name == "size" else result["per_drive"]
@@ -100,6 +119,15 @@ def summary_lines(result: dict) -> list[str]:
             lines.append(f"neck {regime} ({r['source']}, {b['n']} trials): bounded {b['mean']:.2f} +- {b['sd']:.2f} deg, "
                          f"unbounded {u['mean']:.2f} +- {u['sd']:.2f} deg, paired t p = {p['t_test_p']:.3g} "
                          f"(paper: {paper['bounded']} vs {paper['unbounded']}, p = {paper['p']})")
+        return lines
+    if name == "neck3":
+        lines = []
+        for regime, r in result["regimes"].items():
+            for joint, x in r["joints"].items():
+                b, u, p = x["bounded"], x["unbounded"], x["paired"]
+                lines.append(f"neck3 {regime} {joint} ({r['source']}, {b['n']} trials): bounded {b['mean']:.2f} +- "
+                             f"{b['sd']:.2f} deg, unbounded {u['mean']:.2f} +- {u['sd']:.2f} deg, "
+                             f"paired t p = {p['t_test_p']:.3g}")
         return lines
     rows = result["per_size"] if name == "size" else result["per_drive"]
     key = "neurons" if name == "size" else "drive"

@@ -188,3 +188,76 @@ def read_trajectory(path: str | Path, regime: str = "file", limits_deg=ICUB_NECK
     limits = (math.radians(limits_deg[0]), math.radians(limits_deg[1]))
     return NeckTrajectory(cols["time"], cols["angle"], cols["velocity"],
                           phases(cols["angle"], cols["velocity"], limits), regime, str(path), limits)
+
+
+NECK3_MJCF = """<mujoco model="icub_neck3">
+  <compiler angle="radian"/>
+  <option timestep="{dt}" integrator="implicitfast" gravity="0 0 0"/>
+  <worldbody>
+    <body name="neck_1">
+      <joint name="{j0}" type="hinge" axis="0 1 0" limited="true" range="{lo0} {hi0}" damping="0.05"
+             solreflimit="0.004 1" armature="0.001"/>
+      <geom type="capsule" size="0.02 0.02" mass="0.1" contype="0" conaffinity="0"/>
+      <body name="neck_2">
+        <joint name="{j1}" type="hinge" axis="1 0 0" limited="true" range="{lo1} {hi1}" damping="0.05"
+               solreflimit="0.004 1" armature="0.001"/>
+        <geom type="capsule" size="0.02 0.02" mass="0.1" contype="0" conaffinity="0"/>
+        <body name="head">
+          <joint name="{j2}" type="hinge" axis="0 0 1" limited="true" range="{lo2} {hi2}" damping="0.05"
+                 solreflimit="0.004 1" armature="0.001"/>
+          <geom name="head" type="sphere" size="0.09" pos="0.02 0 0.05" mass="1.3" contype="0" conaffinity="0"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <position joint="{j0}" kp="{kp}" kv="{kv}"/>
+    <position joint="{j1}" kp="{kp}" kv="{kv}"/>
+    <position joint="{j2}" kp="{kp}" kv="{kv}"/>
+  </actuator>
+</mujoco>
+"""
+"""The iCub neck's chain: pitch (about y), then roll (about x), then yaw (about z) carrying the head
+(1.3 kg sphere, 9 cm), each hinge with its URDF range and a position actuator. Gravity is off: the
+iCub's controller compensates it, and the 1-DOF yaw model needs none (its axis is vertical). The
+links do not collide (contype 0): the joint limits are the only stops."""
+
+
+def neck3_trajectories(regime: str, duration_s: float, seed: int, limits_deg: dict[str, tuple[float, float]],
+                       source: str = "auto", kp: float = 100.0, kv: float = 2.0) -> dict[str, NeckTrajectory]:
+    """Per joint (pitch, roll, yaw order of `limits_deg`), a trajectory of the regime: each joint
+    gets its own random plan (seed, joint index); `mujoco` simulates the three together in
+    NECK3_MJCF (the joint angles are the truth), `numpy` clips each min-jerk profile."""
+    names = list(limits_deg)
+    if len(names) != 3:
+        from ..errors import InputError
+
+        raise InputError(f"the neck model has 3 joints (pitch, roll, yaw); the spec has {len(names)}: {names}")
+    if source == "auto":
+        import importlib.util
+
+        source = "mujoco" if importlib.util.find_spec("mujoco") else "numpy"
+    limits = {n: (math.radians(lo), math.radians(hi)) for n, (lo, hi) in limits_deg.items()}
+    time_s = np.arange(int(round(duration_s / STEP_S))) * STEP_S
+    plans = {n: reference_and_command(plan_movements(regime, duration_s, np.random.default_rng([seed, i]),
+                                                     limits_deg[n]), time_s, limits[n])
+             for i, n in enumerate(names)}
+    if source == "numpy":
+        angles = {n: np.clip(plans[n][0], *limits[n]) for n in names}
+    else:
+        import mujoco
+
+        fields = {"dt": STEP_S, "kp": kp, "kv": kv}
+        for i, n in enumerate(names):
+            fields.update({f"j{i}": n, f"lo{i}": limits[n][0], f"hi{i}": limits[n][1]})
+        model = mujoco.MjModel.from_xml_string(NECK3_MJCF.format(**fields))
+        data = mujoco.MjData(model)
+        qpos = np.zeros((len(time_s), 3))
+        reference = np.stack([plans[n][0] for n in names], axis=1)
+        for k in range(len(time_s)):
+            qpos[k] = data.qpos[:3]
+            data.ctrl[:3] = reference[k]
+            mujoco.mj_step(model, data)
+        angles = {n: qpos[:, i].copy() for i, n in enumerate(names)}
+    return {n: NeckTrajectory(time_s, angles[n], plans[n][1], phases(angles[n], plans[n][1], limits[n]), regime,
+                              source, limits[n]) for n in names}

@@ -139,3 +139,19 @@ def test_batched_trials_equal_the_one_by_one_runs(neck_spec):
         assert together["mae_deg"] == alone["mae_deg"] and together["window_mae_deg"] == alone["window_mae_deg"]
         assert np.array_equal(together["_trace"][1], alone["_trace"][1], equal_nan=True)
     assert batches(trials, workers=2) == [[0, 1], [2]]
+
+
+def test_neck3_reports_every_joint_bounded_and_unbounded(tmp_path):
+    """The 3-DOF neck (short form): per joint and regime, bounded and unbounded MAE."""
+    from ringc.experiments.study import neck3
+    from ringc.experiments.study_outputs import summary_lines, write_experiment
+
+    result = neck3(trials=2, duration_s=2.0, workers=1, source="numpy")
+    for regime in ("limited", "wide"):
+        joints = result["regimes"][regime]["joints"]
+        assert list(joints) == ["neck_pitch", "neck_roll", "neck_yaw"]
+        for x in joints.values():
+            assert x["bounded"]["n"] == 2 and np.isfinite(x["bounded"]["mean"]) and np.isfinite(x["unbounded"]["mean"])
+    assert len(summary_lines(result)) == 6
+    names = {p.name for p in write_experiment(result, tmp_path)}
+    assert names == {"neck3.json", "neck3.png"}
