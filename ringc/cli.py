@@ -12,6 +12,15 @@ from pathlib import Path
 from .guard import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK  # noqa: F401  (exit codes live with the guard)
 
 
+def _scheduler_address(text: str) -> str:
+    from .experiments.distributed import check_address
+
+    try:
+        return check_address(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _number(kind, low, high, what: str):
     """An argparse type: a finite number in [low, high]; the message names the range."""
     import math
@@ -293,7 +302,10 @@ def cmd_experiment(args) -> int:
         spec = load_spec(args.spec)
     kwargs = experiment.kwargs(args.trials, args.seed, args.workers, args.duration, spec, args.source, args.calibrate_each)
     experiment.precheck(args.trials, args.duration, spec, args.workers)
-    result = experiment.run(**kwargs)
+    from .experiments.distributed import scheduler
+
+    with scheduler(args.scheduler):
+        result = experiment.run(**kwargs)
     print("\n".join(summary_lines(result)))
     for path in write_experiment(result, args.output, plot=True):
         print(f"wrote {path}")
@@ -490,6 +502,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spec", type=Path, help="the spec to study (default: the bundled paper/neck spec)")
     p.add_argument("--source", choices=("auto", "mujoco", "numpy"), help="trajectory generator (default auto)")
     p.add_argument("--workers", type=WORKERS, help="parallel processes (default: every core)")
+    p.add_argument("--scheduler", type=_scheduler_address, help="run the trials as Dask tasks: 'local' (a "
+                   "LocalCluster of --workers processes) or tcp://HOST:PORT of a running Dask scheduler "
+                   "(default: forked processes on this machine)")
     p.add_argument("--calibrate-each", action="store_true", help="size: refine g_sin for every N before its trials")
     p.set_defaults(func=cmd_experiment)
 

@@ -137,9 +137,15 @@ def batches(trials: list[Trial], workers: int) -> list[list[int]]:
 
 def pool_map(func, items: list, workers: int | None = None):
     """`map(func, items)` over forked worker processes (each builds its own Brian2
-    network), in order. If the caller stops early (Ctrl-C, SIGTERM, an error) the
-    workers are ended at once, none is left running."""
+    network), or Dask tasks inside distributed.scheduler(address), in order. If the
+    caller stops early (Ctrl-C, SIGTERM, an error) the workers are ended at once (the
+    Dask tasks cancelled), none is left running."""
+    from .distributed import SCHEDULER, dask_map
+
     workers = workers or os.cpu_count() or 1
+    if SCHEDULER.get() is not None:
+        yield from dask_map(func, items, SCHEDULER.get(), workers)
+        return
     if workers == 1 or len(items) <= 1:
         yield from map(func, items)
         return

@@ -1,0 +1,67 @@
+"""The study on a real Dask cluster: a `dask scheduler` and a `dask worker` on 127.0.0.1, and
+`ringc experiment ... --scheduler tcp://...` gives the local run's results."""
+from __future__ import annotations
+
+import json
+import shutil
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from ringc.cli import main
+
+pytest.importorskip("distributed")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    from distributed import Client
+
+    dask = shutil.which("dask", path=str(Path(sys.executable).parent)) or shutil.which("dask")
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    logs = tmp_path_factory.mktemp("dask")
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              stdout=open(logs / "scheduler.log", "w"), stderr=subprocess.STDOUT),
+             ]
+    try:
+        procs.append(subprocess.Popen([dask, "worker", address, "--nworkers", "2", "--nthreads", "1",
+                                       "--no-dashboard"], stdout=open(logs / "worker.log", "w"),
+                                      stderr=subprocess.STDOUT))
+        with Client(address, timeout=30) as client:
+            client.wait_for_workers(2, timeout=60)
+        yield address
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+
+
+@pytest.mark.long
+def test_an_experiment_on_a_dask_cluster_equals_the_local_run(cluster, tmp_path, capsys):
+    args = ["experiment", "neck", "--trials", "2", "--duration", "3", "--source", "numpy"]
+    assert main(args + ["--workers", "1", "-o", str(tmp_path / "local")]) == 0
+    assert main(args + ["--workers", "2", "--scheduler", cluster, "-o", str(tmp_path / "dask")]) == 0
+    local = json.loads((tmp_path / "local" / "neck.json").read_text())
+    remote = json.loads((tmp_path / "dask" / "neck.json").read_text())
+    assert remote == local and local["regimes"]["wide"]["bounded"]["n"] == 2
+
+
+def test_an_unreachable_scheduler_is_a_clear_error(capsys):
+    port = _free_port()
+    assert main(["experiment", "ring360", "--trials", "1", "--duration", "0.3", "--scheduler",
+                 f"tcp://127.0.0.1:{port}"]) == 2
+    assert f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_code:       # argparse: a usage error
+        main(["experiment", "ring360", "--scheduler", "http://x"])
+    assert exit_code.value.code == 2 and "expected 'local' or tcp://HOST:PORT" in capsys.readouterr().err
