@@ -12,9 +12,9 @@ import numpy as np
 from ..backends.dynapse1.hardware.placement import Placement
 from ..errors import InputError
 from .inputs import HostSchedule
-from .kernel import IMEM, run_segment
+from .kernel import IMEM, run_segment, seeded_noise
 from .params import neuron_params, pack
-from .router import Router
+from .router import Deliveries, Router
 
 SPIKE_DTYPE = np.dtype([("chip", np.int16), ("core", np.int16), ("neuron", np.int16), ("t_us", np.int64)])
 MAX_DT_S = 1e-4
@@ -29,6 +29,19 @@ class ChipRun:
     time_s: np.ndarray
     duration_s: float
     dt_s: float
+
+
+def _segment_seed(noise_seed: int, segment: int) -> int:
+    return int(np.random.SeedSequence([noise_seed, segment]).generate_state(1)[0] % (2**31 - 1))
+
+
+def _k_at(changes: list[tuple[int, int]], step: int) -> int:
+    """k in force at `step` (0 before the first change)."""
+    k = 0
+    for at, value in changes:
+        if at <= step:
+            k = value
+    return k
 
 
 def new_state(n: int, io: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -63,40 +76,92 @@ class Chip:
             noise_seed: int = 0, max_rate_hz: float = 1000.0) -> ChipRun:
         """Emulate duration_s. init_seed: random initial membranes (None: all at Io);
         noise_seed seeds the analog noise (the board's layout.membrane_noise_A)."""
-        schedule = schedule or HostSchedule()
+        return self.run_batch(duration_s, [schedule or HostSchedule()], [init_seed], [noise_seed], max_rate_hz)[0]
+
+    def run_batch(self, duration_s: float, schedules: list[HostSchedule], init_seeds: list[int | None],
+                  noise_seeds: list[int], max_rate_hz: float = 1000.0) -> list[ChipRun]:
+        """B runs of this chip in one compiled call: B copies of its neurons, copy b driven by
+        schedules[b] (its own k(t) and FPGA trains) from init_seeds[b], its analog noise from its
+        own generator seeded as run() seeds it (noise_seeds[b], re-seeded at each of its own
+        k changes). Copies never meet (the delivery table is block-diagonal), so each copy gives
+        exactly the spikes of run() with the same arguments."""
+        copies = len(schedules)
         p = self.params
         n = self.router.n_neurons
         steps = int(round(duration_s / self.dt_s))
-        soma, isyn, counters = new_state(n, p.io)
-        if init_seed is not None:   # a random initial membrane state (repetitions differ like chip runs)
-            soma[IMEM] = p.io + np.random.default_rng(init_seed).uniform(0, 0.5, n) * p.ispkthr
+        soma, isyn, counters = new_state(copies * n, p.io)
+        for b, seed in enumerate(init_seeds):
+            if seed is not None:   # a random initial membrane state (repetitions differ like chip runs)
+                soma[IMEM, b * n:(b + 1) * n] = p.io + np.random.default_rng(seed).uniform(0, 0.5, n) * p.ispkthr
         neuron, synapse, constants = self.packed
-        in_step, in_source = self._input_events(schedule, steps)
-        capacity = int(n * duration_s * max_rate_hz) + 16
+        if copies > 1:
+            neuron, synapse = np.ascontiguousarray(np.tile(neuron, (1, copies))), \
+                np.ascontiguousarray(np.tile(synapse, (1, 1, copies)))
+        in_step, in_source = self._batch_inputs(schedules, steps)
+        capacity = int(copies * n * duration_s * max_rate_hz) + 16
         out_step = np.zeros(capacity, dtype=np.int64)
         out_neuron = np.zeros(capacity, dtype=np.int64)
         n_out = 0
-        bounds = [(0, 0)] + [(int(round(t / self.dt_s)), k) for t, k in schedule.k_changes()]
+        changes = [[(int(round(t / self.dt_s)), k) for t, k in s.k_changes()] for s in schedules]
+        own_bounds = [sorted({0, steps} | {min(step, steps) for step, _ in c}) for c in changes]
+        bounds = sorted({b for own in own_bounds for b in own})
         noise_A = self.board.layout.membrane_noise_A
-        for segment, ((start, k), (stop, _)) in enumerate(zip(bounds, bounds[1:] + [(steps, 0)])):
-            start, stop = min(start, steps), min(max(stop, start), steps)
-            if stop <= start:
-                continue
-            d = self.table(k)
+        stream, state = seeded_noise(np.zeros(copies), np.repeat(np.arange(copies), n))
+        for start, stop in zip(bounds, bounds[1:]):
+            for b, own in enumerate(own_bounds):          # a copy's generator restarts where its run() would
+                if start in own:
+                    state[b] = seeded_noise([_segment_seed(noise_seeds[b], own.index(start))])[1][0]
+            ks = tuple(_k_at(c, start) for c in changes)
+            d = self.batch_table(ks)
             lo, hi = np.searchsorted(in_step, [start, stop])
-            seed = int(np.random.SeedSequence([noise_seed, segment]).generate_state(1)[0] % (2**31 - 1))
-            n_out = run_segment(stop - start, start, self.dt_s, seed, noise_A, soma, isyn, counters,
+            n_out = run_segment(stop - start, start, self.dt_s, (stream, state), noise_A, soma, isyn, counters,
                                 neuron, synapse, constants, (d.indptr, d.post, d.syn, d.count),
                                 (in_step[lo:hi], in_source[lo:hi]), (out_step, out_neuron), n_out)
         if n_out > capacity:
             raise InputError(f"more than {max_rate_hz:g} Hz per neuron on average; raise max_rate_hz")
         index = out_neuron[:n_out]
         time_s = out_step[:n_out] * self.dt_s
-        events = np.zeros(n_out, dtype=SPIKE_DTYPE)
-        if n_out:
-            events["chip"], events["core"], events["neuron"] = self.address[index].T
-        events["t_us"] = np.rint(time_s * 1e6).astype(np.int64)
-        return ChipRun(events, index, time_s, duration_s, self.dt_s)
+        runs = []
+        for b in range(copies):
+            mine = (index >= b * n) & (index < (b + 1) * n)
+            local = index[mine] - b * n
+            events = np.zeros(len(local), dtype=SPIKE_DTYPE)
+            if len(local):
+                events["chip"], events["core"], events["neuron"] = self.address[local].T
+            events["t_us"] = np.rint(time_s[mine] * 1e6).astype(np.int64)
+            runs.append(ChipRun(events, local, time_s[mine], duration_s, self.dt_s))
+        return runs
+
+    def batch_table(self, ks: tuple[int, ...]):
+        """The block-diagonal delivery table of copies whose velocity slots are written for ks:
+        neuron i of copy b is source and post b*n + i, generator g of copy b is source
+        B*n + b*G + g (neurons first, as in one copy)."""
+        if len(ks) == 1:
+            return self.table(ks[0])
+        if ks not in self._tables:
+            copies, n, gens = len(ks), self.router.n_neurons, self.router.n_sources - self.router.n_neurons
+            tables = [self.table(k) for k in ks]
+            rows = [(b, s) for b in range(copies) for s in range(n)] + \
+                   [(b, n + g) for b in range(copies) for g in range(gens)]
+            lengths = np.array([tables[b].indptr[s + 1] - tables[b].indptr[s] for b, s in rows], dtype=np.int64)
+            indptr = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+            post = np.concatenate([tables[b].post[tables[b].indptr[s]:tables[b].indptr[s + 1]] + b * n
+                                   for b, s in rows]) if rows else np.zeros(0, np.int64)
+            syn = np.concatenate([tables[b].syn[tables[b].indptr[s]:tables[b].indptr[s + 1]] for b, s in rows])
+            count = np.concatenate([tables[b].count[tables[b].indptr[s]:tables[b].indptr[s + 1]] for b, s in rows])
+            self._tables[ks] = Deliveries(indptr, post.astype(np.int64), syn.astype(np.int64), count.astype(np.int64))
+        return self._tables[ks]
+
+    def _batch_inputs(self, schedules: list[HostSchedule], steps: int) -> tuple[np.ndarray, np.ndarray]:
+        """FPGA events of every copy, by step (stable: a copy's events keep their order)."""
+        copies, n = len(schedules), self.router.n_neurons
+        gens = self.router.n_sources - n
+        parts = [self._input_events(s, steps) for s in schedules]
+        step = np.concatenate([st for st, _ in parts])
+        source = np.concatenate([np.where(src >= n, copies * n + b * gens + (src - n), src + b * n)
+                                 for b, (_, src) in enumerate(parts)])
+        order = np.argsort(step, kind="stable")
+        return step[order], source[order].astype(np.int64)
 
     def _input_events(self, schedule: HostSchedule, steps: int) -> tuple[np.ndarray, np.ndarray]:
         steps_list, sources = [], []

@@ -104,15 +104,26 @@ IMEM, IAHP = 0, 1                                       # soma[row, i]: state
 REFRACTORY_LEFT, PENDING = 0, 1                         # counters[row, ...]: integer state
 
 
+def seeded_noise(seeds, stream=0) -> tuple[np.ndarray, np.ndarray]:
+    """(stream, state): neuron i draws its noise from generator stream[i] (stream: an array, or
+    a neuron count for one generator); generator g starts from seeds[g] (an LCG step mixes the
+    seed into 64 bits)."""
+    state = np.asarray(seeds, dtype=np.uint64) * np.uint64(6364136223846793005) + np.uint64(1442695040888963407)
+    stream = np.zeros(stream, dtype=np.int64) if np.isscalar(stream) else np.asarray(stream, dtype=np.int64)
+    return stream, state
+
+
 @numba.njit(cache=True, nogil=True)
-def run_segment(n_steps, first_step, dt, noise_seed, noise_A, soma, isyn, counters, neuron, synapse, constants,
+def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, counters, neuron, synapse, constants,
                 deliveries, inputs, outputs, n_out):
     """Advance the state n_steps; spikes go to outputs = (step, neuron) arrays from n_out on.
 
     State (updated in place): soma [IMEM | IAHP, n], isyn [type, n], counters [REFRACTORY_LEFT, n + 1]
     and [PENDING, n + 1] (last step's spiking neurons, their count first). Parameters: neuron
     [NEURON_ROWS, n], synapse [DECAY | JUMP, type, n], constants (IRESET ... FB_NORM).
-    deliveries = (indptr, post, syn, count) CSR by source; inputs = (step, source) of FPGA events.
+    deliveries = (indptr, post, syn, count) CSR by source; inputs = (step, source) of FPGA events;
+    noise = (stream [n], state [generators]) from seeded_noise: each generator's state carries over
+    between calls, so B copies of a chip (one generator each) draw what B separate runs draw.
     Returns n_out."""
     imem, iahp = soma[IMEM], soma[IAHP]
     refractory_left, pending = counters[REFRACTORY_LEFT], counters[PENDING]
@@ -129,8 +140,8 @@ def run_segment(n_steps, first_step, dt, noise_seed, noise_A, soma, isyn, counte
     for i in range(n_neurons):
         refractory_steps[i] = int(neuron[REFRACTORY_STEPS, i] + 0.5)
     n = n_neurons
+    stream, state = noise
     rng = np.empty(1, dtype=np.uint64)
-    rng[0] = numba.uint64(noise_seed) * numba.uint64(6364136223846793005) + numba.uint64(1442695040888963407)
     spiking = np.empty(n, dtype=np.int64)
     noise_step = np.empty(n)
     for i in range(n):
@@ -173,7 +184,9 @@ def run_segment(n_steps, first_step, dt, noise_seed, noise_A, soma, isyn, counte
                 imem[i] = _soma_step(imem[i], dt, tau_mem[i], itau_mem[i], gain_ratio[i], iin, ishunt,
                                      fb_gain, fb_th, fb_norm)
             if noise_A > 0.0:
+                rng[0] = state[stream[i]]
                 imem[i] += noise_step[i] * _normal(rng)
+                state[stream[i]] = rng[0]
             if imem[i] < io:
                 imem[i] = io
             if imem[i] > ispkthr[i]:

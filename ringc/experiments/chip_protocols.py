@@ -26,6 +26,8 @@ from ..backends.dynapse1.hardware.placement import Placement
 from ..emulator import Chip, HostSchedule, cue_trains
 
 PROTOCOLS = ("drift", "translation", "velocity-sweep", "acceleration")
+BATCH_NEURONS = 1000     # chip copies per compiled call: about 1000 neurons (25 runs of the paper ring)
+THREADS = 2              # this machine's cores
 WINDOW_S = 0.05          # PVA window of the hardware analysis
 
 
@@ -51,15 +53,42 @@ class ChipSession:
     def board(self) -> Board:
         return self.placement.board
 
-    def run(self, duration_s: float, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
-            cue_kind: str = "relay"):
+    def schedule(self, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
+                 cue_kind: str = "relay") -> HostSchedule:
         trains = cue_trains(self.placement, self.ring, float(self.angles[cue_population]), 0.0, cue_s,
                             kind=cue_kind, tick_s=self.board.fpga.tick_s, rng=np.random.default_rng(seed))
-        run = self.chip.run(duration_s, HostSchedule(list(k_steps), trains), init_seed=seed, noise_seed=seed)
+        return HostSchedule(list(k_steps), trains)
+
+    def trace(self, run, duration_s: float):
         mine = self.population[run.neuron_index] >= 0
-        trace = population_trace(run.time_s[mine], self.population[run.neuron_index[mine]], self.angles,
-                                 duration_s, WINDOW_S)
-        return run, trace
+        return population_trace(run.time_s[mine], self.population[run.neuron_index[mine]], self.angles,
+                                duration_s, WINDOW_S)
+
+    def run(self, duration_s: float, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
+            cue_kind: str = "relay"):
+        run = self.chip.run(duration_s, self.schedule(cue_population, k_steps, cue_s, seed, cue_kind),
+                            init_seed=seed, noise_seed=seed)
+        return run, self.trace(run, duration_s)
+
+    def run_many(self, duration_s: float, jobs: list[tuple[int, list, int]], cue_s: float = 1.0,
+                 progress=None) -> list:
+        """(run, trace) for each job (cue population, k steps, seed): the same as run() for each,
+        computed as batches of chip copies in one compiled call (run_batch), BATCH_NEURONS neurons
+        per batch, the batches on THREADS threads (the step loop releases the GIL)."""
+        from concurrent.futures import ThreadPoolExecutor
+
+        per_batch = max(1, BATCH_NEURONS // max(1, self.chip.router.n_neurons))
+        chunks = [jobs[i:i + per_batch] for i in range(0, len(jobs), per_batch)]
+
+        def batch(chunk):
+            runs = self.chip.run_batch(duration_s, [self.schedule(q, steps, cue_s, seed) for q, steps, seed in chunk],
+                                       [seed for _, _, seed in chunk], [seed for _, _, seed in chunk])
+            if progress:
+                progress(len(chunk))
+            return [(run, self.trace(run, duration_s)) for run in runs]
+
+        with ThreadPoolExecutor(max_workers=min(THREADS, len(chunks) or 1)) as pool:
+            return [x for done in pool.map(batch, chunks) for x in done]
 
 
 def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_s: float = 0.5,
@@ -67,16 +96,15 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
     n_windows = int(round(free_s / window_s))
     errors = [[] for _ in range(n_windows)]
     cued = cued_populations(session)
-    for q in cued:
-        for rep in range(repetitions):
-            _, trace = session.run(cue_s + free_s, q, cue_s=cue_s, seed=1000 * q + rep)
-            per = int(round(window_s / WINDOW_S))
-            for w in range(n_windows):
-                rows = slice(int(round(cue_s / WINDOW_S)) + w * per, int(round(cue_s / WINDOW_S)) + (w + 1) * per)
-                counts = trace.counts[rows].sum(axis=0)
-                peak = int(counts.argmax()) if counts.sum() else None
-                errors[w].append(float(population_distance(peak, q, session.populations)) if peak is not None
-                                 else float("nan"))
+    jobs = [(q, [], 1000 * q + rep) for q in cued for rep in range(repetitions)]
+    for (q, _, _), (_, trace) in zip(jobs, session.run_many(cue_s + free_s, jobs, cue_s=cue_s)):
+        per = int(round(window_s / WINDOW_S))
+        for w in range(n_windows):
+            rows = slice(int(round(cue_s / WINDOW_S)) + w * per, int(round(cue_s / WINDOW_S)) + (w + 1) * per)
+            counts = trace.counts[rows].sum(axis=0)
+            peak = int(counts.argmax()) if counts.sum() else None
+            errors[w].append(float(population_distance(peak, q, session.populations)) if peak is not None
+                             else float("nan"))
     pooled = np.array([e for window in errors for e in window])
     return {
         "protocol": "drift", "cue_s": cue_s, "free_s": free_s, "window_s": window_s,
@@ -121,18 +149,15 @@ def cued_populations(session: ChipSession, limit: int = MAX_CUED_POPULATIONS) ->
 
 def sweep_speeds(session: ChipSession, ks, repetitions: int, progress=None,
                  populations: list[int] | None = None) -> dict[int, list[float]]:
-    """Bump speed (deg/s) over 2.5-9.0 s for every k, cued population and repetition."""
-    speeds = {}
-    for k in ks:
-        values = []
-        for q in (cued_populations(session) if populations is None else populations):
-            for rep in range(repetitions):
-                seed = 100_000 * abs(k) + 1000 * q + rep + (50_000_000 if k < 0 else 0)
-                _, trace = session.run(12.0, q, k_steps=[(2.0, k), (9.0, 0)], seed=seed)
-                values.append(math.degrees(angular_speed(trace, 2.5, 9.0)))
-                if progress:
-                    progress()
-        speeds[k] = values
+    """Bump speed (deg/s) over 2.5-9.0 s for every k, cued population and repetition (all runs
+    batched: session.run_many)."""
+    populations = cued_populations(session) if populations is None else populations
+    jobs = [(k, q, 100_000 * abs(k) + 1000 * q + rep + (50_000_000 if k < 0 else 0))
+            for k in ks for q in populations for rep in range(repetitions)]
+    runs = session.run_many(12.0, [(q, [(2.0, k), (9.0, 0)], seed) for k, q, seed in jobs], progress=progress)
+    speeds = {k: [] for k in ks}
+    for (k, _, _), (_, trace) in zip(jobs, runs):
+        speeds[k].append(math.degrees(angular_speed(trace, 2.5, 9.0)))
     return speeds
 
 

@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp
 from ringc.backends.dynapse1 import Placement, compile_placement, load_board
 from ringc.backends.dynapse1.biases import rheobase_input_A
 from ringc.emulator.chip import new_state
-from ringc.emulator.kernel import AMPA, IDC, run_segment
+from ringc.emulator.kernel import AMPA, IDC, run_segment, seeded_noise
 from ringc.emulator.params import neuron_params, pack
 from ringc.spec import load_spec
 
@@ -50,11 +50,11 @@ def emulate(p, idc_A: float, duration_s: float, inputs=(), syn_trace=False):
     outputs = (np.zeros(100_000, dtype=np.int64), np.zeros(100_000, dtype=np.int64))
     args = (soma, isyn, counters, neuron, synapse, constants, deliveries, inputs, outputs, 0)
     if not syn_trace:
-        n = run_segment(n_steps, 0, DT_S, 0, 0.0, *args)
+        n = run_segment(n_steps, 0, DT_S, seeded_noise([0], 1), 0.0, *args)
         return outputs[0][:n]
     trace = np.zeros(n_steps)
     for step in range(n_steps):
-        run_segment(1, step, DT_S, 0, 0.0, *args)
+        run_segment(1, step, DT_S, seeded_noise([0], 1), 0.0, *args)
         trace[step] = isyn[AMPA, 0]
     return trace
 
