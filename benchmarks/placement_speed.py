@@ -4,7 +4,8 @@
 
 Full board: 16 rings x 25 populations x 10 neurons = 4000 neurons on 4 chips
 (every core used). Prints median wall seconds per stage, the full board's time
-against the 2 s budget, and its cost per neuron against the 40-neuron ring's."""
+against the 2 s budget (exit status 1 when over it) and the 1 s goal, and its cost per
+neuron against the 40-neuron ring's."""
 from __future__ import annotations
 
 import argparse
@@ -15,7 +16,8 @@ from ringc.backends.dynapse1 import check_placement, compile_placement, load_boa
 from ringc.backends.dynapse1.hardware.placement import Placement
 from ringc.spec import Spec
 
-BUDGET_S = 2.0
+BUDGET_S = 2.0     # the full board must place and check within this (exit 1 if not)
+GOAL_S = 1.0       # issue 12: quiet machine
 
 
 def ring(name: str, populations: int, neurons_per_population: int) -> Spec:
@@ -50,8 +52,10 @@ def main() -> None:
         print(f"{label:<28}{n:>8}{cams:>12}{c:>15.3f}{d:>13.3f}")
     c_small, _, n_small, _ = small
     c_full, _, n_full, _ = full
-    print(f"full board / {BUDGET_S:g} s budget: {c_full / BUDGET_S:.2f}")
+    print(f"full board / {BUDGET_S:g} s budget: {c_full / BUDGET_S:.2f}; / {GOAL_S:g} s goal: {c_full / GOAL_S:.2f}")
     print(f"cost per neuron, full board / paper ring: {(c_full / n_full) / (c_small / n_small):.2f}")
+    if c_full > BUDGET_S:
+        raise SystemExit(f"over budget: the full board took {c_full:.2f} s (budget {BUDGET_S:g} s)")
 
 
 if __name__ == "__main__":

@@ -186,3 +186,21 @@ def test_compare_prints_brian2_and_the_chip_side_by_side(placement, tmp_path, ca
     assert "Brian2" in out and "DYNAP-SE1 emu" in out and "MAE (deg)" in out and "calibrated now" not in out
     result = json.loads((tmp_path / "cmp" / "compare.json").read_text())
     assert result["brian2"]["neurons"] == result["dynapse1"]["neurons"] == 40
+
+
+def test_a_batch_of_runs_gives_each_run_s_own_spikes(placement):
+    """run_batch: B copies of the chip in one compiled call, each with its own k(t), cue, initial
+    state and analog noise, give exactly the spikes of B separate runs."""
+    chip = Chip(placement, mismatch_seed=2)
+    schedules = [HostSchedule([(0.5, 4), (1.2, 0)], cue(placement, 0)), HostSchedule([], cue(placement, 5)),
+                 HostSchedule([(0.3, -8)], cue(placement, 7))]
+    seeds = [11, None, 13]
+    alone = [chip.run(1.5, s, init_seed=seed, noise_seed=seed or 0) for s, seed in zip(schedules, seeds)]
+    together = chip.run_batch(1.5, schedules, seeds, [seed or 0 for seed in seeds])
+    assert BOARD.layout.membrane_noise_A > 0          # with analog noise on
+    for a, b in zip(alone, together):
+        assert len(a.events) > 100 and np.array_equal(a.events, b.events)
+    session = ChipSession(placement, mismatch_seed=2)
+    jobs = [(0, [(0.5, 4)], 3), (4, [], 4)]
+    for (q, steps, seed), (run, _) in zip(jobs, session.run_many(1.5, jobs)):
+        assert np.array_equal(run.events, session.run(1.5, q, steps, seed=seed)[0].events)

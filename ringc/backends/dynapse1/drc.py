@@ -6,11 +6,16 @@ CAM entry in a core holding an arriving tag delivers one pulse of its
 synapse type (DESIGN.md, facts 1.2-1.6, 6)."""
 from __future__ import annotations
 
+import operator
 from collections import Counter, defaultdict
+
+import numpy as np
 
 from .hardware.board import BIAS_NAMES, bias_problem, hop_target
 from .hardware.placement import Placement, key_of
 from .violations import ERROR, WARNING, Violation, hw_name
+
+TAG_SYN = operator.itemgetter("tag", "syn")
 
 
 def label(p: Placement, source) -> str:
@@ -37,9 +42,7 @@ def _named(p: Placement, sources: list[int]) -> list:
 
 
 def _sources(p: Placement, chip: int, core: int, tag: int) -> list:
-    """Distinct sources sending `tag` into (chip, core). `arriving` itself keeps one item per
-    delivery: two SRAM entries of one neuron reaching the same core deliver twice."""
-    return list(dict.fromkeys(_named(p, p.arriving.get((chip, core), {}).get(tag, []))))
+    return p.senders(chip, core, tag)
 
 
 # --- rules -----------------------------------------------------------------------------------------
@@ -285,7 +288,7 @@ def derived_connections(p: Placement, aliased) -> defaultdict:
         skip = p.velocity_slots_of(k)
         arriving = p.arriving.get((r["chip"], r["core"]), {})
         cam = r["cam"] if not skip else [c for i, c in enumerate(r["cam"]) if i not in skip]
-        for (tag, syn), n in Counter((c["tag"], c["syn"]) for c in cam).items():
+        for (tag, syn), n in Counter(map(TAG_SYN, cam)).items():
             if aliased and (r["chip"], r["core"], tag) in aliased:
                 continue
             for s in arriving.get(tag, ()):
@@ -294,6 +297,10 @@ def derived_connections(p: Placement, aliased) -> defaultdict:
 
 
 def rule_round_trip(p: Placement, aliased) -> list[Violation]:
+    intended = p.intended_keys
+    derived_fast = p.derived_keys(set(aliased)) if intended is not None else None
+    if derived_fast is not None and all(np.array_equal(a, b) for a, b in zip(intended, derived_fast)):
+        return []           # the integer keys agree: nothing to report (else the dicts say what differs)
     derived = derived_connections(p, aliased)
     excused = {(core[0], core[1], s) for core, sources in aliased.items() for s in sources}
     out = []
@@ -319,26 +326,31 @@ def rule_velocity_slots(p: Placement, aliased) -> list[Violation]:
     for k < 0, never both at once)."""
     out = []
     holders = Counter((tuple(v["neuron"]), v["cam_slot"], v["direction"]) for v in p.velocity_connections)
-    for (post, slot, direction), n in sorted(holders.items()):
+    for (post, slot, direction), n in sorted((key, n) for key, n in holders.items() if n > 1):
         if n > 1:
             out.append(Violation("DRC111", ERROR, f"{n} velocity connections of direction {direction:+d} share CAM "
                                  f"slot {slot} of {hw_name(*post)}: one slot holds one connection", where=label(p, post),
                                  hw=hw_name(*post), used=n, limit=1, remedy="recompile"))
+    records, senders_of = p.records, p.senders
     for v in p.velocity_connections:
         post = tuple(v["neuron"])
-        r = p.records.get(post)
-        name = hw_name(*post)
-        if r is None or not 0 <= v["cam_slot"] < len(r["cam"]):
+        r = records.get(post)
+        name = hw_name(*post) if r is None or not 0 <= v["cam_slot"] < len(r["cam"]) else None
+        if name is not None:
             out.append(Violation("DRC111", ERROR, f"velocity connection rank {v['rank']} names CAM slot "
                                  f"{v['cam_slot']} of {name}, which does not exist", hw=name, remedy="recompile"))
             continue
         idle = r["cam"][v["cam_slot"]]
-        live = _sources(p, post[0], post[1], idle["tag"])
+        live = senders_of(post[0], post[1], idle["tag"])
+        senders = senders_of(post[0], post[1], v["tag"])
+        ok = not live and (senders == [tuple(v["pre"])] or (post[0], post[1], v["tag"]) in aliased)
+        if ok:
+            continue               # the common case: no message to build
+        name = hw_name(*post)
         if live:
             out.append(Violation("DRC111", ERROR, f"idle velocity slot {v['cam_slot']} of {name} listens to tag "
                                  f"{idle['tag']}, which {', '.join(map(hw, live))} sends into the core: it is never idle",
                                  where=label(p, post), hw=name, remedy="hold idle slots on a tag nothing emits"))
-        senders = _sources(p, post[0], post[1], v["tag"])
         if senders != [tuple(v["pre"])] and (post[0], post[1], v["tag"]) not in aliased:
             out.append(Violation("DRC111", ERROR, f"velocity connection {hw_name(*v['pre'])} -> {name} "
                                  f"(direction {v['direction']:+d}, rank {v['rank']}) would deliver from "
@@ -354,8 +366,7 @@ def rule_kernel(p: Placement) -> list[Violation]:
     """A ring needs its recurrent kernel on the chip: no recurrent synapse at all is an
     error (the bump cannot form, whatever else fits); a coarse realisation a warning."""
     ring_neurons = {k: r["ring"] for k, r in p.records.items() if r.get("role") == "ring"}
-    recurrent = Counter(ring_neurons[post] for (pre, post, _), n in p.intended.items()
-                        if n and not isinstance(pre, str) and pre in ring_neurons and post in ring_neurons)
+    recurrent = _recurrent_synapses(p, ring_neurons)
     out = []
     for ring in p.rings:
         name = ring["name"]
@@ -375,6 +386,22 @@ def rule_kernel(p: Placement) -> list[Violation]:
                                  where=f"ring {name}", remedy="fewer populations or more CAM entries for the kernel "
                                  "(a smaller velocity reserve), or kernel_split: sign"))
     return out
+
+
+def _recurrent_synapses(p: Placement, ring_neurons: dict) -> Counter:
+    """ring -> `connections` entries from one of its ring-role neurons to another."""
+    table = p.intended_keys
+    if table is None:
+        return Counter(ring_neurons[post] for (pre, post, _), n in p.intended.items()
+                       if n and not isinstance(pre, str) and pre in ring_neurons and post in ring_neurons)
+    n = len(p.neurons)
+    keys, counts = table
+    pre, post = (keys // 4) // n, (keys // 4) % n
+    names = [p.neurons[i].get("ring") if p.neurons[i].get("role") == "ring" and p.index.get(key_of(p.neurons[i])) == i
+             else None for i in range(n)]
+    role = np.array([x is not None for x in names] + [False])
+    mine = (counts > 0) & role[np.minimum(pre, n)] & role[post]
+    return Counter(names[i] for i in post[mine].tolist())
 
 
 def rule_netparser(p: Placement) -> list[Violation]:

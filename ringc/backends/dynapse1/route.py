@@ -43,15 +43,13 @@ def _static_connections(plan: RingPlan, placed: Placed, records: list[dict]) -> 
     where = np.stack([placed.chip, placed.core, placed.neuron], axis=1).tolist()
     for counts, syn in ((plan.count_exc, plan.options.excitatory_synapse),
                         (plan.count_inh, plan.options.inhibitory_synapse)):
-        for i in range(plan.size):
-            row = counts[i]
-            pres = np.flatnonzero(row).tolist()
-            multiplicity = row[pres].tolist()
-            cam = records[i]["cam"]
-            post = where[i]
-            for j, k in zip(pres, multiplicity):
-                cam.extend({"tag": tags[j], "syn": syn} for _ in range(k))
-                out.append({"pre": where[j], "post": post, "syn": syn, "count": k})
+        entry = {t: {"tag": t, "syn": syn} for t in set(tags)}     # one record per (tag, syn), shared
+        posts, pres = np.nonzero(counts)
+        multiplicity = counts[posts, pres].tolist()
+        posts, pres = posts.tolist(), pres.tolist()
+        for i, j, k in zip(posts, pres, multiplicity):
+            records[i]["cam"] += [entry[tags[j]]] * k
+        out += [{"pre": where[j], "post": where[i], "syn": syn, "count": k} for i, j, k in zip(posts, pres, multiplicity)]
     return out
 
 
@@ -102,7 +100,12 @@ def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Place
             posts = np.concatenate([posts, plan.velocity[:, 0]])
             pres = np.concatenate([pres, plan.velocity[:, 3]])
         # distinct (pre, post chip, post core) triples: each adds a core to the pre's SRAM
-        for j, chip, core in np.unique(np.stack([pres, p.chip[posts], p.core[posts]], axis=1), axis=0).tolist():
+        cores_per_chip = board.cores_per_chip
+        chips = int(p.chip.max()) + 1 if plan.size else 1
+        # distinct (pre, post chip, post core) as one integer each (a 1-D unique sorts far faster)
+        code = np.unique((pres * chips + p.chip[posts]) * cores_per_chip + p.core[posts])
+        for j, chip, core in zip((code // (chips * cores_per_chip)).tolist(),
+                                 ((code // cores_per_chip) % chips).tolist(), (code % cores_per_chip).tolist()):
             targets.setdefault(base + j, set()).add((chip, core))
     _fill_sram(board, records, targets, virtual)
     arriving = _arriving_tags(records, [])
@@ -186,7 +189,7 @@ def _velocity_slots(board, plan, placed, records, base, arriving) -> list[dict]:
         # the highest tag nothing sends into this core (0 if none is left: DRC111 reports it)
         idle = _free_tag(board, arriving.get((r["chip"], r["core"]), set()), highest_first=True) or 0
         first_slot.append(len(r["cam"]))
-        r["cam"].extend({"tag": idle, "syn": syn} for _ in range(k))
+        r["cam"] += [{"tag": idle, "syn": syn}] * k
     where = np.stack([placed.chip, placed.core, placed.neuron], axis=1).tolist()
     tags = (placed.virtual_core * 256 + placed.neuron).tolist()
     return [{"neuron": where[post], "cam_slot": first_slot[post] + rank - 1, "tag": tags[pre], "pre": where[pre],

@@ -153,8 +153,9 @@ class Board(_Strict):
             raise ValueError("; ".join(problems))
         return self
 
-    @property
+    @functools.cached_property
     def chip_ids(self) -> list[int]:
+        """The chips' ids in board order (computed once: the design rules ask per neuron)."""
         return [c.id for c in self.chips]
 
     @property

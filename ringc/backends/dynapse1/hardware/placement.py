@@ -16,14 +16,18 @@ them): to change a placement, edit `document_copy()` and make a new Placement, o
 `with_velocity()`."""
 from __future__ import annotations
 
-import copy
 import json
 from collections import defaultdict
 from functools import cached_property
+from itertools import chain
 from pathlib import Path
+
+import numpy as np
 
 from .board import Board
 from .routing import sent_tags
+
+SYN_CODE = {"AMPA": 0, "NMDA": 1, "GABA_A": 2, "GABA_B": 3}
 
 FORMAT = "ringc.dynapse1.placement"
 VERSION = 1
@@ -120,6 +124,20 @@ class Placement:
                 out.setdefault(i, set()).add(v["cam_slot"])
         return out
 
+    @cached_property
+    def _senders(self) -> dict:
+        return {}
+
+    def senders(self, chip: int, core: int, tag: int) -> list:
+        """The distinct sources (by name) sending `tag` into (chip, core), first delivery first
+        (`arriving` keeps one item per delivery: two SRAM entries to one core deliver twice);
+        computed once per (chip, core, tag)."""
+        key = (chip, core, tag)
+        if key not in self._senders:
+            names = self.source_names
+            self._senders[key] = list(dict.fromkeys(names[s] for s in self.arriving.get((chip, core), {}).get(tag, ())))
+        return self._senders[key]
+
     def velocity_slots_of(self, k: Key) -> set[int]:
         """The velocity CAM slots of the neuron at k (of its first record, if k is placed twice)."""
         return self.velocity_slots.get(self.index.get(k), set())
@@ -132,10 +150,98 @@ class Placement:
             out[pre, tuple(c["post"]), c["syn"]] += c["count"]
         return out
 
+    # --- the same, as sorted integer keys (the design-rule check's fast path) ------------------
+    # key = (source * n_neurons + post) * 4 + synapse code; sources number as in source_names
+
+    @cached_property
+    def intended_keys(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """`connections` as (unique keys, summed counts), or None if one names a neuron or a
+        generator this placement lacks (the dict form, `intended`, reports those)."""
+        n = len(self.neurons)
+        gens: dict[str, int] = {}
+        for j, g in enumerate(self.spike_generators):
+            gens.setdefault(f"gen:{g['id']}", n + j)
+        neuron_at = self._neuron_lookup()
+        cores = self.board.cores_per_chip
+        conns = self.connections
+        m = len(conns)
+        try:
+            pre = np.fromiter((gens[c["pre"]] if isinstance(c["pre"], str) else -1 for c in conns), np.int64, m)
+            where = np.fromiter(chain.from_iterable(c["pre"] if not isinstance(c["pre"], str) else (0, 0, 0)
+                                                    for c in conns), np.int64, 3 * m).reshape(-1, 3)
+            post_where = np.fromiter(chain.from_iterable(c["post"] for c in conns), np.int64, 3 * m).reshape(-1, 3)
+        except (KeyError, ValueError, TypeError):
+            return None
+        syn = np.fromiter((SYN_CODE[c["syn"]] for c in conns), np.int64, m)
+        count = np.fromiter((c["count"] for c in conns), np.int64, m)
+        neuron_pre = neuron_at(where, cores)
+        pre = np.where(pre < 0, neuron_pre, pre)
+        post = neuron_at(post_where, cores)
+        if np.any(pre < 0) or np.any(post < 0):
+            return None
+        keys, inverse = np.unique((pre * n + post) * 4 + syn, return_inverse=True)
+        return keys, np.bincount(inverse, weights=count).astype(np.int64)
+
+    def _neuron_lookup(self):
+        """f(where [m, 3], cores per chip) -> neuron positions (-1 where nothing is placed)."""
+        chips = max([r["chip"] for r in self.neurons] + [0]) + 1
+        table = np.full(chips * self.board.cores_per_chip * 256 + 1, -1, dtype=np.int64)
+        for k, i in self.index.items():
+            if 0 <= k[1] < self.board.cores_per_chip and 0 <= k[2] < 256 and k[0] >= 0:
+                table[(k[0] * self.board.cores_per_chip + k[1]) * 256 + k[2]] = i
+
+        def lookup(where: np.ndarray, cores: int) -> np.ndarray:
+            code = (where[:, 0] * cores + where[:, 1]) * 256 + where[:, 2]
+            ok = (where[:, 0] >= 0) & (where[:, 1] >= 0) & (where[:, 1] < cores) & (where[:, 2] >= 0) & \
+                 (where[:, 2] < 256) & (code < len(table) - 1)
+            return np.where(ok, table[np.where(ok, code, len(table) - 1)], -1)
+        return lookup
+
+    def derived_keys(self, excluded: set) -> tuple[np.ndarray, np.ndarray] | None:
+        """What the raw CAM and SRAM tables deliver, velocity slots and the (chip, core, tag) in
+        `excluded` left out, as (unique keys, pulses per spike); None where a tag reaches a core
+        more than once (aliasing, doubled SRAM: the dict form sorts those out)."""
+        neurons = self.neurons
+        n = len(neurons)
+        lengths = np.array([len(r["cam"]) for r in neurons], dtype=np.int64)
+        total = int(lengths.sum())
+        tags = np.fromiter((c["tag"] for r in neurons for c in r["cam"]), np.int64, total)
+        syns = np.fromiter((SYN_CODE[c["syn"]] for r in neurons for c in r["cam"]), np.int64, total)
+        post = np.repeat(np.arange(n, dtype=np.int64), lengths)
+        keep = np.ones(len(tags), dtype=bool)
+        starts = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+        for i, slots in self.velocity_slots.items():
+            for slot in slots:
+                if 0 <= slot < lengths[i]:
+                    keep[starts[i] + slot] = False
+        cores = self.board.cores_per_chip
+        core_of = np.array([r["chip"] * cores + r["core"] for r in neurons], dtype=np.int64)
+        n_tags = max(int(tags.max()) + 1 if len(tags) else 1, 1024)
+        first = {}
+        for (chip, core), by_tag in self.arriving.items():
+            for tag, sources in by_tag.items():
+                if (chip, core, tag) in excluded:
+                    continue
+                if len(sources) > 1:
+                    return None
+                first[(chip * cores + core) * n_tags + tag] = sources[0]
+        if not first:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        codes = np.fromiter(first.keys(), dtype=np.int64, count=len(first))
+        order = np.argsort(codes)
+        codes, sources = codes[order], np.fromiter(first.values(), dtype=np.int64, count=len(first))[order]
+        entry = (core_of[post] * n_tags + tags)[keep]
+        at = np.searchsorted(codes, entry).clip(0, len(codes) - 1)
+        hit = codes[at] == entry
+        key = (sources[at[hit]] * n + post[keep][hit]) * 4 + syns[keep][hit]
+        keys, counts = np.unique(key, return_counts=True)
+        return keys, counts.astype(np.int64)
+
     # --- new placements ----------------------------------------------------------------------
     def document_copy(self) -> dict:
-        """A deep copy of the document to edit (then `Placement(edited, board)`)."""
-        return copy.deepcopy(self.document)
+        """An independent copy of the document to edit (then `Placement(edited, board)`): every
+        record its own (the router shares identical CAM entries between neurons)."""
+        return json.loads(json.dumps(self.document))
 
     def with_velocity(self, **changes) -> "Placement":
         """The same placement with fields of its `velocity` section changed (calibration)."""
