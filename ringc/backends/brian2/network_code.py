@@ -12,9 +12,11 @@ Model (threshold units, ring-models section 4.1), for neuron i of ring r:
     I_syn += spike_scale * (W_sym + v+_r(t) W_asym_pos + v-_r(t) W_asym_neg)[post, pre]
 with v+ = max(v, 0), v- = min(v, 0) ring r's joint velocity in rad/s and
 spike_scale = kappa / tau_syn / N. Brian2's i is presynaptic, j postsynaptic.
-Every ring has its own parameters (per-neuron constants), velocity and cue, so rings of
-several joints, or B trials of one ring, run as one network: a ring gives the same spikes
-alone or beside others (noise off). With a velocity map (measured by `ringc calibrate`),
+Every ring has its own parameters, velocity and cue, so rings of several joints, or B trials
+of one ring, run as one network: a parameter all rings share is a constant of the equations,
+one that differs a per-neuron constant. A ring gives the same spikes alone or beside rings
+with its neuron parameters (noise off); beside rings with other time constants the per-neuron
+form may round differently in the last bit. With a velocity map (measured by `ringc calibrate`),
 v is replaced by the input interpolated at v (precompensate): the bump's speed-vs-input
 curve is inverted.
 """
@@ -28,15 +30,6 @@ I_cue = cue_current*int(t >= cue_start)*int(t < cue_stop) : 1
 drive : 1 (constant)
 cue_current : 1 (constant)
 preferred_angle : 1 (constant)
-tau_m : second (constant)
-tau_syn : second (constant)
-refractory_time : second (constant)
-threshold_v : 1 (constant)
-reset_v : 1 (constant)
-noise_sigma : 1 (constant)
-cue_start : second (constant)
-cue_stop : second (constant)
-spike_scale : 1 (constant)
 ring : integer (constant)
 """
 NOISE_TERM = " + noise_sigma*sqrt(2/tau_m)*xi"  # left out when every noise_sigma = 0: no random draws
@@ -46,8 +39,8 @@ w_asym_pos : 1 (constant)
 w_asym_neg : 1 (constant)
 """
 # v+ and v- are two TimedArrays [time, ring] (split once in set_velocity, not per spike)
-ON_PRE = "I_syn_post += spike_scale_post*(w_sym + velocity_pos(t, ring_post)*w_asym_pos + velocity_neg(t, ring_post)*w_asym_neg)"
-PER_NEURON = {  # neuron variable: (ring parameter, unit)
+ON_PRE = "I_syn_post += {scale}*(w_sym + velocity_pos(t, ring_post)*w_asym_pos + velocity_neg(t, ring_post)*w_asym_neg)"
+PER_RING = {  # name in the equations: (ring parameter, unit); a constant if every ring agrees, else per neuron
     "tau_m": ("tau_m_s", b2.second), "tau_syn": ("tau_syn_s", b2.second),
     "refractory_time": ("refractory_s", b2.second), "threshold_v": ("threshold", 1), "reset_v": ("reset", 1),
     "noise_sigma": ("noise_sigma", 1), "cue_start": ("cue_start_s", b2.second), "cue_stop": ("cue_stop_s", b2.second),
@@ -163,20 +156,25 @@ def build_network(params, rings, arrays, velocity_rad_per_s, velocity_step_s, na
     n = int(offsets[-1])
     clock = b2.Clock(dt=params["dt_s"] * b2.second, name=f"{name}_clock")
     noisy = any(float(r["noise_sigma"]) > 0 for r in rings)
-    equations = NEURON_EQUATIONS.format(noise=NOISE_TERM if noisy else "")
-    namespace = {}
+    shared = {variable: len({float(r[key]) for r in rings}) == 1 for variable, (key, _) in PER_RING.items()}
+    declarations = "".join(f"{v} : {'second' if unit is b2.second else '1'} (constant)\n"
+                           for v, (_, unit) in PER_RING.items() if not shared[v])
+    equations = NEURON_EQUATIONS.format(noise=NOISE_TERM if noisy else "") + declarations
+    namespace = {v: float(rings[0][key]) * unit for v, (key, unit) in PER_RING.items() if shared[v]}
     neurons = b2.NeuronGroup(n, equations, threshold="v >= threshold_v", reset="v = reset_v",
                              refractory="refractory_time", method="euler", namespace=namespace, clock=clock,
                              name=f"{name}_neurons")
     sizes = np.diff(offsets)
-    for variable, (key, unit) in PER_NEURON.items():
-        setattr(neurons, variable, np.repeat([float(r[key]) for r in rings], sizes) * unit)
+    for variable, (key, unit) in PER_RING.items():
+        if not shared[variable]:
+            setattr(neurons, variable, np.repeat([float(r[key]) for r in rings], sizes) * unit)
     neurons.ring = np.repeat(np.arange(len(rings)), sizes)
     neurons.drive = arrays["drive"]
     neurons.cue_current = arrays["cue_current"]
     neurons.preferred_angle = arrays["preferred_angle_rad"]
     neurons.v = initial_membranes(rings)
-    synapses = b2.Synapses(neurons, neurons, SYNAPSE_MODEL, on_pre=ON_PRE, namespace=namespace,
+    on_pre = ON_PRE.format(scale="spike_scale" if shared["spike_scale"] else "spike_scale_post")
+    synapses = b2.Synapses(neurons, neurons, SYNAPSE_MODEL, on_pre=on_pre, namespace=namespace,
                            clock=clock, name=f"{name}_synapses")
     # explicit index arrays fix the synapse order, so weights can be set without reading i, j
     # back (cpp_standalone cannot read them before the run)
