@@ -9,7 +9,7 @@ import math
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
 
 from .units import Angle, AngularVelocity, Frequency, Time
 
@@ -271,20 +271,6 @@ JOINT_SECTIONS = ("description", "ring", "kernel", "joint_limits", "cue", "veloc
 """The sections a joint of a multi-joint spec may set for itself (the rest is the network's)."""
 
 
-class Joint(Strict):
-    """One joint of a multi-joint spec: its ring. Every section left out is the spec's own
-    (top level); `joint_limits: null` makes this joint unbounded under a bounded top level."""
-
-    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", description="the joint's (and its ring's) name")
-    description: str = ""
-    ring: Ring = Ring()
-    kernel: Kernel = Kernel()
-    joint_limits: JointLimits | None = None
-    cue: Cue = Cue()
-    velocity: Velocity = NoVelocity(kind="none")
-    readout: Readout = Readout()
-
-
 class Spec(Strict):
     format: Literal["ringc.spec"] = SPEC_FORMAT
     version: Literal[1] = SPEC_VERSION
@@ -298,7 +284,7 @@ class Spec(Strict):
     readout: Readout = Readout()
     simulation: Simulation = Simulation()
     targets: Targets = Targets()
-    joints: list[Joint] | None = Field(None, min_length=1, description="several joints, one ring each, in one "
+    joints: list["Joint"] | None = Field(None, min_length=1, description="several joints, one ring each, in one "
                                        "network; the sections above are their defaults")
 
     @model_validator(mode="after")
@@ -325,3 +311,12 @@ class Spec(Strict):
             if spec.name == name:
                 return spec
         raise KeyError(name)
+
+
+Joint = create_model(
+    "Joint", __base__=Strict,
+    __doc__="""One joint of a multi-joint spec: its ring. Every section left out is the spec's own
+    (top level); `joint_limits: null` makes this joint unbounded under a bounded top level.""",
+    name=(str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", description="the joint's (and its ring's) name")),
+    **{section: (Spec.model_fields[section].annotation, Spec.model_fields[section]) for section in JOINT_SECTIONS})
+Spec.model_rebuild()
