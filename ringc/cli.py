@@ -276,7 +276,10 @@ def cmd_tune(args) -> int:
 
     spec = load_spec(args.spec)
     board = load_board(args.target)
-    found = chip_tune.search(spec, board, args.budget * 60.0, log=lambda line: print(line, flush=True))
+    from .experiments.distributed import scheduler
+
+    with scheduler(args.scheduler):
+        found = chip_tune.search(spec, board, args.budget * 60.0, log=lambda line: print(line, flush=True))
     best = found["best"]
     tuned = chip_tune.apply(spec, chip_tune.Candidate(**best["candidate"]))
     out = Path(args.output or "ringc-tune")
@@ -491,6 +494,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "candidate under way finishes")
     p.add_argument("--no-report", dest="report", action="store_false", help="skip the report on held-out chips "
                    "(seeds 1-5) and trajectories (seeds 0-9), limited and wide: about 2 min for a 40-neuron ring")
+    p.add_argument("--scheduler", type=_scheduler_address, help="evaluate every candidate as a Dask task: "
+                   "'local' or tcp://HOST:PORT (then --budget does not apply)")
     p.set_defaults(func=cmd_tune)
 
     p = _command(sub, "experiment", help="the paper's simulation study: ring360, neck, neck3 (3 neck joints), size, rate")

@@ -131,19 +131,46 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
     trajs = trajectories(TUNE_TRAJECTORY_SEEDS, duration_s=trajectory_s)
     tried = []
     pool = candidates() if pool is None else pool
+    from .distributed import SCHEDULER
+
+    if SCHEDULER.get() is not None:      # a cluster evaluates every candidate at once: no budget to spend
+        from .study import pool_map
+
+        log(f"evaluating all {len(pool)} candidates as Dask tasks on {SCHEDULER.get()}")
+        for cand, (record, seconds) in zip(pool, pool_map(_scored, [(spec, board, c, trajs) for c in pool])):
+            tried.append(_tried(cand, record, seconds))
+            log(f"{cand.label()}: {_score(record)} ({seconds:g} s)")
+        return _best(tried, start, trajectory_s)
     for i, cand in enumerate(pool, start=1):
         if tried and time.monotonic() - start > budget_s:
             log(f"budget of {budget_s / 60:.1f} min spent after {len(tried)} candidates")
             break
-        t0 = time.monotonic()
-        record = evaluate(apply(spec, cand), board, TUNE_MISMATCH_SEEDS, {"limited": trajs})
-        record.pop("placement", None)          # the search keeps scores, not placements
-        if record["fits"]:
-            record.update(record.pop("sets")["limited"])
-        tried.append({"candidate": asdict(cand), "label": cand.label(), **record,
-                      "seconds": round(time.monotonic() - t0, 1)})
-        score = f"MAE {record['mean_mae_deg']:.2f} deg" if record["fits"] else f"does not fit: {record['error']}"
-        log(f"[{i}/{len(pool)}] {cand.label()}: {score} ({tried[-1]['seconds']:g} s)")
+        record, seconds = _scored((spec, board, cand, trajs))
+        tried.append(_tried(cand, record, seconds))
+        log(f"[{i}/{len(pool)}] {cand.label()}: {_score(record)} ({seconds:g} s)")
+    return _best(tried, start, trajectory_s)
+
+
+def _scored(job) -> tuple[dict, float]:
+    """(the candidate's tuning-set record, seconds): one task of the search."""
+    spec, board, cand, trajs = job
+    t0 = time.monotonic()
+    record = evaluate(apply(spec, cand), board, TUNE_MISMATCH_SEEDS, {"limited": trajs})
+    record.pop("placement", None)          # the search keeps scores, not placements
+    if record["fits"]:
+        record.update(record.pop("sets")["limited"])
+    return record, round(time.monotonic() - t0, 1)
+
+
+def _tried(cand, record: dict, seconds: float) -> dict:
+    return {"candidate": asdict(cand), "label": cand.label(), **record, "seconds": seconds}
+
+
+def _score(record: dict) -> str:
+    return f"MAE {record['mean_mae_deg']:.2f} deg" if record["fits"] else f"does not fit: {record['error']}"
+
+
+def _best(tried: list[dict], start: float, trajectory_s: float) -> dict:
     fitting = [t for t in tried if t["fits"]]
     if not fitting:
         raise InputError("no candidate mapping fits the board")

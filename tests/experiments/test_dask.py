@@ -65,3 +65,22 @@ def test_an_unreachable_scheduler_is_a_clear_error(capsys):
     with pytest.raises(SystemExit) as exit_code:       # argparse: a usage error
         main(["experiment", "ring360", "--scheduler", "http://x"])
     assert exit_code.value.code == 2 and "expected 'local' or tcp://HOST:PORT" in capsys.readouterr().err
+
+
+@pytest.mark.long
+def test_the_tune_search_as_dask_tasks_scores_as_the_loop(monkeypatch):
+    """`ringc tune --scheduler`: every candidate a task; the scores equal the in-process loop's."""
+    from helpers import RING40_SPEC
+
+    from ringc.backends.dynapse1 import load_board
+    from ringc.experiments import chip_tune
+    from ringc.experiments.distributed import scheduler
+    from ringc.spec import load_spec
+
+    monkeypatch.setattr(chip_tune, "TUNE_TRAJECTORY_SEEDS", (1000,))
+    spec, board = load_spec(RING40_SPEC), load_board()
+    pool = [chip_tune.Candidate(10, 4, 36.0, 0.1, 4)]
+    loop = chip_tune.search(spec, board, 1e9, log=lambda _: None, pool=pool, trajectory_s=2.0)
+    with scheduler("local"):
+        tasks = chip_tune.search(spec, board, 0.0, log=lambda _: None, pool=pool, trajectory_s=2.0)
+    assert [t["mean_mae_deg"] for t in tasks["tried"]] == [t["mean_mae_deg"] for t in loop["tried"]]
