@@ -16,6 +16,7 @@ Repetitions differ by their random initial membranes and analog noise
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +28,7 @@ from ..emulator import Chip, HostSchedule, cue_trains
 
 PROTOCOLS = ("drift", "translation", "velocity-sweep", "acceleration")
 BATCH_NEURONS = 1000     # chip copies per compiled call: about 1000 neurons (25 runs of the paper ring)
-THREADS = 2              # this machine's cores
+THREADS = os.cpu_count() or 1   # run_many's threads: every core
 WINDOW_S = 0.05          # PVA window of the hardware analysis
 
 
