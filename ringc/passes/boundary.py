@@ -46,7 +46,8 @@ def bounded_ring(ring: Ring) -> Ring:
     a_plus = attenuation_plus(joint, upper, rule.zero_inside_rad, rule.ramp_width_rad)
     a_minus = attenuation_minus(joint, lower, rule.zero_inside_rad, rule.ramp_width_rad)
     margin = rule.out_of_range_margin_rad
-    unstable = (joint < lower - margin) | (joint > upper + margin)
+    # past the margin by more than the tolerance: a neuron at a limit (margin 0) is in range, not unstable
+    unstable = (joint < lower - margin - LIMIT_TOLERANCE_RAD) | (joint > upper + margin + LIMIT_TOLERANCE_RAD)
     drive = ring.drive.current.copy()
     drive[unstable] += rule.out_of_range_drive_offset
     kernel = ring.require(Kernel, "the boundary pass")

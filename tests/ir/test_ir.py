@@ -131,3 +131,16 @@ def test_ir_json_that_is_not_an_ir_is_refused(paper_spec):
     data["nodes"][0]["mystery"] = 1
     with pytest.raises(IRError, match=r"unknown attributes \['mystery'\]"):
         from_json(json.dumps(data))
+
+
+def test_a_neuron_at_a_limit_is_in_range_and_not_unstable_even_with_no_margin():
+    """Found by hypothesis (12 neurons, limits +-30 deg, margin 0): the neuron at +30 deg was
+    both in range and in the unstable region; the limit's tolerance holds for both."""
+    from ringc.spec.models import Spec
+
+    spec = Spec.model_validate({"name": "ring", "ring": {"neurons": 12},
+                                "joint_limits": {"lower": "-30 deg", "upper": "30 deg",
+                                                 "out_of_range": {"margin": "0 deg"}}})
+    ring = build_ir(spec).rings[0]
+    at_limit = np.isclose(np.abs(np.degrees(np.angle(np.exp(1j * ring.population.preferred_angle_rad)))), 30)
+    assert at_limit.sum() == 2 and ring.population.in_range[at_limit].all() and not ring.unstable[at_limit].any()
