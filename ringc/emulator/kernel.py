@@ -142,6 +142,9 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, counters, n
     n = n_neurons
     stream, state = noise
     rng = np.empty(1, dtype=np.uint64)
+    one_stream = state.shape[0] == 1      # a single run: keep its generator in a local
+    if one_stream:
+        rng[0] = state[0]
     spiking = np.empty(n, dtype=np.int64)
     noise_step = np.empty(n)
     for i in range(n):
@@ -184,9 +187,12 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, counters, n
                 imem[i] = _soma_step(imem[i], dt, tau_mem[i], itau_mem[i], gain_ratio[i], iin, ishunt,
                                      fb_gain, fb_th, fb_norm)
             if noise_A > 0.0:
-                rng[0] = state[stream[i]]
-                imem[i] += noise_step[i] * _normal(rng)
-                state[stream[i]] = rng[0]
+                if one_stream:
+                    imem[i] += noise_step[i] * _normal(rng)
+                else:
+                    rng[0] = state[stream[i]]
+                    imem[i] += noise_step[i] * _normal(rng)
+                    state[stream[i]] = rng[0]
             if imem[i] < io:
                 imem[i] = io
             if imem[i] > ispkthr[i]:
@@ -202,4 +208,6 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, counters, n
         pending[0] = n_spiking
         for p in range(n_spiking):
             pending[1 + p] = spiking[p]
+    if one_stream:
+        state[0] = rng[0]
     return n_out
