@@ -34,3 +34,19 @@ def decoded_deg(spec, duration_s: float, velocity=0.0) -> tuple[np.ndarray, np.n
 
     trace = ringc.decode(ringc.compile(spec).run(duration_s, velocity=velocity))
     return trace.time_s, np.degrees(trace.angle_rad)
+
+
+def decoded_many(cases, duration_s: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """decoded_deg of each (spec, constant velocity), all as rings of one Brian2 network (each
+    ring gives the spikes of its own run): parametrized tests share one simulation."""
+    import ringc
+    from ringc.backends.brian2.model import Brian2Model
+    from ringc.ir import join
+    from ringc.trajectories.signals import velocity_signal
+
+    names = [f"case{i}" for i in range(len(cases))]
+    ir = join([ringc.build_ir(spec) for spec, _ in cases], "cases", ring_names=names)
+    model = Brian2Model(ir, {name: velocity_signal(spec) for name, (spec, _) in zip(names, cases)})
+    results = model.run_all(duration_s, velocity={name: float(v) for name, (_, v) in zip(names, cases)})
+    traces = ringc.decode(results)
+    return [(traces[name].time_s, np.degrees(traces[name].angle_rad)) for name in names]

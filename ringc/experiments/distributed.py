@@ -9,6 +9,7 @@ from contextlib import contextmanager
 
 from ..errors import InputError
 
+CONNECT_TIMEOUT_S = 10.0      # how long to try reaching a scheduler before saying it cannot be reached
 SCHEDULER: contextvars.ContextVar[str | None] = contextvars.ContextVar("ringc_scheduler", default=None)
 
 
@@ -46,7 +47,7 @@ def _client(address: str, workers: int):
         client = Client(cluster)
     else:
         try:
-            client = Client(address, timeout=10)
+            client = Client(address, timeout=CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError) as exc:
             raise InputError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
     client.run(_import_brian2)

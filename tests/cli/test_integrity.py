@@ -93,6 +93,7 @@ def test_sigterm_ends_every_experiment_worker(tmp_path):
     assert not (tmp_path / "study").exists() and "Traceback" not in err
 
 
+@pytest.mark.long
 def test_sigterm_during_chip_calibration_leaves_the_placement_as_it_was(tmp_path):
     chip = tmp_path / "chip"
     assert subprocess.run(RINGC + ["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)],
@@ -200,6 +201,7 @@ def _parser_with(build, name, func):
     return patched
 
 
+@pytest.mark.long
 def test_signals_at_random_points_of_compile_leave_a_complete_old_set_or_a_complete_new_one(tmp_path):
     """Whenever SIGINT/SIGTERM lands (import, placement, writing), the folder holds one whole set."""
     import random

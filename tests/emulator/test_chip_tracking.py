@@ -49,6 +49,7 @@ def test_a_table_is_made_monotone_and_zero_at_k_zero():
     assert HOST_PERIOD_S == pytest.approx(0.05)
 
 
+@pytest.mark.long
 def test_tune_with_a_tiny_budget_writes_a_spec_that_compiles(tmp_path, capsys):
     """One candidate (the budget is spent after the first): the paper's mapping, scored, written."""
     assert main(["tune", str(RING40_SPEC), "--target", "dynapse1", "--budget", "0.001", "-o", str(tmp_path),
@@ -89,6 +90,7 @@ def test_tracking_writes_spikes_trace_plot_and_warns_about_another_chip(tmp_path
     assert (out / "decoded.csv").read_text().startswith("time [s],decoded [deg],truth [deg]")
 
 
+@pytest.mark.long
 def test_held_out_report_calibrates_each_chip_and_scores_each_regime():
     from ringc.backends.dynapse1 import load_board
     from ringc.experiments.chip_tune import report_held_out

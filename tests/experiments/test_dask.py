@@ -57,7 +57,10 @@ def test_an_experiment_on_a_dask_cluster_equals_the_local_run(cluster, tmp_path,
     assert remote == local and local["regimes"]["wide"]["bounded"]["n"] == 2
 
 
-def test_an_unreachable_scheduler_is_a_clear_error(capsys):
+def test_an_unreachable_scheduler_is_a_clear_error(capsys, monkeypatch):
+    from ringc.experiments import distributed
+
+    monkeypatch.setattr(distributed, "CONNECT_TIMEOUT_S", 1.0)
     port = _free_port()
     assert main(["experiment", "ring360", "--trials", "1", "--duration", "0.3", "--scheduler",
                  f"tcp://127.0.0.1:{port}"]) == 2

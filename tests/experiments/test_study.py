@@ -113,6 +113,7 @@ def test_small_rings_and_low_rates_track_worse():
     assert low["mae_deg"]["mean"] > high["mae_deg"]["mean"]
 
 
+@pytest.mark.long
 def test_results_json_is_strict_json(neck_short, tmp_path):
     """No NaN in files: the limited regime has no `limit` phase, and says so with null."""
     from ringc.experiments.study_outputs import write_experiment

@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import decoded_deg, with_cue
+from helpers import decoded_deg, decoded_many, with_cue
 
 import ringc
 from ringc.analysis import bump_velocity, line_fit
@@ -22,15 +22,25 @@ def test_velocity_sign_moves_bump_the_same_way(paper_spec, velocity):
     assert abs(fit.slope) > 0.5 * abs(velocity)
 
 
-@pytest.mark.parametrize("cue_deg", [0.0, 90.0, 200.0, 315.0])
-def test_bump_persists_5_s_at_the_cue(paper_spec, cue_deg):
-    time_s, angle = decoded_deg(with_cue(paper_spec, cue_deg), 5.0, velocity=0.0)
+CUES = [0.0, 90.0, 200.0, 315.0]
+
+
+@pytest.fixture(scope="module")
+def held(paper_spec):
+    """The paper ring cued at each angle, 5 s at v = 0 (one network, a ring each)."""
+    return dict(zip(CUES, decoded_many([(with_cue(paper_spec, c), 0.0) for c in CUES], 5.0)))
+
+
+@pytest.mark.parametrize("cue_deg", CUES)
+def test_bump_persists_5_s_at_the_cue(held, cue_deg):
+    time_s, angle = held[cue_deg]
     after_cue = time_s > 0.15
     assert np.isfinite(angle[after_cue]).all(), "bump died"
     error = np.abs((angle[after_cue] - cue_deg + 180) % 360 - 180)
     assert error.max() <= 10.0
 
 
+@pytest.mark.long
 def test_bump_speed_is_linear_in_velocity(paper_spec, record_property):
     velocities = np.array([0.5, 1.0, 2.0, 3.0, 4.0])
     speeds = []
@@ -98,6 +108,7 @@ def test_run_continues_with_new_velocity(paper_spec):
     assert bump_velocity(trace.time_s, trace.angle_rad, 0.6, 1.0).slope > 1.0
 
 
+@pytest.mark.long
 def test_cpp_standalone_matches_runtime(paper_spec, tmp_path, monkeypatch):
     monkeypatch.setenv("RINGC_CACHE_DIR", str(tmp_path / "cache"))
     velocity = np.concatenate([np.zeros(200), np.full(300, -1.0)])
