@@ -121,10 +121,12 @@ class Brian2Model:
         return None if self.handles is None else self.handles.network
 
     def _build(self):
+        return self._build_with(self._velocity)
+
+    def _build_with(self, velocity: np.ndarray):
         from .network_code import build_network
 
-        return build_network(self.params, self.ring_params, self.arrays, self._velocity, VELOCITY_STEP_S,
-                             name=self.ir.name)
+        return build_network(self.params, self.ring_params, self.arrays, velocity, VELOCITY_STEP_S, name=self.ir.name)
 
     def _now_s(self) -> float:
         return 0.0 if self.handles is None else float(self.handles.network.t / self._b2.second)
@@ -167,15 +169,23 @@ class Brian2Model:
         return self._results(self.handles)
 
     def _run_standalone(self, duration_s: float, report) -> dict[str, RunResult]:
+        """One build per network and input length: the project is keyed by everything but the
+        velocity values, built with zero velocity, and each run hands the real v+/v- to the
+        compiled binary as run_args (Brian2 >= 2.6), so runs with other inputs compile nothing."""
         b2 = self._b2
         if self._ran:
             raise BackendError("a cpp_standalone model runs once; compile again for another run")
         build_dir = cache_root() / "brian2-standalone" / content_hash(
-            {"network": self.params, "rings": self.ring_params}, self.arrays, self._velocity)
-        b2.set_device("cpp_standalone", directory=str(build_dir), build_on_run=True)
+            {"network": self.params, "rings": self.ring_params}, self.arrays, np.asarray(self._velocity.shape))
+        b2.set_device("cpp_standalone", directory=str(build_dir), build_on_run=False)
         try:
-            self.handles = self._build()
+            self.handles = self._build_with(np.zeros_like(self._velocity))
             self.handles.network.run(duration_s * b2.second, report="text" if report else None, namespace={})
+            b2.device.build(directory=str(build_dir), compile=True, run=False)
+            positive, negative = self.handles.velocity_inputs(self._velocity)
+            namespace = self.handles.namespace
+            b2.device.run(directory=str(build_dir), with_output=bool(report),
+                          run_args={namespace["velocity_pos"]: positive, namespace["velocity_neg"]: negative})
             results = self._results(self.handles)
         finally:
             b2.device.reinit()

@@ -100,6 +100,14 @@ class RingHandles:
         absolute network time; the last sample holds afterwards). A 1-D array drives every ring;
         a 2-D array [samples, rings] one column per ring. Takes effect at the next run()."""
         step_s = self.velocity_step_s if step_s is None else step_s
+        positive, negative = self.velocity_inputs(velocity_rad_per_s)
+        self.namespace["velocity_pos"] = b2.TimedArray(positive, dt=step_s * b2.second)
+        self.namespace["velocity_neg"] = b2.TimedArray(negative, dt=step_s * b2.second)
+        self.velocity_step_s = step_s
+
+    def velocity_inputs(self, velocity_rad_per_s):
+        """(v+, v-) [samples, rings] of a joint velocity: what set_velocity puts in the two
+        TimedArrays (also the values a cpp_standalone run takes as run_args)."""
         values = np.asarray(velocity_rad_per_s, dtype=float)
         rings = len(self.ring_names)
         if values.ndim == 1:
@@ -107,9 +115,7 @@ class RingHandles:
         if values.ndim != 2 or values.shape[0] == 0 or values.shape[1] != rings:
             raise ValueError(f"velocity must be a non-empty array of rad/s samples, 1-D or [samples, {rings}]")
         values = np.stack([precompensate(values[:, r], *self.velocity_maps[r]) for r in range(rings)], axis=1)
-        self.namespace["velocity_pos"] = b2.TimedArray(np.maximum(values, 0.0), dt=step_s * b2.second)
-        self.namespace["velocity_neg"] = b2.TimedArray(np.minimum(values, 0.0), dt=step_s * b2.second)
-        self.velocity_step_s = step_s
+        return np.maximum(values, 0.0), np.minimum(values, 0.0)
 
     def ring_spikes(self, r):
         """(times in s, indices within ring r) of ring r's spikes so far."""

@@ -121,3 +121,9 @@ def test_cpp_standalone_matches_runtime(paper_spec, tmp_path, monkeypatch):
     assert np.allclose(standalone.spike_times_s, runtime.spike_times_s)
     with pytest.raises(ringc.errors.BackendError, match="runs once"):
         model.run(0.1)
+    # another input of the same length: the same build (run_args), the other input's spikes
+    other = np.concatenate([np.zeros(200), np.full(300, 2.0)])
+    again = ringc.compile(paper_spec, device="cpp_standalone").run(0.5, velocity=other)
+    assert list((tmp_path / "cache" / "brian2-standalone").iterdir()) == build_dirs
+    assert np.array_equal(again.spike_indices, ringc.compile(paper_spec).run(0.5, velocity=other).spike_indices)
+    assert not np.array_equal(again.spike_indices, standalone.spike_indices)
