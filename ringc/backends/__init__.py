@@ -49,10 +49,21 @@ def target_names() -> list[str]:
     return list(TARGETS)
 
 
+def options_models(exclude: set[str] = frozenset()) -> dict[str, type]:
+    """spec.targets section -> options model, for every registered target that declares one
+    (sections in `exclude`, the spec's own fields, left out)."""
+    out = {}
+    for name in TARGETS:
+        target = _load(name)
+        if target.options_field and target.options_model is not None and target.options_field not in exclude:
+            out[target.options_field] = target.options_model
+    return out
+
+
 def product_types() -> tuple[type, ...]:
     """Every registered target's IR products (for reading an IR back from JSON)."""
     return tuple(kind for name in TARGETS for kind in _load(name).product_types())
 
 
 __all__ = ["Target", "TARGETS", "DEFAULT_TARGET", "EMULATED_TARGET", "register", "get_target", "target_names",
-           "product_types"]
+           "options_models", "product_types"]

@@ -19,6 +19,7 @@ class Target:
     name: str = ""
     description: str = ""
     options_field: str | None = None     # spec.targets.<field>, or None for a target without options
+    options_model: type | None = None    # a pydantic model of that section (targets added by register())
     emulated: bool = False               # True: runs placements on an emulator (run --placement, tune, ...)
 
     def accepts(self, selector: str) -> bool:
@@ -26,7 +27,13 @@ class Target:
         return selector == self.name
 
     def options(self, spec):
-        return getattr(spec.targets, self.options_field) if self.options_field else None
+        """This target's section of spec.targets (its defaults where the spec has none)."""
+        if not self.options_field:
+            return None
+        found = getattr(spec.targets, self.options_field, None)
+        if found is None and self.options_model is not None:
+            return self.options_model()
+        return found
 
     def pipeline(self, spec, selector: str) -> tuple[Pass, ...]:
         raise NotImplementedError

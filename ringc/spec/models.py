@@ -261,10 +261,42 @@ class Dynapse1Options(Strict):
 
 
 class Targets(Strict):
-    """One optional section per target; a new target adds a field here and nothing else."""
+    """One optional section per target with options. The bundled targets' are fields here; a
+    target registered later (`ringc.backends.register`) brings its own options model
+    (`Target.options_model`) and its section is checked against that, so adding a target
+    touches neither this model nor the spec layer."""
 
+    model_config = ConfigDict(extra="allow", frozen=True, allow_inf_nan=False)
     brian2: Brian2Options = Brian2Options()
     dynapse1: Dynapse1Options = Dynapse1Options()
+
+    @model_validator(mode="after")
+    def _registered_sections(self) -> "Targets":
+        extra = self.__pydantic_extra__ or {}
+        if not extra:
+            return self
+        import difflib
+
+        from pydantic import ValidationError
+
+        from ..backends import options_models
+
+        models = options_models(exclude=set(type(self).model_fields))
+        known = [*type(self).model_fields, *models]
+        for name, value in extra.items():
+            if name not in models:
+                close = difflib.get_close_matches(name, known, n=1)
+                raise ValueError(f"expected a section of a target with options ({', '.join(known)}) (got {name!r})"
+                                 + (f"; did you mean {close[0]!r}?" if close else ""))
+            try:
+                extra[name] = models[name].model_validate(value)
+            except ValidationError as exc:
+                from ..errors import expected_message
+
+                first = exc.errors(include_url=False)[0]
+                where = ".".join(str(p) for p in ("targets", name, *first["loc"]))
+                raise ValueError(f"{expected_message(first['msg'])} at {where} (got {first.get('input')!r})") from None
+        return self
 
 
 JOINT_SECTIONS = ("description", "ring", "kernel", "joint_limits", "cue", "velocity", "readout")

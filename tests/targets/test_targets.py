@@ -63,9 +63,30 @@ def test_the_ir_after_each_pass_matches_its_golden_file(target, spec, capsys):
 
 
 def test_every_registered_target_with_options_has_its_spec_section():
-    """spec.targets and the registry agree: each target's options_field is a section of the spec."""
+    """spec.targets and the registry agree: a bundled target's section is a field of the spec,
+    a registered one brings its options model."""
     from ringc import backends
     from ringc.spec.models import Targets
 
-    fields = {backends.get_target(name).options_field for name in backends.target_names()} - {None}
-    assert fields == set(Targets.model_fields)
+    for name in backends.target_names():
+        target = backends.get_target(name)
+        assert target.options_field is None or target.options_field in Targets.model_fields or target.options_model
+
+
+def test_a_registered_target_s_options_are_checked_against_its_own_model(irjson, tmp_path, capsys):
+    """The third target's section needs no edit of the spec layer: read, validated, defaulted."""
+    from ringc.errors import SpecError
+    from ringc.spec import parse_spec_text
+
+    text = PAPER_SPEC.read_text().replace("targets:", "targets:\n  irjson:\n    indent: 3", 1)
+    spec_file = tmp_path / "ring.yaml"
+    spec_file.write_text(text)
+    assert main(["compile", str(spec_file), "--target", "irjson", "-o", str(tmp_path / "out")]) == 0
+    assert (tmp_path / "out" / "paper_ring120.ir.json").read_text().startswith('{\n   "graph"')   # indent 3
+    from ringc.backends import get_target
+
+    assert get_target("irjson").options(parse_spec_text(PAPER_SPEC.read_text())).indent == 1   # default when absent
+    with pytest.raises(SpecError, match=r"expected less than or equal to 8 at targets\.irjson\.indent \(got 9\)"):
+        parse_spec_text(text.replace("indent: 3", "indent: 9"))
+    with pytest.raises(SpecError, match=r"\(got 'irjsn'\); did you mean 'irjson'"):
+        parse_spec_text(text.replace("irjson:", "irjsn:"))
