@@ -216,7 +216,8 @@ class Placement:
                     keep[starts[i] + slot] = False
         cores = self.board.cores_per_chip
         core_of = np.array([r["chip"] * cores + r["core"] for r in neurons], dtype=np.int64)
-        n_tags = max(int(tags.max()) + 1 if len(tags) else 1, 1024)
+        arriving_tags = [tag for by_tag in self.arriving.values() for tag in by_tag]
+        n_tags = max([1024, int(tags.max()) + 1 if len(tags) else 1, *(t + 1 for t in arriving_tags)])
         first = {}
         for (chip, core), by_tag in self.arriving.items():
             for tag, sources in by_tag.items():
