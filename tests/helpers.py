@@ -40,13 +40,10 @@ def decoded_many(cases, duration_s: float) -> list[tuple[np.ndarray, np.ndarray]
     """decoded_deg of each (spec, constant velocity), all as rings of one Brian2 network (each
     ring gives the spikes of its own run): parametrized tests share one simulation."""
     import ringc
-    from ringc.backends.brian2.model import Brian2Model
-    from ringc.ir import join
-    from ringc.trajectories.signals import velocity_signal
+    from ringc.backends.brian2.model import batch_model
 
     names = [f"case{i}" for i in range(len(cases))]
-    ir = join([ringc.build_ir(spec) for spec, _ in cases], "cases", ring_names=names)
-    model = Brian2Model(ir, {name: velocity_signal(spec) for name, (spec, _) in zip(names, cases)})
+    model = batch_model([spec for spec, _ in cases], names)
     results = model.run_all(duration_s, velocity={name: float(v) for name, (_, v) in zip(names, cases)})
     traces = ringc.decode(results)
     return [(traces[name].time_s, np.degrees(traces[name].angle_rad)) for name in names]

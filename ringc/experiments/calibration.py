@@ -42,15 +42,11 @@ def _runs(runs: list[tuple[object, float]], duration_s: float) -> list[tuple[obj
     """(result, PVA trace, settle) of each (spec, constant velocity) run: the cue, then duration_s
     at the velocity. All runs are rings of one Brian2 network (the specs share cue timing and
     time step), so a calibration costs a few network runs, not one per point."""
-    from .. import build_ir
-    from ..backends.brian2.model import Brian2Model
-    from ..ir import join
-    from ..trajectories.signals import velocity_signal
+    from ..backends.brian2.model import batch_model
 
     settle = runs[0][0].cue.start + runs[0][0].cue.duration
     names = [f"run{i}" for i in range(len(runs))]
-    model = Brian2Model(join([build_ir(spec) for spec, _ in runs], "calibration", ring_names=names),
-                        {name: velocity_signal(spec) for name, (spec, _) in zip(names, runs)})
+    model = batch_model([spec for spec, _ in runs], names)
     model.run_all(settle)
     results = model.run_all(duration_s, velocity={name: float(v) for name, (_, v) in zip(names, runs)})
     return [(results[name], decode_result(results[name]), settle) for name in names]

@@ -76,14 +76,11 @@ def run_trial(trial: Trial) -> dict:
 def run_batch(trials: list[Trial]) -> list[dict]:
     """Trials as rings of one Brian2 network (same time step and duration): per trial, the
     same result as run_trial (noise off: the same spikes; see tests/experiments)."""
-    from .. import build_ir
-    from ..backends.brian2.model import Brian2Model
-    from ..ir import join
+    from ..backends.brian2.model import batch_model
 
     specs = [trial_spec(t) for t in trials]
     names = [f"trial{i}" for i in range(len(trials))]
-    ir = join([build_ir(spec) for spec in specs], "batch", ring_names=names)
-    model = Brian2Model(ir, {name: trial_velocity(t) for name, t in zip(names, trials)})
+    model = batch_model(specs, names, {name: trial_velocity(t) for name, t in zip(names, trials)})
     results = model.run_all(max(t.trajectory.duration_s for t in trials))
     return [trial_result(t, spec, results[name]) for t, spec, name in zip(trials, specs, names)]
 

@@ -13,7 +13,7 @@ from .checks import check_vector
 from .connection import Recurrent
 from .inputs import Cue, Drive, VelocityInput
 from .population import Population
-from .products import Boundary, Product
+from .products import Boundary, Limits, Product
 from .readout import Readout
 
 
@@ -84,8 +84,6 @@ class Ring:
     @property
     def unstable(self) -> np.ndarray:
         """Per neuron, in the unstable region (all False on a ring without Limits)."""
-        from .products import Limits
-
         limits = self.product(Limits)
         return np.zeros(self.size, dtype=bool) if limits is None else limits.unstable
 

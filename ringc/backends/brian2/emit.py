@@ -8,13 +8,11 @@ from __future__ import annotations
 import pprint
 from pathlib import Path
 
-import numpy as np
-
 from ... import __version__
 from ...fileio import make_dir, write_npz, write_text
 from ...ir import IR
 from ...trajectories.signals import VELOCITY_STEP_S
-from .inputs import network_inputs
+from .inputs import network_inputs, velocity_columns
 
 TEMPLATE = Path(__file__).with_name("network_code.py")
 
@@ -143,15 +141,8 @@ def emit_module(ir: IR, velocity, out_dir: str | Path, spec_origin: str, device:
     out_dir = Path(out_dir)
     make_dir(out_dir)
     params, rings, arrays = network_inputs(ir)
-    weights = write_npz(out_dir / f"{name}_weights.npz", default_velocity_rad_per_s=default_velocity(ir, velocity),
+    weights = write_npz(out_dir / f"{name}_weights.npz", default_velocity_rad_per_s=velocity_columns(ir, velocity),
                         **arrays)
     module = write_text(out_dir / f"{name}.py", module_source(name, params, rings, spec_origin, ir, device, codegen))
     return [module, weights]
 
-
-def default_velocity(ir: IR, velocity) -> np.ndarray:
-    """[samples, rings]: each ring's own signal, the shorter held at their last sample."""
-    signals = velocity if isinstance(velocity, dict) else {r.name: velocity for r in ir.rings}
-    length = max(len(signals[name].values) for name in ir.ring_names)
-    return np.stack([np.concatenate([s, np.full(length - len(s), s[-1])])
-                     for s in (np.asarray(signals[name].values, float) for name in ir.ring_names)], axis=1)

@@ -28,6 +28,18 @@ def ring_params(ring: Ring, network_seed: int) -> dict:
     }
 
 
+def velocity_columns(ir: IR, velocity) -> np.ndarray:
+    """[samples, rings]: each ring's velocity input (a Signal for every ring, or a dict ring name
+    -> Signal), the shorter ones held at their last sample."""
+    signals = velocity if isinstance(velocity, dict) else {name: velocity for name in ir.ring_names}
+    missing = [name for name in ir.ring_names if name not in signals]
+    if missing:
+        raise BackendError(f"no velocity input for rings {missing}")
+    columns = [np.asarray(signals[name].values, dtype=float) for name in ir.ring_names]
+    length = max(len(c) for c in columns)
+    return np.stack([np.concatenate([c, np.full(length - len(c), c[-1])]) for c in columns], axis=1)
+
+
 def network_inputs(ir: IR) -> tuple[dict, list[dict], dict]:
     """(params, rings, arrays) for build_network, read from a fully passed IR."""
     kernels = [ring.require(Kernel, "the brian2 target") for ring in ir.rings]

@@ -12,7 +12,7 @@ import numpy as np
 from ...errors import BackendError
 from ...ir import IR
 from ...trajectories.signals import VELOCITY_STEP_S, Signal
-from .inputs import network_inputs, single_ring
+from .inputs import network_inputs, single_ring, velocity_columns
 
 
 def cache_root() -> Path:
@@ -96,10 +96,7 @@ class Brian2Model:
         self.params, self.ring_params, self.arrays = network_inputs(ir)
         self.offsets = np.concatenate([[0], np.cumsum([r.size for r in self.rings])]).astype(int)
         self.device = device
-        signals = velocity if isinstance(velocity, dict) else {r.name: velocity for r in self.rings}
-        length = max(len(s.values) for s in signals.values())
-        self._velocity = _columns({name: _padded(s.values, length) for name, s in signals.items()},
-                                  ir.ring_names, length)
+        self._velocity = velocity_columns(ir, velocity)
         self._b2 = b2
         self._ran = False
         self.handles = None
@@ -215,7 +212,12 @@ class Brian2Model:
         return out
 
 
-def _padded(values: np.ndarray, length: int) -> np.ndarray:
-    """values held at their last sample up to `length` samples."""
-    values = np.asarray(values, float)
-    return values if len(values) >= length else np.concatenate([values, np.full(length - len(values), values[-1])])
+def batch_model(specs, names: list[str], velocities: dict | None = None) -> Brian2Model:
+    """The specs' rings, renamed `names`, as one Brian2 network (B trials, or points of a sweep):
+    velocities maps a name to its Signal (default: each spec's own velocity input)."""
+    from ... import build_ir
+    from ...ir import join
+    from ...trajectories.signals import velocity_signal
+
+    ir = join([build_ir(spec) for spec in specs], "batch", ring_names=names)
+    return Brian2Model(ir, velocities or {name: velocity_signal(spec) for name, spec in zip(names, specs)})

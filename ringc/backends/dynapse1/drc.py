@@ -36,15 +36,6 @@ def hw(source) -> str:
     return source if isinstance(source, str) else hw_name(*source)
 
 
-def _named(p: Placement, sources: list[int]) -> list:
-    names = p.source_names
-    return [names[s] for s in sources]
-
-
-def _sources(p: Placement, chip: int, core: int, tag: int) -> list:
-    return p.senders(chip, core, tag)
-
-
 # --- rules -----------------------------------------------------------------------------------------
 
 def rule_neuron_ids(p: Placement) -> list[Violation]:
@@ -147,7 +138,7 @@ def rule_sram_geometry(p: Placement) -> list[Violation]:
 def aliased_pairs(p: Placement) -> dict[tuple[int, int, int], list]:
     """(chip, core, tag) -> sources, where 2+ sources send the tag into a core with a listener
     and the listeners are not all meant to receive every one of them equally (facts 1.4)."""
-    shared = {(chip, core, tag): list(dict.fromkeys(_named(p, sources))) for (chip, core), tags in p.arriving.items()
+    shared = {(chip, core, tag): p.senders(chip, core, tag) for (chip, core), tags in p.arriving.items()
               for tag, sources in tags.items() if len(set(sources)) > 1}
     if not shared:
         return {}
@@ -327,10 +318,9 @@ def rule_velocity_slots(p: Placement, aliased) -> list[Violation]:
     out = []
     holders = Counter((tuple(v["neuron"]), v["cam_slot"], v["direction"]) for v in p.velocity_connections)
     for (post, slot, direction), n in sorted((key, n) for key, n in holders.items() if n > 1):
-        if n > 1:
-            out.append(Violation("DRC111", ERROR, f"{n} velocity connections of direction {direction:+d} share CAM "
-                                 f"slot {slot} of {hw_name(*post)}: one slot holds one connection", where=label(p, post),
-                                 hw=hw_name(*post), used=n, limit=1, remedy="recompile"))
+        out.append(Violation("DRC111", ERROR, f"{n} velocity connections of direction {direction:+d} share CAM "
+                             f"slot {slot} of {hw_name(*post)}: one slot holds one connection", where=label(p, post),
+                             hw=hw_name(*post), used=n, limit=1, remedy="recompile"))
     records, senders_of = p.records, p.senders
     for v in p.velocity_connections:
         post = tuple(v["neuron"])
