@@ -36,7 +36,7 @@ targets:
     neurons_per_population: 4   # ... of four neurons
     excitatory_synapse: AMPA    # fast excitatory
     inhibitory_synapse: GABA_B  # subtractive inhibition, the chip's analogue of a negative weight
-    kernel_split: sign          # W < 0 everywhere here, so every recurrent synapse is inhibitory
+    layout: sign          # W < 0 everywhere here, so every recurrent synapse is inhibitory
     velocity:
       max_connections: 8        # CAM slots per neuron held for direction-selective connections
       synapse: NMDA             # its own weight bias (PS_WEIGHT_EXC_S_N); IF_NMDA_N 0: no gating

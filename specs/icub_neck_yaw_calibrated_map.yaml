@@ -106,7 +106,7 @@ targets:
     neurons_per_population: 4
     excitatory_synapse: AMPA
     inhibitory_synapse: GABA_B
-    kernel_split: sign
+    layout: sign
     velocity:
       max_connections: 8
       synapse: NMDA

@@ -45,8 +45,9 @@ class ChipSession:
         self.record = self.placement.ring(self.ring)
         self.ring = self.record["name"]
         self.chip = Chip(self.placement, self.mismatch_seed, self.mismatch)
-        self.population = np.array([r["population"] if r.get("ring") == self.ring else -1
-                                    for r in self.placement.neurons])
+        # -1: another ring's neuron, or one of this ring's without a population (an inhibitory pool)
+        self.population = np.array([r["population"] if r.get("ring") == self.ring and r.get("population") is not None
+                                    else -1 for r in self.placement.neurons])
         self.angles = np.radians(self.record["population_angle_deg"])
         self.populations = len(self.angles)
         self.max_k = self.record["velocity_max_connections"]

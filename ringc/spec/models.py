@@ -229,6 +229,9 @@ class Dynapse1Velocity(Strict):
     weight: float = Field(1.0, gt=0.0, le=1e3, description="one connection's weight, in recurrent unit weights")
     reach: Angle | None = Field(None, gt=0.0, le=math.pi, description="deal connections only from pre neurons within this "
                                 "angle of the post neuron (default: the whole sin kernel)")
+    pattern: Literal["ranked", "neighbour"] = Field(
+        "ranked", description="ranked: ranks dealt over the sin kernel (D'Hondt); neighbour: the paper group's table, "
+        "rank r from neuron (q - r + 1) mod M of the population directly behind (k = M: all-to-all, then repeats)")
 
 
 class Dynapse1Cue(Strict):
@@ -241,6 +244,22 @@ class Dynapse1Cue(Strict):
     duration: Time = Field(1.0, gt=0.0, le=1e6, description="paper: 1 s cue")
 
 
+CamCounts = dict[SynapseType, Annotated[int, Field(ge=0, le=64)]]
+
+
+class Dynapse1Pool(Strict):
+    """The inhibitory population of layout ei_pool, on a core and bias set of its own (Dale's law:
+    ring neurons only excite, the pool only inhibits; the paper group's chip: 4 neurons, NMDA x1
+    from every ring neuron, GABA_B x1 onto every ring neuron)."""
+
+    neurons: int = Field(4, ge=1, le=256)
+    from_ring: CamCounts = Field(default_factory=lambda: {"NMDA": 1}, description="CAM entries of a pool neuron per "
+                                 "ring neuron it listens to (all of them, or an even share where its CAM is too small)")
+    to_ring: CamCounts = Field(default_factory=lambda: {"GABA_B": 1},
+                               description="CAM entries of a ring neuron per pool neuron")
+    drive: float = Field(0.0, ge=-1e3, le=1e3, description="the pool's constant input (threshold units above reset)")
+
+
 class Dynapse1Options(Strict):
     """How the ring maps onto DYNAP-SE1 (paper: 10 populations x 4 neurons)."""
 
@@ -249,15 +268,70 @@ class Dynapse1Options(Strict):
     excitatory_synapse: Literal["AMPA", "NMDA"] = "AMPA"
     inhibitory_synapse: Literal["GABA_A", "GABA_B"] = Field(
         "GABA_B", description="GABA_B subtracts (like a negative weight); GABA_A shunts")
-    kernel_split: Literal["sign", "local_global"] = Field(
-        "sign", description="sign: exc = max(W,0), inh = max(-W,0) (fewest CAMs); "
-        "local_global: exc = g_cos max(cos,0), inh = the rest (local excitation, broad inhibition)")
+    layout: Literal["sign", "local_global", "ei_pool"] = Field(
+        "sign", description="sign: the kernel as exc = max(W,0), inh = max(-W,0) (fewest CAMs); "
+        "local_global: exc = g_cos max(cos,0), inh = the rest (local excitation, broad inhibition); "
+        "ei_pool: the paper group's chip, an excitatory ring from `recurrent` plus an inhibitory `pool`")
+    recurrent: dict[Annotated[int, Field(ge=0, le=512)], CamCounts] | None = Field(
+        None, description="explicit CAM pattern instead of the quantised kernel: population offset d -> "
+        "{synapse type: entries per pre neuron} from every neuron of populations p+d and p-d (d = 0: the "
+        "post neuron's own population, itself excluded)")
+    weights: dict[SynapseType, Annotated[float, Field(gt=0.0, le=1e3)]] = Field(
+        default_factory=dict, description="with `recurrent` or a pool: one CAM entry's pulse, per synapse type, in "
+        "threshold units (the Brian2 weight per spike); biases derive from it")
+    synapse_tau: dict[SynapseType, Time] = Field(
+        default_factory=dict, description="time constant per synapse type (default: ring.neuron.tau_syn)")
+    drive: float | None = Field(None, ge=-1e3, le=1e3, description="the ring's constant input on the chip "
+                                "(threshold units above reset; default ring.neuron.drive; 0 where excitation "
+                                "sustains the bump)")
+    pool: Dynapse1Pool | None = Field(None, description="the inhibitory population (layout ei_pool)")
     velocity: Dynapse1Velocity = Dynapse1Velocity()
     cue: Dynapse1Cue = Dynapse1Cue()
     chips: list[Annotated[int, Field(ge=0, le=15)]] | None = Field(
         None, min_length=1, description="chips the ring may use (default: every chip of the board)")
-    biases: dict[Literal["ring", "unstable"], dict[str, BiasSetting]] = Field(
-        default_factory=dict, description="per role: bias NAME -> [coarse, fine] (samna convention, 7 = max)")
+    biases: dict[Literal["ring", "unstable", "inhibitory"], dict[str, BiasSetting]] = Field(
+        default_factory=dict, description="per role (inhibitory: the pool): bias NAME -> [coarse, fine] "
+        "(samna convention, 7 = max)")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _renamed(cls, data):
+        if isinstance(data, dict) and "kernel_split" in data:
+            raise ValueError(f"kernel_split is now layout (sign | local_global | ei_pool): write "
+                             f"layout: {data['kernel_split']}")
+        return data
+
+    @model_validator(mode="after")
+    def _layout(self) -> "Dynapse1Options":
+        if self.layout == "ei_pool" and (self.pool is None or self.recurrent is None):
+            raise ValueError("layout ei_pool expects `pool` (the inhibitory population) and `recurrent` (the ring's "
+                             "CAM pattern; a kernel-derived ei_pool is not built yet)")
+        if self.layout != "ei_pool" and self.pool is not None:
+            raise ValueError(f"expected layout: ei_pool with a pool (got layout {self.layout})")
+        on_ring = {t for counts in (self.recurrent or {}).values() for t, n in counts.items() if n}
+        if self.recurrent is not None:      # no quantised kernel gives the cue and velocity a unit weight
+            on_ring |= {self.cue.synapse} if self.cue.cam_slots else set()
+            on_ring |= {self.velocity.synapse} if self.velocity.max_connections else set()
+        on_pool = set()
+        if self.pool is not None:
+            on_ring |= {t for t, n in self.pool.to_ring.items() if n}
+            on_pool = {t for t, n in self.pool.from_ring.items() if n}
+        missing = sorted((on_ring - set(self.weights) - self._biased_types("ring"))
+                         | (on_pool - set(self.weights) - self._biased_types("inhibitory")))
+        if missing:
+            raise ValueError(f"expected weights for {', '.join(missing)} (threshold units per CAM entry's pulse): "
+                             "the CAM pattern uses them; or set their PS_WEIGHT_* bias under biases")
+        return self
+
+    def _biased_types(self, role: str) -> set[str]:
+        """Synapse types whose weight bias the spec sets for `role`."""
+        names = {"AMPA": "PS_WEIGHT_EXC_F_N", "NMDA": "PS_WEIGHT_EXC_S_N", "GABA_A": "PS_WEIGHT_INH_F_N",
+                 "GABA_B": "PS_WEIGHT_INH_S_N"}
+        return {t for t, b in names.items() if b in self.biases.get(role, {})}
+
+    def synapse_tau_s(self, tau_syn_s: float) -> dict[str, float]:
+        """Every synapse type's time constant (s): the spec's per type, else the ring's tau_syn."""
+        return {t: float(self.synapse_tau.get(t, tau_syn_s)) for t in ("AMPA", "NMDA", "GABA_A", "GABA_B")}
 
 
 class Targets(Strict):

@@ -76,10 +76,12 @@ def rheobase_input_A(layout, itau_A: float, igain_A: float, spike_threshold_A: f
     return float(balance.max())
 
 
-def derive_biases(board: Board, *, tau_m_s: float, tau_syn_s: float, refractory_s: float, drive_units: float,
-                  weight_units: dict[str, float]) -> dict[str, tuple[int, int]]:
+def derive_biases(board: Board, *, tau_m_s: float, tau_syn_s: float | dict[str, float], refractory_s: float,
+                  drive_units: float, weight_units: dict[str, float]) -> dict[str, tuple[int, int]]:
     """The biases that realise a LIF ring's role on one core (see the module docstring).
-    weight_units: per synapse type in use, one pulse's weight in threshold units."""
+    tau_syn_s: one time constant, or one per synapse type; weight_units: per synapse type in
+    use, one pulse's weight in threshold units."""
+    taus = tau_syn_s if isinstance(tau_syn_s, dict) else dict.fromkeys(SYNAPSE_BIASES, tau_syn_s)
     lay = board.layout
     itau_mem = lay.tau_current_A(lay.membrane_capacitance_F, tau_m_s)
     out = {
@@ -94,8 +96,8 @@ def derive_biases(board: Board, *, tau_m_s: float, tau_syn_s: float, refractory_
         out["IF_RFR_N"] = current_to_bias(board, "IF_RFR_N",
                                           lay.on_voltage_V * lay.refractory_capacitance_F / refractory_s)
     for syn, (tau_name, gain_name) in SYNAPSE_BIASES.items():
-        itau = lay.tau_current_A(lay.synapse_capacitance_F[syn], tau_syn_s)
-        pulse_fraction = 1.0 - math.exp(-lay.pulse_width_s / tau_syn_s)
+        itau = lay.tau_current_A(lay.synapse_capacitance_F[syn], taus[syn])
+        pulse_fraction = 1.0 - math.exp(-lay.pulse_width_s / taus[syn])
         igain = lay.synapse_gain_ratio * itau
         weight = 0.0
         if weight_units.get(syn, 0.0) > 0:

@@ -54,7 +54,13 @@ def dynapse1_passes(options: Dynapse1Options, board: Board) -> tuple[Pass, ...]:
     return (Pass("coarsen", coarsen_pass(options.populations, options.neurons_per_population)),
             KERNELS, BOUNDARY,
             Pass("quantize", quantize_pass(max(cam_budget(board, options), 0), options.velocity.max_connections,
-                                           options.kernel_split, options.velocity.reach)))
+                                           kernel_split(options), options.velocity.reach)))
+
+
+def kernel_split(options: Dynapse1Options) -> str:
+    """How quantize splits the kernel: the layout's, or sign where the ring is an explicit CAM
+    pattern (ei_pool) and the quantised kernel only gives the velocity table its ranks."""
+    return "sign" if options.layout == "ei_pool" else options.layout
 
 
 def compile_placement(specs: list[Spec] | Spec, board: Board, spec_files: list[str] | None = None,
@@ -93,7 +99,7 @@ def _selection(plans, board: Board, placed: dict, profile: dict) -> list[dict]:
         def rates(p):
             return np.array([profile.get((int(c), int(k), int(n)), np.nan) for c, k, n in zip(p.chip, p.core, p.neuron)])
 
-        chosen, plain = rates(placed[plan.name]), rates(in_order[plan.name])
+        chosen, plain = rates(placed[plan.name])[:plan.size], rates(in_order[plan.name])[:plan.size]
         sums = chosen.reshape(plan.populations, plan.neurons_per_population).sum(axis=1)
         measured = chosen[np.isfinite(chosen)]
         out.append({"ring": plan.name, "rate_cv": selection_cv(list(measured)),

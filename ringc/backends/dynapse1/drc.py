@@ -374,7 +374,7 @@ def rule_kernel(p: Placement) -> list[Violation]:
             out.append(Violation("DRC202", WARNING, f"ring {name}: the realised kernel differs from the spec's by "
                                  f"{100 * rms:.0f}% RMS (correlation {quality.get('correlation', float('nan')):.2f})",
                                  where=f"ring {name}", remedy="fewer populations or more CAM entries for the kernel "
-                                 "(a smaller velocity reserve), or kernel_split: sign"))
+                                 "(a smaller velocity reserve), or layout: sign"))
     return out
 
 

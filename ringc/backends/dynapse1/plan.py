@@ -2,10 +2,13 @@
 
 A plan holds, per ring neuron, its population, angle and role (`ring`, or
 `unstable` for a bounded ring's out-of-range populations, which need a lower
-DC bias and hence their own core), the integer CAM counts from `quantize`, the
-ranked velocity connections, the cue generators' rates and the full bias set of
-each role: board defaults < biases derived from the spec's LIF parameters
-(biases.py) < the spec's `targets.dynapse1.biases` overrides."""
+DC bias and hence their own core), the integer CAM counts per synapse type (from
+`quantize`, or the spec's explicit `recurrent` pattern), the velocity connections
+(ranked, or the neighbour table), the cue generators' rates and the full bias set
+of each role: board defaults < biases derived from the spec's LIF parameters
+(biases.py) < the spec's `targets.dynapse1.biases` overrides. Layout ei_pool adds
+an inhibitory pool: neurons size..size+pool_size-1 of the plan, role `inhibitory`,
+no population, its own bias set (pattern.py)."""
 from __future__ import annotations
 
 import hashlib
@@ -19,6 +22,7 @@ from ...ir.lower import wrap_angle
 from ...spec.models import Dynapse1Options
 from .biases import derive_biases
 from .hardware.board import Board, bias_problem
+from .pattern import neighbour_velocity, pattern_counts, pool_counts
 from .products import Coarsening, Quantisation
 
 
@@ -29,9 +33,8 @@ class RingPlan:
     neurons_per_population: int
     population: np.ndarray          # per neuron
     angle_deg: np.ndarray           # per neuron, population angle
-    role: list[str]                 # per neuron
-    count_exc: np.ndarray           # [post, pre] multiplicities
-    count_inh: np.ndarray
+    role: list[str]                 # per neuron, the pool's after the ring's
+    counts: dict[str, np.ndarray]   # synapse type -> [post, pre] multiplicities among ring neurons
     velocity: np.ndarray            # rows (post, direction, rank, pre)
     unit_weight: float
     velocity_coupling_per_rad_s: float   # sum of the excitatory sin coupling a neuron gets, per rad/s of v
@@ -42,10 +45,39 @@ class RingPlan:
     cue_angle_deg: float
     cue_start_s: float
     allowed_chips: list[int] = field(default_factory=list)
+    pool_size: int = 0
+    into_pool: dict[str, np.ndarray] = field(default_factory=dict)   # type -> [pool, ring]
+    onto_ring: dict[str, np.ndarray] = field(default_factory=dict)   # type -> [ring, pool]
 
     @property
     def size(self) -> int:
+        """Ring neurons (the pool's come after them)."""
         return self.populations * self.neurons_per_population
+
+    @property
+    def all_neurons(self) -> int:
+        return self.size + self.pool_size
+
+    def blocks(self) -> list[tuple[str, int, int]]:
+        """(role, first neuron, neurons) of every unit that stays within one core: the
+        populations in ring order, then the pool."""
+        m = self.neurons_per_population
+        out = [(self.role[p * m], p * m, m) for p in range(self.populations)]
+        if self.pool_size:
+            out.append(("inhibitory", self.size, self.pool_size))
+        return out
+
+    def connections(self) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]:
+        """(synapse type, post, pre, multiplicity) over all of the plan's static synapses,
+        indices into the plan's neurons (ring, then pool)."""
+        out = []
+        blocks = [(self.counts, 0, 0)]
+        blocks += [(self.into_pool, self.size, 0), (self.onto_ring, 0, self.size)]
+        for table, post_base, pre_base in blocks:
+            for syn, counts in table.items():
+                posts, pres = np.nonzero(counts)
+                out.append((syn, posts + post_base, pres + pre_base, counts[posts, pres]))
+        return out
 
     def bias_key(self, role: str) -> tuple:
         return tuple(sorted(self.biases[role].items()))
@@ -93,35 +125,68 @@ def ring_plan(ring: Ring, options: Dynapse1Options, board: Board, allowed: list[
     counts = ring.require(Quantisation, "a DYNAP-SE1 plan")
     roles = ["unstable" if u else "ring" for u in ring.unstable]
     angles_deg = np.degrees(ring.population.preferred_angle_rad)
-    m = coarse.neurons_per_population
+    m, populations = coarse.neurons_per_population, coarse.populations
     cue = ring.cue
+    if options.recurrent is not None:
+        recurrent = pattern_counts(options.recurrent, populations, m)
+    else:
+        recurrent = {options.excitatory_synapse: np.asarray(counts.count_exc),
+                     options.inhibitory_synapse: np.asarray(counts.count_inh)}
+    if options.velocity.pattern == "neighbour":
+        velocity = neighbour_velocity(populations, m, options.velocity.max_connections)
+    else:
+        velocity = np.asarray(counts.velocity_connections)
+    into_pool, onto_ring, pool_size = {}, {}, 0
+    if options.pool is not None:
+        pool_size = options.pool.neurons
+        into_pool, onto_ring = pool_counts(ring.size, pool_size, options.pool.from_ring, options.pool.to_ring,
+                                           board.cam_per_neuron)
+        roles += ["inhibitory"] * pool_size
     return RingPlan(
-        name=ring.name, populations=coarse.populations, neurons_per_population=m,
+        name=ring.name, populations=populations, neurons_per_population=m,
         population=np.asarray(coarse.population), angle_deg=angles_deg, role=roles,
-        count_exc=np.asarray(counts.count_exc), count_inh=np.asarray(counts.count_inh),
-        velocity=np.asarray(counts.velocity_connections), unit_weight=counts.unit_weight,
+        counts={syn: c for syn, c in recurrent.items() if c.any()}, velocity=velocity,
+        unit_weight=1.0 if options.recurrent is not None else counts.unit_weight,
         velocity_coupling_per_rad_s=counts.velocity_coupling_per_rad_s,
-        kernel_quantization=counts.kernel_quantization.as_dict(), options=options,
+        kernel_quantization={} if options.recurrent is not None else counts.kernel_quantization.as_dict(),
+        options=options,
         biases=resolve_biases(board, options, _derived_biases(ring, board, options, set(roles)), spec_file),
         cue_rates_hz=cue_rates(angles_deg[::m], cue.angle_rad, options.cue.peak_rate, options.cue.width),
-        cue_angle_deg=float(np.degrees(cue.angle_rad)), cue_start_s=float(cue.start_s), allowed_chips=list(allowed))
+        cue_angle_deg=float(np.degrees(cue.angle_rad)), cue_start_s=float(cue.start_s), allowed_chips=list(allowed),
+        pool_size=pool_size, into_pool=into_pool, onto_ring=onto_ring)
 
 
-def _derived_biases(ring: Ring, board: Board, options: Dynapse1Options, roles: set[str]) -> dict:
-    """Per role, the biases realising the ring's LIF parameters (the unstable role: its lower drive)."""
-    pop = ring.population
-    drive = ring.drive.current
-    unstable = ring.unstable
-    span = pop.threshold - pop.reset
+def _weight_units(ring: Ring, options: Dynapse1Options) -> dict[str, float]:
+    """One CAM entry's pulse per synapse type, in threshold units: the spec's `weights` with an
+    explicit pattern; else the quantised kernel's unit weight (velocity: times velocity.weight)."""
+    if options.recurrent is not None:
+        return dict(options.weights)
+    span = ring.population.threshold - ring.population.reset
     unit = float(ring.recurrent.spike_scale * ring.require(Quantisation, "bias derivation").unit_weight / span)
     # the velocity type first, so a type it shares with the kernel or the cue keeps the kernel's unit
     weights = {options.velocity.synapse: unit * options.velocity.weight}
     weights.update({t: unit for t in (options.excitatory_synapse, options.inhibitory_synapse, options.cue.synapse)})
+    weights.update(options.weights)
+    return weights
+
+
+def _derived_biases(ring: Ring, board: Board, options: Dynapse1Options, roles: set[str]) -> dict:
+    """Per role, the biases realising the ring's LIF parameters (the unstable role: its lower
+    drive; the pool: its own drive)."""
+    pop = ring.population
+    span = pop.threshold - pop.reset
+    drive_units = (ring.drive.current - pop.reset) / span
+    in_range = drive_units[~ring.unstable].mean() if (~ring.unstable).any() else 0.0
+    if options.drive is not None:           # the chip's own drive; the unstable region keeps its offset
+        drive_units = drive_units - in_range + options.drive
+    weights = _weight_units(ring, options)
+    taus = options.synapse_tau_s(pop.tau_syn_s)
     out = {}
     for role in roles:
-        mask = unstable if role == "unstable" else ~unstable
-        out[role] = derive_biases(
-            board, tau_m_s=pop.tau_m_s, tau_syn_s=pop.tau_syn_s, refractory_s=pop.refractory_s,
-            drive_units=float((drive[mask].mean() - pop.reset) / span),
-            weight_units=weights)
+        if role == "inhibitory":
+            drive = options.pool.drive
+        else:
+            drive = float(drive_units[ring.unstable if role == "unstable" else ~ring.unstable].mean())
+        out[role] = derive_biases(board, tau_m_s=pop.tau_m_s, tau_syn_s=taus, refractory_s=pop.refractory_s,
+                                  drive_units=drive, weight_units=weights)
     return out

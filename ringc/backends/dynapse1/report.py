@@ -54,9 +54,12 @@ def build_report(placement: Placement, violations: list[Violation]) -> dict:
                          "velocity": x["velocity_synapse"], "cue": x["cue_synapse"]},
             "velocity_max_connections": x["velocity_max_connections"], "cue_cam_slots": x["cue_cam_slots"],
             "velocity_rad_s_per_connection": x.get("velocity_rad_s_per_connection"),
-            "kernel_split": x["kernel_split"], "unit_weight": x["unit_weight"],
+            "layout": x.get("layout", x.get("kernel_split")), "unit_weight": x["unit_weight"],
+            "recurrent_pattern": x.get("recurrent_pattern"), "pool_neurons": x.get("pool_neurons", 0),
+            "velocity_pattern": x.get("velocity_pattern", "ranked"),
             "kernel": {k: x["kernel_quantization"][k] for k in
-                       ("correlation", "relative_rms_error", "max_abs_error", "exc_counts", "inh_counts")},
+                       ("correlation", "relative_rms_error", "max_abs_error", "exc_counts", "inh_counts")}
+            if x.get("kernel_quantization") else None,
         } for x in placement.rings],
         "cores": [{"core": f"U{chip}-C{core}", "hw": hw_name(chip, core), "neurons": n,
                    "limit": board.neurons_per_core, "bias_group": core_groups.get((chip, core), "")}
@@ -110,11 +113,22 @@ def report_text(report: dict) -> str:
             f"{ring['neurons']}; excitatory {syn['excitatory']}, inhibitory {syn['inhibitory']}, "
             f"velocity {syn['velocity']} x {ring['velocity_max_connections']} ranks, cue {syn['cue']} x "
             f"{ring['cue_cam_slots']}",
-            f"    kernel ({ring['kernel_split']} split): unit weight {ring['unit_weight']:.4g} per CAM entry; "
-            f"realised vs ideal: correlation {k['correlation']:.4f}, relative RMS error "
-            f"{100 * k['relative_rms_error']:.1f}%, max |error| {k['max_abs_error']:.3g}",
-            f"    CAM entries per pre population (post in population 0): exc {k['exc_counts']}, inh {k['inh_counts']}",
         ]
+        if k:
+            lines += [
+                f"    kernel ({ring['layout']} layout): unit weight {ring['unit_weight']:.4g} per CAM entry; "
+                f"realised vs ideal: correlation {k['correlation']:.4f}, relative RMS error "
+                f"{100 * k['relative_rms_error']:.1f}%, max |error| {k['max_abs_error']:.3g}",
+                f"    CAM entries per pre population (post in population 0): exc {k['exc_counts']}, "
+                f"inh {k['inh_counts']}"]
+        if ring.get("recurrent_pattern"):
+            pattern = ", ".join(f"+-{d}: " + " ".join(f"{syn} x{n}" for syn, n in counts.items())
+                                for d, counts in ring["recurrent_pattern"].items())
+            lines.append(f"    {ring['layout']} layout, CAM pattern per pre neuron by population offset: {pattern}")
+        if ring.get("pool_neurons"):
+            lines.append(f"    inhibitory pool: {ring['pool_neurons']} neurons on a core of their own")
+        if ring.get("velocity_pattern") == "neighbour":
+            lines.append("    velocity: neighbour table (rank r from neuron q - r + 1 of the population behind)")
         if ring.get("velocity_rad_s_per_connection"):
             lines.append(f"    one velocity connection weighs as much as the spec's coupling at v = "
                          f"{ring['velocity_rad_s_per_connection']:.3g} rad/s")

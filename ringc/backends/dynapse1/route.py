@@ -27,26 +27,26 @@ from .plan import RingPlan
 
 
 def _neuron_records(plan: RingPlan, placed: Placed) -> list[dict]:
+    """Ring neurons with their population and angle, then the pool's (no population)."""
     m = plan.neurons_per_population
     groups = {role: plan.bias_group(role) for role in set(plan.role)}
     chip, core, neuron = placed.chip.tolist(), placed.core.tolist(), placed.neuron.tolist()
     angle = np.round(plan.angle_deg, 6).tolist()
     return [{"chip": chip[i], "core": core[i], "neuron": neuron[i], "role": plan.role[i], "ring": plan.name,
-             "population": i // m, "angle_deg": angle[i], "bias_group": groups[plan.role[i]], "cam": [], "sram": []}
-            for i in range(plan.size)]
+             "population": i // m if i < plan.size else None, "angle_deg": angle[i] if i < plan.size else None,
+             "bias_group": groups[plan.role[i]], "cam": [], "sram": []}
+            for i in range(plan.all_neurons)]
 
 
 def _static_connections(plan: RingPlan, placed: Placed, records: list[dict]) -> list[dict]:
-    """`connections` entries of the recurrent kernel, and the CAM entries they occupy."""
+    """`connections` entries of the recurrent synapses (kernel or pattern, and the pool's), and
+    the CAM entries they occupy: per post neuron in synapse-type order, as plan.connections()."""
     out = []
     tags = (placed.virtual_core * 256 + placed.neuron).tolist()
     where = np.stack([placed.chip, placed.core, placed.neuron], axis=1).tolist()
-    for counts, syn in ((plan.count_exc, plan.options.excitatory_synapse),
-                        (plan.count_inh, plan.options.inhibitory_synapse)):
+    for syn, posts, pres, multiplicity in plan.connections():
         entry = {t: {"tag": t, "syn": syn} for t in set(tags)}     # one record per (tag, syn), shared
-        posts, pres = np.nonzero(counts)
-        multiplicity = counts[posts, pres].tolist()
-        posts, pres = posts.tolist(), pres.tolist()
+        posts, pres, multiplicity = posts.tolist(), pres.tolist(), multiplicity.tolist()
         for i, j, k in zip(posts, pres, multiplicity):
             records[i]["cam"] += [entry[tags[j]]] * k
         out += [{"pre": where[j], "post": where[i], "syn": syn, "count": k} for i, j, k in zip(posts, pres, multiplicity)]
@@ -93,15 +93,17 @@ def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Place
         if plan.name not in placed:
             continue
         p, base = placed[plan.name], offsets[plan.name]
-        for j in range(plan.size):
+        for j in range(plan.all_neurons):
             virtual[base + j] = int(p.virtual_core[j])
-        posts, pres = np.nonzero(plan.count_exc + plan.count_inh)
+        static = plan.connections()
+        posts = np.concatenate([c[1] for c in static] or [np.zeros(0, np.int64)])
+        pres = np.concatenate([c[2] for c in static] or [np.zeros(0, np.int64)])
         if len(plan.velocity):
             posts = np.concatenate([posts, plan.velocity[:, 0]])
             pres = np.concatenate([pres, plan.velocity[:, 3]])
         # distinct (pre, post chip, post core) triples: each adds a core to the pre's SRAM
         cores_per_chip = board.cores_per_chip
-        chips = int(p.chip.max()) + 1 if plan.size else 1
+        chips = int(p.chip.max()) + 1 if plan.all_neurons else 1
         # distinct (pre, post chip, post core) as one integer each (a 1-D unique sorts far faster)
         code = np.unique((pres * chips + p.chip[posts]) * cores_per_chip + p.core[posts])
         for j, chip, core in zip((code // (chips * cores_per_chip)).tolist(),
@@ -209,14 +211,20 @@ def _ring_record(plan: RingPlan) -> dict:
         "cue_angle_deg": round(plan.cue_angle_deg, 6),
         "cue_peak_rate_hz": plan.options.cue.peak_rate, "cue_width_deg": round(float(np.degrees(plan.options.cue.width)), 6),
         "cue_duration_s": plan.options.cue.duration,
-        "kernel_split": plan.options.kernel_split, "unit_weight": plan.unit_weight,
-        "velocity_weight": plan.options.velocity.weight,
+        "layout": plan.options.layout, "recurrent_pattern": _pattern_record(plan.options.recurrent),
+        "pool_neurons": plan.pool_size, "unit_weight": plan.unit_weight,
+        "velocity_weight": plan.options.velocity.weight, "velocity_pattern": plan.options.velocity.pattern,
         # the Brian2 velocity (rad/s) whose sin coupling one connection's weight equals: the
         # speed one connection should give, before pinning by the lattice and mismatch
-        "velocity_rad_s_per_connection": _ratio(plan.options.velocity.weight * plan.unit_weight,
-                                                plan.velocity_coupling_per_rad_s),
+        "velocity_rad_s_per_connection": None if plan.options.recurrent is not None else
+        _ratio(plan.options.velocity.weight * plan.unit_weight, plan.velocity_coupling_per_rad_s),
         "kernel_quantization": q,
     }
+
+
+def _pattern_record(pattern: dict | None) -> dict | None:
+    """The spec's CAM pattern with offsets as text (JSON object keys)."""
+    return None if pattern is None else {str(d): dict(counts) for d, counts in sorted(pattern.items())}
 
 
 def _ratio(numerator: float, denominator: float) -> float | None:

@@ -29,7 +29,7 @@ def dynapse1_specs(draw, name="ring"):
             "neurons_per_population": draw(st.integers(1, min(8, 1000 // populations))),
             "excitatory_synapse": draw(st.sampled_from(SYN_EXC)),
             "inhibitory_synapse": draw(st.sampled_from(SYN_INH)),
-            "kernel_split": draw(st.sampled_from(("sign", "local_global"))),
+            "layout": draw(st.sampled_from(("sign", "local_global"))),
             "velocity": {"max_connections": draw(st.integers(0, 12)), "synapse": draw(st.sampled_from(SYN_EXC))},
             "cue": {"cam_slots": draw(st.integers(0, 4)), "synapse": draw(st.sampled_from(SYN_EXC))},
             "chips": draw(st.lists(st.sampled_from([0, 1, 2, 3]), min_size=1, max_size=4, unique=True)),
