@@ -57,9 +57,13 @@ class ChipSession:
         return self.placement.board
 
     def schedule(self, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
-                 cue_kind: str = "relay") -> HostSchedule:
-        trains = cue_trains(self.placement, self.ring, float(self.angles[cue_population]), 0.0, cue_s,
-                            kind=cue_kind, tick_s=self.board.fpga.tick_s, rng=np.random.default_rng(seed))
+                 cue_kind: str = "relay", later_cues=()) -> HostSchedule:
+        """The cue at a population from 0 to cue_s, k(t), and later cues (angle_rad, start_s, duration_s)."""
+        rng = np.random.default_rng(seed)
+        trains = []
+        for angle, start, duration in [(float(self.angles[cue_population]), 0.0, cue_s), *later_cues]:
+            trains += cue_trains(self.placement, self.ring, angle, start, duration, kind=cue_kind,
+                                 tick_s=self.board.fpga.tick_s, rng=rng)
         return HostSchedule(list(k_steps), trains)
 
     def trace(self, run, duration_s: float):
@@ -68,8 +72,8 @@ class ChipSession:
                                 duration_s, WINDOW_S)
 
     def run(self, duration_s: float, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
-            cue_kind: str = "relay"):
-        run = self.chip.run(duration_s, self.schedule(cue_population, k_steps, cue_s, seed, cue_kind),
+            cue_kind: str = "relay", later_cues=()):
+        run = self.chip.run(duration_s, self.schedule(cue_population, k_steps, cue_s, seed, cue_kind, later_cues),
                             init_seed=seed, noise_seed=seed)
         return run, self.trace(run, duration_s)
 

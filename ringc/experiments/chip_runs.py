@@ -257,27 +257,59 @@ def calibration_warning(session: ChipSession) -> str | None:
     return None
 
 
+REANCHOR_CUE_S = 0.1     # a re-anchoring cue's length (the spec's Brian2 cue: 100 ms)
+
+
+@dataclass(frozen=True)
+class Delayed:
+    """A signal (anything with .at(t)) that starts delay_s later, holding its first value before."""
+
+    signal: object
+    delay_s: float
+
+    def at(self, time_s):
+        return self.signal.at(np.maximum(np.asarray(time_s) - self.delay_s, 0.0))
+
+
 def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: float, truth=None,
-          cue_s: float | None = None, encoding: str = "dither", origin: str = "PLACEMENT", seed: int = 0) -> dict:
-    """Run the calibrated chip on a velocity Signal; decode; errors vs truth (after the cue)."""
-    from ..trajectories.signals import integrate_angle
+          cue_s: float | None = None, encoding: str = "dither", origin: str = "PLACEMENT", seed: int = 0,
+          reanchor_s: float | None = None) -> dict:
+    """Run the calibrated chip on a velocity Signal; decode; errors vs truth after the cue.
+
+    The joint holds still at the cue angle while the cue runs (0..cue_s), then follows its
+    trajectory: velocity and truth start at cue_s (the run lasts cue_s + duration_s). Why: a cue
+    clamps the bump where it points, whatever the velocity connections do, so a joint that moved
+    during the chip's 1 s cue left every estimate 13-17 deg behind from the start (issue 18).
+    reanchor_s: a cue from the true angle every reanchor_s seconds (an absolute sensor; off by
+    default, REANCHOR_CUE_S long); its errors are those of a re-anchored estimate, not of the ring."""
+    from ..trajectories.signals import Signal, integrate_angle
 
     cue_s = session.record["cue_duration_s"] if cue_s is None else cue_s
     cue_population = int(np.argmin(np.abs(np.angle(np.exp(1j * (session.angles - cue_angle_rad))))))
-    steps, used = k_schedule(session, velocity, cue_s, encoding, origin)
-    run, trace = session.run(duration_s, cue_population, k_steps=steps, cue_s=cue_s, seed=seed)
+    still = int(round(cue_s / velocity.step_s))
+    delayed_velocity = Signal(velocity.step_s, np.concatenate([np.zeros(still), velocity.values]))
+    total_s = cue_s + duration_s
+    steps, used = k_schedule(session, delayed_velocity, cue_s, encoding, origin)
+    start_angle = float(session.angles[cue_population])
+    true_at = (Delayed(truth, cue_s).at if truth is not None
+               else lambda t: integrate_angle(start_angle, delayed_velocity, t))
+    anchors = [] if not reanchor_s else [
+        (float(true_at(np.array([t]))[0]), float(t), REANCHOR_CUE_S)
+        for t in np.arange(cue_s + reanchor_s, total_s - REANCHOR_CUE_S, reanchor_s)]
+    run, trace = session.run(total_s, cue_population, k_steps=steps, cue_s=cue_s, seed=seed, later_cues=anchors)
     keep = trace.time_s >= cue_s
     t = trace.time_s[keep]
-    true = truth.at(t) if truth is not None else integrate_angle(float(session.angles[cue_population]), velocity, t)
+    true = true_at(t)
     errors = error_summary(trace.angle_rad[keep], true, cue_angle_rad).as_degrees()
-    return {"duration_s": duration_s, "spikes": int(len(run.events)), "k_changes": len(steps),
-            "encoding": used,
+    return {"duration_s": duration_s, "trajectory_start_s": cue_s, "spikes": int(len(run.events)),
+            "k_changes": len(steps), "encoding": used, "reanchor_s": reanchor_s,
             "mismatch_seed": session.mismatch_seed, "errors": errors,
             "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps}
 
 
 def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, truth_path, duration_s,
-                encoding: str = "dither", cue_angle_rad: float | None = None, warn=print) -> dict:
+                encoding: str = "dither", cue_angle_rad: float | None = None, warn=print,
+                reanchor_s: float | None = None) -> dict:
     """track() with the velocity from a CSV (or the spec), the truth from a CSV (or integrated);
     cue_angle_rad overrides the spec's (or the placement's) cue angle."""
     from ..trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
@@ -297,12 +329,15 @@ def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, 
     warning = cue_truth_warning(cue_angle, 0.0, truth)
     if warning:
         warn(warning)
-    return track(session, velocity, duration_s, cue_angle, truth, encoding=encoding, origin=loaded.origin)
+    return track(session, velocity, duration_s, cue_angle, truth, encoding=encoding, origin=loaded.origin,
+                 reanchor_s=reanchor_s)
 
 
 def tracking_lines(session: ChipSession, result: dict) -> list[str]:
     e = result["errors"]
-    lines = [f"{session.ring} on the emulated chip (mismatch seed {session.mismatch_seed}): {result['duration_s']:g} s, "
+    anchored = f", re-anchored by a cue every {result['reanchor_s']:g} s" if result.get("reanchor_s") else ""
+    lines = [f"{session.ring} on the emulated chip (mismatch seed {session.mismatch_seed}): {result['duration_s']:g} s "
+             f"from the end of the {result['trajectory_start_s']:g} s cue (the joint held still during it){anchored}, "
              f"{result['spikes']} spikes, {result['k_changes']} k changes",
              f"  error vs truth: MAE {e['mae_deg']:.2f} deg, RMSE {e['rmse_deg']:.2f} deg, max {e['max_deg']:.2f} deg"]
     if "still_mae_deg" in e:       # absent when no sample was decoded (the bump died)

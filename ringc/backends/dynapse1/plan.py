@@ -80,7 +80,8 @@ class RingPlan:
         return out
 
     def bias_key(self, role: str) -> tuple:
-        return tuple(sorted(self.biases[role].items()))
+        """What a core shares: its bias set; a pool keeps a core of its own whatever its biases."""
+        return (role == "inhibitory", *sorted(self.biases[role].items()))
 
     def bias_group(self, role: str) -> str:
         """Names the bias set, not the ring: rings whose sets agree may share a core."""
