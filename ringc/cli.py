@@ -164,8 +164,8 @@ def cmd_run(args) -> int:
         return EXIT_OK
     if target.emulated:
         return _run_chip(args)
-    if args.protocol or args.placement:
-        raise_input(f"--protocol and --placement need an emulated target (--target {EMULATED_TARGET})")
+    if args.protocol or args.placement or args.reanchor:
+        raise_input(f"--protocol, --placement and --reanchor need an emulated target (--target {EMULATED_TARGET})")
     import math
 
     from .experiments.tracking import run_tracking, summary_lines, write_outputs

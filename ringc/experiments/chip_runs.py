@@ -304,7 +304,7 @@ def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: floa
     return {"duration_s": duration_s, "trajectory_start_s": cue_s, "spikes": int(len(run.events)),
             "k_changes": len(steps), "encoding": used, "reanchor_s": reanchor_s,
             "mismatch_seed": session.mismatch_seed, "errors": errors,
-            "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps}
+            "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps, "_anchors": anchors}
 
 
 def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, truth_path, duration_s,

@@ -143,3 +143,34 @@ def test_a_non_finite_speed_table_in_a_placement_is_a_located_input_error(tmp_pa
     assert main(["check", str(path)]) == 2
     err = capsys.readouterr().err
     assert "placement.json" in err and "speed_table_deg_s" in err
+
+
+def test_the_trajectory_starts_when_the_cue_ends_and_reanchoring_cues_the_true_angle():
+    """The joint holds still during the chip's cue: truth and k(t) start at its end; with
+    re-anchoring, a cue from the true angle every T s (emulator runs of 3.5 s, ring40)."""
+    from ringc.backends.dynapse1 import compile_placement, load_board
+    from ringc.backends.dynapse1.hardware.placement import Placement
+    from ringc.experiments import chip_runs
+    from ringc.experiments.chip_protocols import ChipSession
+    from ringc.trajectories.signals import Signal
+
+    placement = compile_placement(load_spec(RING40_SPEC), load_board()).placement
+    document = placement.document_copy()
+    document["velocity"]["deg_per_s_per_connection"] = 30.0
+    session = ChipSession(Placement(document, placement.board), mismatch_seed=1)
+    velocity = Signal(1e-3, np.full(2500, math.radians(60.0)))          # 2.5 s at 60 deg/s from its start
+    cue_s = session.record["cue_duration_s"]
+    result = chip_runs.track(session, velocity, 2.5, math.radians(72.0), encoding="round", reanchor_s=1.0)
+    t, true = result["_truth"]          # 72 deg: population 2's angle, where the cue holds the bump
+    assert t[0] >= cue_s and np.degrees(true[0]) == pytest.approx(72.0 + 60.0 * (t[0] - cue_s), abs=0.5)
+    assert np.degrees(true[-1] - true[0]) == pytest.approx(60.0 * (t[-1] - t[0]), abs=0.5)
+    assert min(step_t for step_t, _ in result["_steps"]) >= cue_s
+    assert result["_run"].time_s.max() <= cue_s + 2.5 and result["trajectory_start_s"] == cue_s
+    # the anchors: cues at cue_s + 1, cue_s + 2 from the true angle there (72 + 60 and 72 + 120 deg)
+    angles, starts, lengths = zip(*result["_anchors"])
+    assert starts == pytest.approx((cue_s + 1, cue_s + 2)) and set(lengths) == {chip_runs.REANCHOR_CUE_S}
+    assert np.degrees(angles) == pytest.approx((72.0 + 60.0, 72.0 + 120.0), abs=0.1)
+    trains = session.schedule(0, cue_s=cue_s, later_cues=result["_anchors"]).trains
+    assert any(np.any((tr.times_s >= cue_s + 1) & (tr.times_s < cue_s + 1.1)) for tr in trains)
+    line = "\n".join(chip_runs.tracking_lines(session, result))
+    assert "re-anchored by a cue every 1 s" in line and "from the end of the 1 s cue" in line
