@@ -49,3 +49,31 @@ def test_the_cued_bump_holds_5_s_at_1_to_30_hz_on_each_held_out_chip():
         bump = by_population >= 0.5 * by_population.max() if by_population.max() > 0 else np.zeros(10, bool)
         assert bump.any() and bump.sum() <= 5                        # a bump, not the whole ring
         assert 1.0 <= by_population[bump].mean() <= 30.0
+
+
+@pytest.mark.long
+def test_the_groups_wiring_with_ringcs_biases_holds_a_localised_bump_on_held_out_chips():
+    """specs/dynapse1_ei_pool.yaml (layout ei_pool, biases derived from its weights; tuned on chip
+    100): a cue at any of 3 populations leaves a bump of at most 5 of 10 populations above half its
+    peak, at 1-100 Hz per bump neuron, that stays in one place for 4 s without velocity (chips 1-3)."""
+    from helpers import SPECS
+
+    from ringc.backends.dynapse1 import compile_placement, load_board
+    from ringc.experiments.chip_protocols import ChipSession
+    from ringc.spec import load_spec
+
+    placement = compile_placement(load_spec(SPECS / "dynapse1_ei_pool.yaml"), load_board()).placement
+    for seed in (1, 2, 3):
+        session = ChipSession(placement, mismatch_seed=seed)
+        for q in (0, 3, 7):
+            run, trace = session.run(6.0, q, seed=seed)
+            late = trace.time_s >= 1.0
+            counts = trace.counts[late].sum(axis=0)
+            bump = counts >= 0.5 * counts.max()
+            assert counts.max() > 0 and bump.sum() <= 5, (seed, q, counts)
+            per_neuron_hz = counts[bump].mean() / session.record["neurons_per_population"] / 5.0
+            assert 1.0 <= per_neuron_hz <= 100.0, (seed, q, per_neuron_hz)
+            # it stays where it settles (frozen mismatch may move it from the cue first: README)
+            angles = trace.angle_rad[late & (trace.time_s >= 2.0)]
+            spread = np.degrees(np.sqrt(-2 * np.log(np.abs(np.nanmean(np.exp(1j * angles))))))
+            assert spread <= 36.0, (seed, q, spread)              # within one population's spacing
