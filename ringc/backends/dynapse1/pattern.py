@@ -28,9 +28,7 @@ def pattern_counts(pattern: dict[int, dict[str, int]], populations: int, neurons
     d = np.minimum(d, populations - d)
     out: dict[str, np.ndarray] = {}
     for offset, counts in sorted(pattern.items()):
-        if offset % populations != offset or offset > populations // 2:
-            continue     # no population is this far on a ring of P (the DRC reports what is left)
-        mask = d == offset
+        mask = d == offset       # an offset beyond P // 2 matches nothing (plan.py refuses it first)
         if offset == 0:
             np.fill_diagonal(mask, False)
         for syn, count in counts.items():

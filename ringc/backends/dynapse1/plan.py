@@ -22,7 +22,7 @@ from ...ir.lower import wrap_angle
 from ...spec.models import Dynapse1Options
 from .biases import derive_biases
 from .hardware.board import Board, bias_problem
-from .pattern import neighbour_velocity, pattern_counts, pool_counts
+from .pattern import neighbour_velocity, pattern_counts, pool_counts, unreachable_offsets
 from .products import Coarsening, Quantisation
 
 
@@ -129,6 +129,11 @@ def ring_plan(ring: Ring, options: Dynapse1Options, board: Board, allowed: list[
     m, populations = coarse.neurons_per_population, coarse.populations
     cue = ring.cue
     if options.recurrent is not None:
+        far = unreachable_offsets(options.recurrent, populations)
+        if far:
+            raise InputError([Problem(spec_file, None, None, "targets.dynapse1.recurrent",
+                                      f"expected population offsets up to {populations // 2} on a ring of "
+                                      f"{populations} populations (got {far})")])
         recurrent = pattern_counts(options.recurrent, populations, m)
     else:
         recurrent = {options.excitatory_synapse: np.asarray(counts.count_exc),

@@ -117,6 +117,8 @@ def test_synapse_time_constants_per_type_reach_their_tau_biases(tmp_path):
     ({"weights": {"AMPA": 0.3}}, "expected weights for GABA_B, NMDA"),
     ({"kernel_split": "sign"}, "kernel_split is now layout"),
     ({"layout": "sign"}, "expected layout: ei_pool with a pool"),
+    ({"recurrent": {0: {"AMPA": 1}, 6: {"GABA_B": 1}}, "weights": {"AMPA": 0.3, "NMDA": 0.04, "GABA_B": 0.04}},
+     "expected population offsets up to 5"),
 ])
 def test_an_inconsistent_layout_is_a_located_input_error(tmp_path, capsys, change, expected):
     data = yaml.safe_load(PAPER_CHIP_SPEC.read_text())
