@@ -97,13 +97,7 @@ def to_dict(ir: IR) -> dict:
     return _encode(graph_form(ir))
 
 
-def _product_types() -> tuple[type[Product], ...]:
-    from ..backends import product_types
-
-    return GENERIC_PRODUCTS + product_types()
-
-
-def _ring(name: str, nodes: dict, edges: dict) -> Ring:
+def _ring(name: str, nodes: dict, edges: dict, product_types: tuple[type[Product], ...]) -> Ring:
     pop = dict(nodes[name])
     recurrent = dict(edges[(name, name, "recurrent")])
     # a product's position: where its first field was among the population's (or the edge's) attributes
@@ -112,7 +106,7 @@ def _ring(name: str, nodes: dict, edges: dict) -> Ring:
     boundary = pop.pop("boundary", None)
     seed = pop.pop("seed", None)
     products = []
-    for kind in _product_types():
+    for kind in product_types:
         if kind.keys() and all(k in pop for k in kind.on_node) and all(k in recurrent for k in kind.on_edge):
             position = (0, node_order[kind.on_node[0]]) if kind.on_node else (1, edge_order[kind.on_edge[0]])
             attrs = {**{k: pop.pop(k) for k in kind.on_node}, **{k: recurrent.pop(k) for k in kind.on_edge}}
@@ -139,14 +133,19 @@ def _ring(name: str, nodes: dict, edges: dict) -> Ring:
         products=tuple(p for _, p in sorted(products, key=lambda x: x[0])), seed=seed)
 
 
-def from_dict(data: dict) -> IR:
+def from_dict(data: dict, product_types=()) -> IR:
+    """The IR of a JSON form. product_types: the target products it may hold beyond the generic
+    ones (`ringc.backends.product_types()` for every registered target's); the IR does not ask the
+    backends itself, so it depends on no target."""
+    kinds = GENERIC_PRODUCTS + tuple(product_types)
     try:
         graph = _decode(data["graph"])
         if (graph.get("format"), graph.get("version")) != (IR.FORMAT, IR.VERSION):
             raise IRError(f"not a {IR.FORMAT} v{IR.VERSION} document (got {graph.get('format')!r} v{graph.get('version')!r})")
         nodes = {n["id"]: _decode(n) for n in data["nodes"]}
         edges = {(e["source"], e["target"], e["kind"]): _decode(e) for e in data["edges"]}
-        rings = tuple(_ring(node_id, nodes, edges) for node_id, node in nodes.items() if node["kind"] == "population")
+        rings = tuple(_ring(node_id, nodes, edges, kinds) for node_id, node in nodes.items()
+                      if node["kind"] == "population")
         return IR(name=graph["name"], dt_s=graph["dt_s"], duration_s=graph["duration_s"], seed=graph["seed"],
                   rings=rings)
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
@@ -157,5 +156,5 @@ def to_json(ir: IR, indent: int | None = None) -> str:
     return json.dumps(to_dict(ir), indent=indent, allow_nan=False)
 
 
-def from_json(text: str) -> IR:
-    return from_dict(json.loads(text))
+def from_json(text: str, product_types=()) -> IR:
+    return from_dict(json.loads(text), product_types)

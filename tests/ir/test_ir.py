@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from ringc import build_ir
+from ringc.backends import product_types
 from ringc.errors import IRError
 from ringc.ir import Drive, Kernel, Limits, from_json, lower, to_json, verify
 from ringc.passes import Pass, run_passes
@@ -73,7 +74,7 @@ def test_unbounded_spec_is_untouched_by_boundary(paper_spec):
 def test_json_round_trip_is_exact(spec_name, target, request):
     ir = build_ir(request.getfixturevalue(spec_name), target)
     text = to_json(ir)
-    back = from_json(text)
+    back = from_json(text, product_types())
     assert to_json(back) == text
     for ring, back_ring in zip(ir.rings, back.rings):
         assert {type(p) for p in back_ring.products} == {type(p) for p in ring.products}   # typed again
@@ -144,3 +145,17 @@ def test_a_neuron_at_a_limit_is_in_range_and_not_unstable_even_with_no_margin():
     ring = build_ir(spec).rings[0]
     at_limit = np.isclose(np.abs(np.degrees(np.angle(np.exp(1j * ring.population.preferred_angle_rad)))), 30)
     assert at_limit.sum() == 2 and ring.population.in_range[at_limit].all() and not ring.unstable[at_limit].any()
+
+
+def test_the_ir_reads_its_json_without_asking_any_target(paper_spec):
+    """No import circle: the IR layer never imports the backends (a target's products are
+    passed in by the caller that knows the targets)."""
+    import subprocess
+    import sys
+
+    text = to_json(build_ir(paper_spec))
+    code = ("import sys; from ringc.ir.serialize import from_json; "
+            "ir = from_json(sys.stdin.read()); "
+            "assert 'ringc.backends' not in sys.modules, 'the IR imported the backends'; print(len(ir.rings))")
+    done = subprocess.run([sys.executable, "-c", code], input=text, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == "1", done.stderr
