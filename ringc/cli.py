@@ -190,8 +190,8 @@ def raise_input(message: str):
 
 def _chip_session(args):
     from .backends import EMULATED_TARGET
-    from .experiments.chip_protocols import ChipSession
-    from .experiments.chip_runs import load_chip
+    from .backends.dynapse1.experiments.protocols import ChipSession
+    from .backends.dynapse1.experiments.runs import load_chip
 
     args.target = args.target or EMULATED_TARGET
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
@@ -207,7 +207,7 @@ def _chip_session(args):
 
 
 def _run_chip(args) -> int:
-    from .experiments import chip_runs
+    from .backends.dynapse1.experiments import runs as chip_runs
 
     loaded, session = _chip_session(args)
     out = Path(args.output) if args.output else None
@@ -242,8 +242,8 @@ def _run_chip(args) -> int:
 
 def cmd_probe(args) -> int:
     from .backends import EMULATED_TARGET, get_target
+    from .backends.dynapse1.experiments.runs import load_chip
     from .emulator.probe import plot_probe, probe, probe_lines
-    from .experiments.chip_runs import load_chip
     from .fileio import make_dir, write_json
 
     args.target = args.target or EMULATED_TARGET
@@ -265,7 +265,7 @@ def cmd_probe(args) -> int:
 
 def cmd_calibrate(args) -> int:
     from .backends import get_target
-    from .experiments import chip_runs
+    from .backends.dynapse1.experiments import runs as chip_runs
     from .experiments.results import public
     from .fileio import write_json
 
@@ -318,7 +318,7 @@ def _calibrate_brian2(args) -> int:
 
 def cmd_tune(args) -> int:
     from .backends import EMULATED_TARGET, get_target
-    from .experiments import chip_tune
+    from .backends.dynapse1.experiments import tune as chip_tune
     from .fileio import write_json, write_text
     from .spec import load_spec
 

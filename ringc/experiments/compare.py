@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from ..backends import DEFAULT_TARGET, EMULATED_TARGET
+from ..backends.dynapse1.experiments.protocols import ChipSession
+from ..backends.dynapse1.experiments.runs import calibrate, load_chip, track
 from ..fileio import make_dir, write_json
 from ..trajectories.signals import integrate_angle
-from .chip_protocols import ChipSession
-from .chip_runs import calibrate, load_chip, track
 from .results import public
 from .tracking import Truth, read_truth, run_tracking
 

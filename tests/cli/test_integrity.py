@@ -162,7 +162,7 @@ def test_a_failure_after_some_outputs_keeps_the_old_set(tmp_path, monkeypatch, c
 
 
 def test_a_calibration_that_measured_nothing_refuses_to_write(tmp_path, monkeypatch, capsys):
-    import ringc.experiments.chip_runs as chip_runs
+    import ringc.backends.dynapse1.experiments.runs as chip_runs
     from ringc.cli import main
 
     chip = tmp_path / "chip"

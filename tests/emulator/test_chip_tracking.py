@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from helpers import RING40_SPEC
 
+from ringc.backends.dynapse1.experiments.encoding import HOST_PERIOD_S, k_schedule_dither, k_schedule_round, monotone_table
 from ringc.backends.dynapse1.hardware.board import Mismatch
 from ringc.cli import main
-from ringc.experiments.chip_encoding import HOST_PERIOD_S, k_schedule_dither, k_schedule_round, monotone_table
 from ringc.spec import load_spec
 
 TABLE = {-2: -300.0, -1: -100.0, 0: 0.4, 1: 100.0, 2: 300.0}
@@ -97,7 +97,7 @@ def test_tracking_writes_spikes_trace_plot_and_warns_about_another_chip(tmp_path
 @pytest.mark.long
 def test_held_out_report_calibrates_each_chip_and_scores_each_regime():
     from ringc.backends.dynapse1 import load_board
-    from ringc.experiments.chip_tune import report_held_out
+    from ringc.backends.dynapse1.experiments.tune import report_held_out
 
     report = report_held_out(load_spec(RING40_SPEC), load_board(), mismatch_seeds=(3,), trajectory_seeds=(0,),
                              regimes=("limited",), duration_s=3.0)
@@ -111,9 +111,9 @@ def test_dithered_k_moves_a_linear_chip_ring_between_two_levels():
     15 % of v. (On the mismatched chips the bump does not follow: README, DYNAP-SE1 emulator.)"""
     from ringc.analysis.populations import angular_speed
     from ringc.backends.dynapse1 import compile_placement, load_board
-    from ringc.experiments import chip_tune
-    from ringc.experiments.chip_protocols import ChipSession, sweep_speeds
-    from ringc.experiments.chip_runs import track
+    from ringc.backends.dynapse1.experiments import tune as chip_tune
+    from ringc.backends.dynapse1.experiments.protocols import ChipSession, sweep_speeds
+    from ringc.backends.dynapse1.experiments.runs import track
     from ringc.trajectories.signals import Signal
 
     spec = chip_tune.apply(load_spec(RING40_SPEC), chip_tune.Candidate(120, 1, 30.0, 0.1, 2))
@@ -149,9 +149,9 @@ def test_the_trajectory_starts_when_the_cue_ends_and_reanchoring_cues_the_true_a
     """The joint holds still during the chip's cue: truth and k(t) start at its end; with
     re-anchoring, a cue from the true angle every T s (emulator runs of 3.5 s, ring40)."""
     from ringc.backends.dynapse1 import compile_placement, load_board
+    from ringc.backends.dynapse1.experiments import runs as chip_runs
+    from ringc.backends.dynapse1.experiments.protocols import ChipSession
     from ringc.backends.dynapse1.hardware.placement import Placement
-    from ringc.experiments import chip_runs
-    from ringc.experiments.chip_protocols import ChipSession
     from ringc.trajectories.signals import Signal
 
     placement = compile_placement(load_spec(RING40_SPEC), load_board()).placement

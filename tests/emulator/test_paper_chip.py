@@ -59,7 +59,7 @@ def test_the_groups_wiring_with_ringcs_biases_holds_a_localised_bump_on_held_out
     from helpers import SPECS
 
     from ringc.backends.dynapse1 import compile_placement, load_board
-    from ringc.experiments.chip_protocols import ChipSession
+    from ringc.backends.dynapse1.experiments.protocols import ChipSession
     from ringc.spec import load_spec
 
     placement = compile_placement(load_spec(SPECS / "dynapse1_ei_pool.yaml"), load_board()).placement

@@ -76,7 +76,7 @@ def test_the_tune_search_as_dask_tasks_scores_as_the_loop(monkeypatch):
     from helpers import RING40_SPEC
 
     from ringc.backends.dynapse1 import load_board
-    from ringc.experiments import chip_tune
+    from ringc.backends.dynapse1.experiments import tune as chip_tune
     from ringc.experiments.distributed import scheduler
     from ringc.spec import load_spec
 

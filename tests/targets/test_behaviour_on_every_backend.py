@@ -39,7 +39,7 @@ def _brian2_ring() -> Ring:
 
 def _chip_ring() -> Ring:
     from ringc import compile_loaded
-    from ringc.experiments.chip_protocols import ChipSession
+    from ringc.backends.dynapse1.experiments.protocols import ChipSession
     from ringc.spec import load_spec
 
     spec = load_spec(RING40_SPEC)

@@ -1,11 +1,11 @@
 """`ringc run --target dynapse1 ...` and `ringc calibrate`: the emulator driven
 from a placement, with results written as JSON and figures.
 
-- protocols: see chip_protocols.py;
+- protocols: see protocols.py;
 - calibrate: the velocity sweep (k = -K..K) gives the measured speed(k) table
   and the weighted fit's degrees per second per connection, both written into
   the placement's `velocity` section with the mismatch seed they were measured on;
-- tracking: a velocity trace v(t) becomes a schedule k(t) (chip_encoding.py:
+- tracking: a velocity trace v(t) becomes a schedule k(t) (encoding.py:
   sigma-delta dithering on the table, or rounding v / gain), updated every host
   period; the angle is decoded by PVA over populations and compared with the
   truth (a CSV) or the integrated velocity."""
@@ -18,13 +18,13 @@ from typing import Callable
 
 import numpy as np
 
-from ..analysis.metrics import error_summary
-from ..backends.dynapse1.hardware.placement import Placement
-from ..errors import InputError
-from ..fileio import make_dir, write_json
-from .chip_encoding import k_schedule_dither, k_schedule_round
-from .chip_protocols import ChipSession, acceleration, cued_populations, drift, sweep_speeds, translation, velocity_sweep
-from .results import public
+from ....analysis.metrics import error_summary
+from ....errors import InputError
+from ....experiments.results import public
+from ....fileio import make_dir, write_json
+from ..hardware.placement import Placement
+from .encoding import k_schedule_dither, k_schedule_round
+from .protocols import ChipSession, acceleration, cued_populations, drift, sweep_speeds, translation, velocity_sweep
 
 
 @dataclass
@@ -44,9 +44,9 @@ def load_chip(spec_path: str | Path | None, target: str, placement_path: str | P
     A file that fails the design-rule check is refused with the DRC's words, unless
     `unchecked`: then it runs as the chip would (neurons the board lacks cannot be
     programmed and are left out, with a warning)."""
-    from ..backends.dynapse1 import check_placement
-    from ..backends.dynapse1.hardware.placement_file import load_placement
-    from ..errors import DesignRuleError
+    from ....errors import DesignRuleError
+    from .. import check_placement
+    from ..hardware.placement_file import load_placement
 
     if placement_path is not None:
         placement = load_placement(placement_path)
@@ -61,8 +61,8 @@ def load_chip(spec_path: str | Path | None, target: str, placement_path: str | P
             warn(f"warning: running a placement with {len(errors)} design-rule errors (--unchecked)"
                  + (f"; {dropped} neurons the board lacks are left out" if dropped else ""))
         return Loaded(placement, None, str(placement_path))
-    from .. import compile_loaded
-    from ..spec import load_spec
+    from .... import compile_loaded
+    from ....spec import load_spec
 
     spec = load_spec(spec_path)
     compiled = compile_loaded(spec, spec_path, target)
@@ -85,7 +85,7 @@ def on_board_only(placement: Placement) -> tuple[Placement, int]:
 
 
 def _emulator_cost(session: ChipSession, runs: int, seconds: float):
-    from .. import cost
+    from .... import cost
 
     return cost.check(cost.emulator_runs(len(session.placement.neurons), seconds, runs))
 
@@ -118,20 +118,20 @@ def sweep_lines(result: dict) -> list[str]:
 
 def _raster(name: str, steps_of):
     def plot(path: Path, result: dict, session: ChipSession) -> Path:
-        from ..analysis import chip_plots
+        from ....analysis import chip_plots
 
         return chip_plots.plot_raster(path, result["_run"], session, name, steps_of(result))
     return plot
 
 
 def _plot_drift(path, result, session):
-    from ..analysis import chip_plots
+    from ....analysis import chip_plots
 
     return chip_plots.plot_drift(path, result)
 
 
 def _plot_sweep(path, result, session):
-    from ..analysis import chip_plots
+    from ....analysis import chip_plots
 
     return chip_plots.plot_velocity_sweep(path, result)
 
@@ -205,7 +205,7 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
     fit = sweep["weighted_fit_moving"] or dict(sweep["weighted_fit"], ks=[x["k"] for x in sweep["per_k"]])
     measured = [fit["slope_deg_s_per_connection"], *table.values()]
     if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in measured):
-        from ..errors import BackendError
+        from ....errors import BackendError
 
         raise BackendError("the calibration measured no finite bump speed (no bump held, or nothing ran); "
                            "the placement is left as it was")
@@ -235,7 +235,7 @@ def calibration_hint(origin: str) -> str:
 def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "dither",
                origin: str = "PLACEMENT") -> tuple[list[tuple[float, int]], str]:
     """(the host's k(t) for a velocity Signal, the encoding used: dithering needs a table,
-    without one the placement's gain is rounded; chip_encoding.py)."""
+    without one the placement's gain is rounded; encoding.py)."""
     record = session.placement.velocity
     table = record.get("speed_table_deg_s")
     if encoding == "dither" and table:
@@ -282,7 +282,7 @@ def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: floa
     during the chip's 1 s cue left every estimate 13-17 deg behind from the start (issue 18).
     reanchor_s: a cue from the true angle every reanchor_s seconds (an absolute sensor; off by
     default, REANCHOR_CUE_S long); its errors are those of a re-anchored estimate, not of the ring."""
-    from ..trajectories.signals import Signal, integrate_angle
+    from ....trajectories.signals import Signal, integrate_angle
 
     cue_s = session.record["cue_duration_s"] if cue_s is None else cue_s
     cue_population = int(np.argmin(np.abs(np.angle(np.exp(1j * (session.angles - cue_angle_rad))))))
@@ -312,8 +312,8 @@ def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, 
                 reanchor_s: float | None = None) -> dict:
     """track() with the velocity from a CSV (or the spec), the truth from a CSV (or integrated);
     cue_angle_rad overrides the spec's (or the placement's) cue angle."""
-    from ..trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
-    from .tracking import cue_truth_warning, read_truth
+    from ....experiments.tracking import cue_truth_warning, read_truth
+    from ....trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
 
     spec = loaded.spec
     if velocity_path is None and spec is None:
@@ -348,8 +348,8 @@ def tracking_lines(session: ChipSession, result: dict) -> list[str]:
 def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool = False) -> list[Path]:
     """tracking.json (summary), spikes.npz (samna-like events), decoded.csv (PVA trace and truth),
     and with plot, tracking.png (raster, decoded vs truth)."""
-    from ..fileio import write_npz
-    from ..spec.csvfile import write_columns
+    from ....fileio import write_npz
+    from ....spec.csvfile import write_columns
 
     make_dir(out_dir)
     run, trace = result["_run"], result["_trace"]
@@ -362,7 +362,7 @@ def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool
                  "time": ("s", trace.time_s), "decoded": ("deg", np.degrees(trace.angle_rad)),
                  "truth": ("deg", np.degrees(np.interp(trace.time_s, t_true, true)))})]
     if plot:
-        from ..analysis import chip_plots
+        from ....analysis import chip_plots
 
         paths.append(chip_plots.plot_tracking(out_dir / "tracking.png", result, session))
     return paths

@@ -26,9 +26,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..backends import EMULATED_TARGET, get_target
-from ..errors import InputError
-from .results import public
+from ....errors import InputError
+from ....experiments.results import public
+from ... import EMULATED_TARGET, get_target
 
 TUNE_MISMATCH_SEEDS = (100,)
 TUNE_TRAJECTORY_SEEDS = (1000, 1001)
@@ -75,15 +75,15 @@ def apply(spec, candidate: Candidate):
 
 
 def trajectories(seeds, regime: str = "limited", duration_s: float = 12.0):
-    from ..trajectories.neck import neck_trajectory
+    from ....trajectories.neck import neck_trajectory
 
     return [neck_trajectory(regime, duration_s, s) for s in seeds]
 
 
 def track_trajectory(session, traj, seed: int = 0) -> float:
     """MAE (deg) of the calibrated chip on one neck trajectory (target-velocity commands)."""
-    from ..trajectories.signals import Signal, hold_on_grid
-    from .chip_runs import track
+    from ....trajectories.signals import Signal, hold_on_grid
+    from .runs import track
 
     velocity = hold_on_grid(traj.time_s, traj.command_rad_s, traj.duration_s)
     truth = Signal(traj.time_s[1] - traj.time_s[0], traj.angle_rad)
@@ -95,8 +95,8 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
              positions: int = CALIBRATION_POSITIONS, progress=None) -> dict:
     """Compile, calibrate each mismatch seed once, track every trajectory of every set on it.
     Returns, per set, the MAE per seed (`per_seed`) and their mean (`mean_mae_deg`)."""
-    from ..backends.dynapse1 import compile_placement
-    from .chip_protocols import ChipSession
+    from .. import compile_placement
+    from .protocols import ChipSession
 
     compiled = compile_placement(spec, board)
     if not compiled.fits:
@@ -118,8 +118,8 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
 
 
 def _calibrate(session, repetitions, positions):
-    from .chip_protocols import cued_populations
-    from .chip_runs import calibrate
+    from .protocols import cued_populations
+    from .runs import calibrate
 
     return calibrate(session, repetitions=repetitions, populations=cued_populations(session, positions))
 
@@ -131,10 +131,10 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
     trajs = trajectories(TUNE_TRAJECTORY_SEEDS, duration_s=trajectory_s)
     tried = []
     pool = candidates() if pool is None else pool
-    from .distributed import SCHEDULER
+    from ....experiments.distributed import SCHEDULER
 
     if SCHEDULER.get() is not None:      # a cluster evaluates every candidate at once: no budget to spend
-        from .study import pool_map
+        from ....experiments.study import pool_map
 
         log(f"evaluating all {len(pool)} candidates as Dask tasks on {SCHEDULER.get()}")
         for cand, (record, seconds) in zip(pool, pool_map(_scored, [(spec, board, c, trajs) for c in pool])):

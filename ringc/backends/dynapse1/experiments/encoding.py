@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ..errors import InputError
+from ....errors import InputError
 
 HOST_PERIOD_S = 0.05   # how often the host rewrites velocity CAM slots
 ENCODINGS = ("dither", "round")

@@ -21,10 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.populations import angular_speed, mean_ci, population_distance, population_trace, weighted_fit
-from ..backends.dynapse1.hardware.board import Board, Mismatch
-from ..backends.dynapse1.hardware.placement import Placement
-from ..emulator import Chip, HostSchedule, cue_trains
+from ....analysis.populations import angular_speed, mean_ci, population_distance, population_trace, weighted_fit
+from ....emulator import Chip, HostSchedule, cue_trains
+from ..hardware.board import Board, Mismatch
+from ..hardware.placement import Placement
 
 PROTOCOLS = ("drift", "translation", "velocity-sweep", "acceleration")
 BATCH_NEURONS = 1000     # chip copies per compiled call: about 1000 neurons (25 runs of the paper ring)
