@@ -155,7 +155,7 @@ def cmd_run(args) -> int:
     if args.plot and not args.output:
         print("note: --plot draws into the output folder: give -o DIR (nothing will be drawn)", file=sys.stderr)
 
-    if args.compare:
+    if args.compare and not args.protocol:
         from .experiments.compare import compare, compare_lines
 
         print("\n".join(compare_lines(compare(args.spec, args.target if target.emulated else EMULATED_TARGET,
@@ -206,6 +206,28 @@ def _chip_session(args):
     return loaded, ChipSession(loaded.placement, mismatch_seed=seed, ring=joint)
 
 
+def _run_twin(args, loaded, session, out) -> list:
+    """The protocol again on the placement's Brian2 twin (ideal LIF, the same synapses)."""
+    from .backends.dynapse1.experiments import runs as chip_runs
+    from .backends.dynapse1.experiments.twin import twin_session
+    from .progress import Progress
+
+    if loaded.spec is None:
+        raise_input("--protocol with --compare runs the placement's Brian2 twin, whose LIF parameters come from "
+                    "the spec: give the spec (not only --placement)")
+    twin = twin_session(loaded.spec, loaded.placement, session.ring)
+    result = chip_runs.run_protocol(args.protocol, twin, args.repetitions,
+                                    progress=Progress(f"{args.protocol} runs on the Brian2 twin"))
+    print("Brian2 twin (the same neurons and synapses as ideal LIF in threshold units, no mismatch):")
+    print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
+    if not out:
+        return []
+    from .experiments.results import public
+    from .fileio import write_json
+
+    return [write_json(out / f"{args.protocol}.twin.json", public(result))]
+
+
 def _run_chip(args) -> int:
     from .backends.dynapse1.experiments import runs as chip_runs
 
@@ -216,8 +238,12 @@ def _run_chip(args) -> int:
 
         result = chip_runs.run_protocol(args.protocol, session, args.repetitions,
                                         progress=Progress(f"{args.protocol} runs"))
+        if args.compare:
+            print(f"emulated chip (mismatch seed {session.mismatch_seed}):")
         print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
         paths = chip_runs.write_protocol(args.protocol, result, session, out, args.plot) if out else []
+        if args.compare:
+            paths += _run_twin(args, loaded, session, out)
     else:
         warning = chip_runs.calibration_warning(session)
         if warning:
@@ -523,7 +549,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--reanchor", type=REANCHOR_SECONDS, metavar="SECONDS", help="dynapse1 tracking: a 0.1 s cue "
                    "from the true angle every SECONDS (an absolute sensor; off by default)")
     p.add_argument("--compare", action="store_true", help="run Brian2 and the emulator on the same input, "
-                   "print both sets of metrics")
+                   "print both sets of metrics; with --protocol, the protocol on the emulator and on the "
+                   "placement's Brian2 twin (the same synapses as ideal LIF)")
     p.set_defaults(func=cmd_run)
 
     p = _command(sub, "probe", help="chip bring-up: every neuron's rate alone under its core's biases (and at "

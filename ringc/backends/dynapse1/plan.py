@@ -176,23 +176,43 @@ def _weight_units(ring: Ring, options: Dynapse1Options) -> dict[str, float]:
     return weights
 
 
+def role_drive_units(ring: Ring, options: Dynapse1Options, role: str) -> float:
+    """A role's constant input in threshold units above reset: the pool's own; the ring's (the
+    chip's `drive` where the spec sets one; the unstable region keeps its offset from it)."""
+    if role == "inhibitory":
+        return float(options.pool.drive)
+    pop = ring.population
+    drive_units = (ring.drive.current - pop.reset) / (pop.threshold - pop.reset)
+    in_range = drive_units[~ring.unstable].mean() if (~ring.unstable).any() else 0.0
+    if options.drive is not None:
+        drive_units = drive_units - in_range + options.drive
+    return float(drive_units[ring.unstable if role == "unstable" else ~ring.unstable].mean())
+
+
+@dataclass(frozen=True)
+class LifView:
+    """What the chip realises, in the spec's LIF terms (threshold units): the biases derive from
+    it (biases.py), and the Brian2 twin of a placement runs it (experiments/twin.py)."""
+
+    tau_m_s: float
+    refractory_s: float
+    tau_syn_s: dict[str, float]       # per synapse type
+    weight: dict[str, float]          # one CAM entry's pulse, per synapse type
+    drive: dict[str, float]           # per role
+
+
+def lif_view(ring: Ring, options: Dynapse1Options, roles) -> LifView:
+    pop = ring.population
+    return LifView(tau_m_s=float(pop.tau_m_s), refractory_s=float(pop.refractory_s),
+                   tau_syn_s=options.synapse_tau_s(pop.tau_syn_s), weight=_weight_units(ring, options),
+                   drive={role: role_drive_units(ring, options, role) for role in sorted(set(roles))})
+
+
 def _derived_biases(ring: Ring, board: Board, options: Dynapse1Options, roles: set[str]) -> dict:
     """Per role, the biases realising the ring's LIF parameters (the unstable role: its lower
     drive; the pool: its own drive)."""
-    pop = ring.population
-    span = pop.threshold - pop.reset
-    drive_units = (ring.drive.current - pop.reset) / span
-    in_range = drive_units[~ring.unstable].mean() if (~ring.unstable).any() else 0.0
-    if options.drive is not None:           # the chip's own drive; the unstable region keeps its offset
-        drive_units = drive_units - in_range + options.drive
-    weights = _weight_units(ring, options)
-    taus = options.synapse_tau_s(pop.tau_syn_s)
-    out = {}
-    for role in roles:
-        if role == "inhibitory":
-            drive = options.pool.drive
-        else:
-            drive = float(drive_units[ring.unstable if role == "unstable" else ~ring.unstable].mean())
-        out[role] = derive_biases(board, tau_m_s=pop.tau_m_s, tau_syn_s=taus, refractory_s=pop.refractory_s,
-                                  drive_units=drive, weight_units=weights)
-    return out
+    view = lif_view(ring, options, roles)
+    return {role: derive_biases(board, tau_m_s=view.tau_m_s, tau_syn_s=view.tau_syn_s,
+                                refractory_s=view.refractory_s, drive_units=view.drive[role],
+                                weight_units=view.weight)
+            for role in roles}
