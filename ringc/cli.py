@@ -206,16 +206,20 @@ def _chip_session(args):
     return loaded, ChipSession(loaded.placement, mismatch_seed=seed, ring=joint)
 
 
-def _run_twin(args, loaded, session, out) -> list:
-    """The protocol again on the placement's Brian2 twin (ideal LIF, the same synapses)."""
-    from .backends.dynapse1.experiments import runs as chip_runs
+def _twin(loaded, session):
     from .backends.dynapse1.experiments.twin import twin_session
-    from .progress import Progress
 
     if loaded.spec is None:
         raise_input("--protocol with --compare runs the placement's Brian2 twin, whose LIF parameters come from "
                     "the spec: give the spec (not only --placement)")
-    twin = twin_session(loaded.spec, loaded.placement, session.ring)
+    return twin_session(loaded.spec, loaded.placement, session.ring)
+
+
+def _run_twin(args, twin, out) -> list:
+    """The protocol again on the placement's Brian2 twin (ideal LIF, the same synapses)."""
+    from .backends.dynapse1.experiments import runs as chip_runs
+    from .progress import Progress
+
     result = chip_runs.run_protocol(args.protocol, twin, args.repetitions,
                                     progress=Progress(f"{args.protocol} runs on the Brian2 twin"))
     print("Brian2 twin (the same neurons and synapses as ideal LIF in threshold units, no mismatch):")
@@ -236,14 +240,15 @@ def _run_chip(args) -> int:
     if args.protocol:
         from .progress import Progress
 
+        twin = _twin(loaded, session) if args.compare else None     # refused before the emulator runs
         result = chip_runs.run_protocol(args.protocol, session, args.repetitions,
                                         progress=Progress(f"{args.protocol} runs"))
-        if args.compare:
+        if twin:
             print(f"emulated chip (mismatch seed {session.mismatch_seed}):")
         print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
         paths = chip_runs.write_protocol(args.protocol, result, session, out, args.plot) if out else []
-        if args.compare:
-            paths += _run_twin(args, loaded, session, out)
+        if twin:
+            paths += _run_twin(args, twin, out)
     else:
         warning = chip_runs.calibration_warning(session)
         if warning:

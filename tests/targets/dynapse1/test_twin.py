@@ -45,3 +45,15 @@ def test_the_twin_of_the_papers_mapping_holds_its_bump_and_moves_it_both_ways_at
     still = runs[0][1].counts[50:].sum(axis=0)
     assert abs(speeds[0]) < 1.0 and (still > 0.5 * still.max()).sum() <= 3
     assert speeds[1] > 100.0 and speeds[2] < -100.0
+
+
+def test_a_twin_of_a_spec_without_lif_weights_is_refused_before_any_run(capsys):
+    from helpers import SPECS
+
+    from ringc.cli import main
+
+    assert main(["run", str(SPECS / "dynapse1_paper_chip.yaml"), "--target", "dynapse1", "--protocol",
+                 "translation", "--compare"]) == 2
+    captured = capsys.readouterr()
+    assert "needs targets.dynapse1.weights for AMPA, GABA_B, NMDA" in captured.err
+    assert "translation:" not in captured.out                 # the emulator did not run first

@@ -184,4 +184,13 @@ def twin_session(spec, placement: Placement, ring: str | None = None) -> TwinSes
     options = joint.targets.dynapse1
     ir_ring = run_passes(lower(joint), dynapse1_passes(options, placement.board)).rings[0]
     roles = {r["role"] for r in placement.neurons if r.get("ring") == name}
-    return TwinSession(placement, lif_view(ir_ring, options, roles), name)
+    view = lif_view(ir_ring, options, roles)
+    session = TwinSession(placement, view, name)
+    static, from_generator, velocity = session._tables()
+    missing = sorted({row[2] for row in static + from_generator + velocity} - set(view.weight))
+    if missing:
+        from ....errors import InputError
+
+        raise InputError(f"the Brian2 twin needs targets.dynapse1.weights for {', '.join(missing)} (this spec "
+                         "sets their PS_WEIGHT_* biases instead, which have no LIF weight)")
+    return session
