@@ -2,9 +2,12 @@
 # time constants below (specs/dynapse1_paper_chip.yaml is the same wiring with the group's own biases,
 # which the emulator cannot hold a bump with: README, DYNAP-SE1 emulator). The ring they ran on a
 # real chip (github BernardMaacaron/JointAttractorNets, root Int_Dynapse_RA_Velocity.ipynb, set-up
-# cell; read for facts, no code copied). Weights, drive and the NMDA time constant: a random search
-# of 17 candidates on tuning chip (mismatch seed) 100, 4 cued populations, k = 0, 2, 4, 6, 8, for
-# the most linear speed(k) (README: held-out chips 1-5).
+# cell; read for facts, no code copied), thinned so that its ideal-LIF twin moves. Weights, drive and
+# the NMDA time constant: a random search of 17 candidates on tuning chip (mismatch seed) 100, 4 cued
+# populations, k = 0, 2, 4, 6, 8; the pattern from its Brian2 twin (README: held-out chips 1-5).
+# On a chip, choose its neurons by a probe first (the ring's DC is below threshold, so probe at a DC):
+#     ringc probe specs/dynapse1_ei_pool.yaml --mismatch-seed S --cores all --dc 2,80 -o probe/
+#     ringc compile specs/dynapse1_ei_pool.yaml --target dynapse1 --profile probe/probe.json -o chip/
 #     ringc check specs/dynapse1_ei_pool.yaml --target dynapse1
 #     ringc run specs/dynapse1_ei_pool.yaml --target dynapse1 --protocol velocity-sweep -o out/
 # Their chip moved the bump at 1.98, 4.89, 8.36, 13.0, 14.1, 15.0, 11.8, 26.3 deg/s for k = 1..8
@@ -17,7 +20,7 @@ description: The paper group's DYNAP-SE1 layout (10 x 4 excitatory ring, pool of
 ring:
   neurons: 40             # 10 populations x 4
   neuron:
-    tau_m: 20 ms          # the Brian2 view only: on the chip every bias below is the group's
+    tau_m: 20 ms          # IF_TAU1_N derives from it (and the Brian2 twin runs it)
     tau_syn: 10 ms
     refractory: 2 ms
 
@@ -44,18 +47,17 @@ targets:
       NMDA: 30 ms
       GABA_B: 100 ms
     recurrent:                  # CAM entries per pre neuron, by population offset (both sides)
-      0: {AMPA: 1}              # every other neuron of the own population
-      1: {NMDA: 2}              # populations p-1, p+1 (the notebook adds them twice)
-      2: {NMDA: 1}              # p-2, p+2
-      4: {GABA_B: 2}            # the notebook's -6..-4 and 4..6 alias on a ring of 10:
-      5: {GABA_B: 2}            # p+4, p+5, p+6 get two entries per pre neuron each
+      0: {AMPA: 1}              # every other neuron of the own population (the group's)
+      1: {NMDA: 2}              # p-1, p+1 (the group's)
+      5: {GABA_B: 2}            # p+5 (the group's); their NMDA to p+-2 and GABA_B to p+-4 are left
+                                # out: with them the Brian2 twin of this ring never moves (README)
     pool:
-      neurons: 4                # chip 0 core 2, neurons 4-7
+      neurons: 4                # the group's: chip 0 core 2, neurons 4-7
       from_ring: {NMDA: 1}      # every ring neuron -> each pool neuron
       to_ring: {GABA_B: 1}      # each pool neuron -> every ring neuron
     velocity:
       pattern: neighbour        # NMDA from the population behind: k = 1 one-to-one ... 4 all-to-all, 8 twice
-      max_connections: 8        # 56 + 8 = 64 CAM entries, the chip's limit
+      max_connections: 8        # 23 recurrent + 1 cue + 8 velocity = 32 CAM entries per ring neuron
       synapse: NMDA
     cue:
       synapse: AMPA
