@@ -77,3 +77,42 @@ class Limits(Product):
             check_vector("limits", name, getattr(self, name), ring.size, kinds)
         if np.any(self.unstable & ring.population.in_range):
             raise IRError("limits: a neuron cannot be both in range and unstable")
+
+
+@dataclass(frozen=True, eq=False)
+class Projections(Product):
+    """The populations of a ring and the typed projections between them (DESIGN, "Populations of
+    a ring"): the ring's own neurons and, where the target builds one, an inhibitory pool of
+    pool_size neurons with its own constant input (pool_drive, threshold units above reset).
+    projections: "PRE->POST SYN" (PRE, POST: ring or pool; SYN a synapse type) -> [post, pre]
+    integer multiplicities, each entry one synapse's unit of weight. A target lowers the kernel
+    into it (DYNAP-SE1: quantised counts, or an explicit CAM pattern and pool), so the structure
+    a chip runs is in the IR, not only in the target's tables."""
+
+    pool_size: int
+    pool_drive: float
+    projections: dict
+    on_edge: ClassVar[tuple[str, ...]] = ("pool_size", "pool_drive", "projections")
+
+    def __post_init__(self):
+        set_frozen(self, "projections", {k: frozen_array(np.asarray(v)) for k, v in self.projections.items()})
+
+    @staticmethod
+    def key(pre: str, post: str, synapse: str) -> str:
+        return f"{pre}->{post} {synapse}"
+
+    def between(self, pre: str, post: str) -> dict[str, np.ndarray]:
+        """Synapse type -> [post, pre] counts of the projections from `pre` to `post`."""
+        head = f"{pre}->{post} "
+        return {k[len(head):]: v for k, v in self.projections.items() if k.startswith(head)}
+
+    def check(self, ring) -> None:
+        sizes = {"ring": ring.size, "pool": int(self.pool_size)}
+        for name, counts in self.projections.items():
+            pre, _, rest = name.partition("->")
+            post, _, syn = rest.partition(" ")
+            if pre not in sizes or post not in sizes or not syn:
+                raise IRError(f"projections: expected 'PRE->POST SYN' with ring or pool (got {name!r})")
+            if counts.shape != (sizes[post], sizes[pre]) or counts.dtype.kind not in "iu" or np.any(counts < 0):
+                raise IRError(f"projections: {name} must be non-negative integers of shape "
+                              f"{(sizes[post], sizes[pre])} (got {counts.shape} {counts.dtype})")

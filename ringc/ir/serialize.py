@@ -17,10 +17,10 @@ from .connection import Kernel, Recurrent
 from .inputs import Cue, Drive, VelocityInput, VelocityMap
 from .network import IR, Ring
 from .population import Population
-from .products import Boundary, Limits, Product
+from .products import Boundary, Limits, Product, Projections
 from .readout import Readout
 
-GENERIC_PRODUCTS: tuple[type[Product], ...] = (Kernel, Limits)
+GENERIC_PRODUCTS: tuple[type[Product], ...] = (Kernel, Limits, Projections)
 POPULATION_FIELDS = ("size", "preferred_angle_rad", "tau_m_s", "tau_syn_s", "refractory_s", "threshold", "reset",
                      "noise_sigma", "initial_v", "joint_limits_rad", "joint_centre_rad", "in_range")
 RECURRENT_FIELDS = ("modulator", "g_inh", "g_cos", "g_sin", "spike_scale", "normalisation")

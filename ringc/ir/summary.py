@@ -50,6 +50,9 @@ def summary_lines(ir: IR) -> list[str]:
                 continue
             if key in MATRICES:
                 text = _matrix_stats(value)
+            elif key == "projections":
+                text = "; ".join(f"{name} {int(c.sum())} entries (max {int(c.sum(axis=1).max()) if c.size else 0} "
+                                 f"per post)" for name, c in value.items()) or "none"
             elif key == "velocity_connections":
                 text = f"{len(value)} ranked connections (post, direction, rank, pre)"
             elif key == "kernel_quantization":

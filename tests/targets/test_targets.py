@@ -12,7 +12,7 @@ from ringc.cli import main
 
 GOLDEN = DATA / "ir"
 PIPELINES = {("brian2", PAPER_SPEC): ("lower", "kernels", "boundary"),
-             ("dynapse1", RING40_SPEC): ("lower", "coarsen", "kernels", "boundary", "quantize")}
+             ("dynapse1", RING40_SPEC): ("lower", "coarsen", "kernels", "boundary", "quantize", "populations")}
 
 
 @pytest.fixture

@@ -1,7 +1,7 @@
 """Spec(s) -> Placement + every design-rule finding, for one board.
 
-Pipeline: lower -> coarsen -> kernels -> boundary -> quantize (verify() after
-each) -> ring plans -> place -> route -> drc. Several specs (one ring per
+Pipeline: lower -> coarsen -> kernels -> boundary -> quantize -> populations (verify()
+after each) -> ring plans -> place -> route -> drc. Several specs (one ring per
 joint) can share a board: rings are placed in the order given."""
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ from .coarsen import coarsen_pass
 from .drc import drc
 from .hardware.board import Board
 from .hardware.placement import Placement
+from .pattern import populations_pass
 from .place import place
 from .plan import ring_plans
 from .profile import selection_cv
@@ -50,11 +51,13 @@ def cam_budget(board: Board, options: Dynapse1Options) -> int:
 
 
 def dynapse1_passes(options: Dynapse1Options, board: Board) -> tuple[Pass, ...]:
-    """coarsen -> kernels -> boundary -> quantize, with this spec's mapping and this board's CAM budget."""
+    """coarsen -> kernels -> boundary -> quantize -> populations, with this spec's mapping and this
+    board's CAM budget."""
     return (Pass("coarsen", coarsen_pass(options.populations, options.neurons_per_population)),
             KERNELS, BOUNDARY,
             Pass("quantize", quantize_pass(max(cam_budget(board, options), 0), options.velocity.max_connections,
-                                           kernel_split(options), options.velocity.reach)))
+                                           kernel_split(options), options.velocity.reach)),
+            Pass("populations", populations_pass(options, board.cam_per_neuron)))
 
 
 def kernel_split(options: Dynapse1Options) -> str:

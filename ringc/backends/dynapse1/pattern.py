@@ -77,3 +77,32 @@ def pool_counts(ring_size: int, pool_size: int, from_ring: dict[str, int], to_ri
     into_pool = {syn: listens * int(c) for syn, c in from_ring.items() if c}
     onto_ring = {syn: np.full((ring_size, pool_size), int(c), dtype=np.int64) for syn, c in to_ring.items() if c}
     return {k: v.astype(np.int64) for k, v in into_pool.items()}, onto_ring
+
+
+def projections_of(ring, options, cam_per_neuron: int):
+    """The ring's Projections (ringc.ir): from the explicit `recurrent` pattern, or the quantised
+    kernel's excitatory and inhibitory counts; the pool's from `pool`."""
+    from ...ir import Projections
+    from .products import Coarsening, Quantisation
+
+    coarse = ring.require(Coarsening, "the populations pass")
+    if options.recurrent is not None:
+        ring_counts = pattern_counts(options.recurrent, coarse.populations, coarse.neurons_per_population)
+    else:
+        counts = ring.require(Quantisation, "the populations pass")
+        ring_counts = {options.excitatory_synapse: np.asarray(counts.count_exc),
+                       options.inhibitory_synapse: np.asarray(counts.count_inh)}
+    out = {Projections.key("ring", "ring", syn): c for syn, c in ring_counts.items() if c.any()}
+    pool_size, pool_drive = 0, 0.0
+    if options.pool is not None:
+        pool_size, pool_drive = options.pool.neurons, float(options.pool.drive)
+        into_pool, onto_ring = pool_counts(ring.size, pool_size, options.pool.from_ring, options.pool.to_ring,
+                                           cam_per_neuron)
+        out.update({Projections.key("ring", "pool", syn): c for syn, c in into_pool.items()})
+        out.update({Projections.key("pool", "ring", syn): c for syn, c in onto_ring.items()})
+    return ring.with_product(Projections(pool_size=pool_size, pool_drive=pool_drive, projections=out))
+
+
+def populations_pass(options, cam_per_neuron: int):
+    """Pass `populations`: every ring's Projections (projections_of)."""
+    return lambda ir: ir.map_rings(lambda ring: projections_of(ring, options, cam_per_neuron))

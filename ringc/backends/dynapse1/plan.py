@@ -2,8 +2,8 @@
 
 A plan holds, per ring neuron, its population, angle and role (`ring`, or
 `unstable` for a bounded ring's out-of-range populations, which need a lower
-DC bias and hence their own core), the integer CAM counts per synapse type (from
-`quantize`, or the spec's explicit `recurrent` pattern), the velocity connections
+DC bias and hence their own core), the integer CAM counts per synapse type (the IR's
+Projections, from `quantize` or the spec's explicit `recurrent` pattern), the velocity connections
 (ranked, or the neighbour table), the cue generators' rates and the full bias set
 of each role: board defaults < biases derived from the spec's LIF parameters
 (biases.py) < the spec's `targets.dynapse1.biases` overrides. Layout ei_pool adds
@@ -17,12 +17,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...errors import InputError, Problem
-from ...ir import IR, Ring
+from ...ir import IR, Projections, Ring
 from ...ir.lower import wrap_angle
 from ...spec.models import Dynapse1Options
 from .biases import derive_biases
 from .hardware.board import Board, bias_problem
-from .pattern import neighbour_velocity, pattern_counts, pool_counts, unreachable_offsets
+from .pattern import neighbour_velocity, unreachable_offsets
 from .products import Coarsening, Quantisation
 
 
@@ -134,24 +134,16 @@ def ring_plan(ring: Ring, options: Dynapse1Options, board: Board, allowed: list[
             raise InputError([Problem(spec_file, None, None, "targets.dynapse1.recurrent",
                                       f"expected population offsets up to {populations // 2} on a ring of "
                                       f"{populations} populations (got {far})")])
-        recurrent = pattern_counts(options.recurrent, populations, m)
-    else:
-        recurrent = {options.excitatory_synapse: np.asarray(counts.count_exc),
-                     options.inhibitory_synapse: np.asarray(counts.count_inh)}
+    layout = ring.require(Projections, "a DYNAP-SE1 plan")
     if options.velocity.pattern == "neighbour":
         velocity = neighbour_velocity(populations, m, options.velocity.max_connections)
     else:
         velocity = np.asarray(counts.velocity_connections)
-    into_pool, onto_ring, pool_size = {}, {}, 0
-    if options.pool is not None:
-        pool_size = options.pool.neurons
-        into_pool, onto_ring = pool_counts(ring.size, pool_size, options.pool.from_ring, options.pool.to_ring,
-                                           board.cam_per_neuron)
-        roles += ["inhibitory"] * pool_size
+    roles += ["inhibitory"] * layout.pool_size
     return RingPlan(
         name=ring.name, populations=populations, neurons_per_population=m,
         population=np.asarray(coarse.population), angle_deg=angles_deg, role=roles,
-        counts={syn: c for syn, c in recurrent.items() if c.any()}, velocity=velocity,
+        counts=layout.between("ring", "ring"), velocity=velocity,
         unit_weight=1.0 if options.recurrent is not None else counts.unit_weight,
         velocity_coupling_per_rad_s=counts.velocity_coupling_per_rad_s,
         kernel_quantization={} if options.recurrent is not None else counts.kernel_quantization.as_dict(),
@@ -159,7 +151,7 @@ def ring_plan(ring: Ring, options: Dynapse1Options, board: Board, allowed: list[
         biases=resolve_biases(board, options, _derived_biases(ring, board, options, set(roles)), spec_file),
         cue_rates_hz=cue_rates(angles_deg[::m], cue.angle_rad, options.cue.peak_rate, options.cue.width),
         cue_angle_deg=float(np.degrees(cue.angle_rad)), cue_start_s=float(cue.start_s), allowed_chips=list(allowed),
-        pool_size=pool_size, into_pool=into_pool, onto_ring=onto_ring)
+        pool_size=layout.pool_size, into_pool=layout.between("ring", "pool"), onto_ring=layout.between("pool", "ring"))
 
 
 def _weight_units(ring: Ring, options: Dynapse1Options) -> dict[str, float]:

@@ -40,8 +40,8 @@ def test_the_twin_of_the_papers_mapping_holds_its_bump_and_moves_it_both_ways_at
     spec = load_spec(RING40_SPEC)
     twin = twin_session(spec, compile_placement(spec, BOARD).placement)
     ks = (0, twin.max_k, -twin.max_k)
-    runs = twin.run_many(9.0, [(3, [(2.0, k)], 1) for k in ks])
-    speeds = [math.degrees(angular_speed(trace, 2.5, 9.0)) for _, trace in runs]
+    runs = twin.run_many(6.0, [(3, [(2.0, k)], 1) for k in ks])
+    speeds = [math.degrees(angular_speed(trace, 2.5, 6.0)) for _, trace in runs]
     still = runs[0][1].counts[50:].sum(axis=0)
     assert abs(speeds[0]) < 1.0 and (still > 0.5 * still.max()).sum() <= 3
     assert speeds[1] > 100.0 and speeds[2] < -100.0
