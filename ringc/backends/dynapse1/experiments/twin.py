@@ -54,7 +54,7 @@ class TwinSession:
     def board(self):
         return self.placement.board
 
-    def _tables(self):
+    def tables(self):
         """(static, generator, velocity) synapse rows of this ring, local indices."""
         static, from_generator = [], []
         for c in self.placement.connections:
@@ -80,7 +80,7 @@ class TwinSession:
 
         b2.prefs.codegen.target = "numpy"
         view, n, copies = self.view, len(self.population), len(jobs)
-        static, from_generator, velocity = self._tables()
+        static, from_generator, velocity = self.tables()
         types = sorted({row[2] for row in static + from_generator + velocity})
         currents = " + ".join(f"{SYNAPSE_SIGN[t]:+g} * I_{t}" for t in types) or "0"
         equations = (f"dv/dt = (-v + drive + {currents}) / tau_m : 1 (unless refractory)\n"
@@ -186,7 +186,7 @@ def twin_session(spec, placement: Placement, ring: str | None = None) -> TwinSes
     roles = {r["role"] for r in placement.neurons if r.get("ring") == name}
     view = lif_view(ir_ring, options, roles)
     session = TwinSession(placement, view, name)
-    static, from_generator, velocity = session._tables()
+    static, from_generator, velocity = session.tables()
     missing = sorted({row[2] for row in static + from_generator + velocity} - set(view.weight))
     if missing:
         from ....errors import InputError
