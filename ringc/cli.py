@@ -45,7 +45,7 @@ TRIALS = _number(int, 1, 100_000, "trials, an integer from 1 to 100000")
 WORKERS = _number(int, 1, 1024, "workers, an integer from 1 to 1024")
 MINUTES = _number(float, 1e-4, 10_000, "minutes, a number from 0.0001 to 10000")
 PROBE_SECONDS = _number(float, 0.5, 600, "seconds, a number from 0.5 to 600")
-REANCHOR_SECONDS = _number(float, 0.2, 1e6, "seconds, a number from 0.2 to 1e6")
+REANCHOR_SECONDS = _number(float, 0.6, 1e6, "seconds, a number from 0.6 to 1e6")
 
 
 def _bias_value(text: str) -> tuple[int, int]:
@@ -551,8 +551,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--repetitions", type=REPETITIONS, help="repetitions per population (drift 1, velocity-sweep 10)")
     p.add_argument("--encoding", choices=("dither", "round"), default="dither", help="dynapse1 tracking: the "
                    "host's k(t), sigma-delta on the calibrated speed(k) table (default) or round(v / gain)")
-    p.add_argument("--reanchor", type=REANCHOR_SECONDS, metavar="SECONDS", help="dynapse1 tracking: a 0.1 s cue "
-                   "from the true angle every SECONDS (an absolute sensor; off by default)")
+    p.add_argument("--reanchor", type=REANCHOR_SECONDS, metavar="SECONDS", help="dynapse1 tracking: every SECONDS "
+                   "the host silences the ring for 0.3 s and cues it from the true angle for 0.2 s (an absolute "
+                   "sensor; off by default)")
     p.add_argument("--compare", action="store_true", help="run Brian2 and the emulator on the same input, "
                    "print both sets of metrics; with --protocol, the protocol on the emulator and on the "
                    "placement's Brian2 twin (the same synapses as ideal LIF)")

@@ -64,6 +64,8 @@ class Chip:
         self.dt_s = dt_s
         self.router = Router(placement)
         self.params = neuron_params(placement, mismatch_seed, mismatch, dt_s)
+        self.mismatch_seed, self.mismatch = mismatch_seed, mismatch
+        self._silenced_cache: dict[tuple, np.ndarray] = {}
         self.packed = pack(self.params)
         self._tables: dict[int, object] = {}
         neurons = placement.neurons
@@ -105,7 +107,10 @@ class Chip:
         n_out = 0
         changes = [[(int(round(t / self.dt_s)), k) for t, k in s.k_changes()] for s in schedules]
         own_bounds = [sorted({0, steps} | {min(step, steps) for step, _ in c}) for c in changes]
-        bounds = sorted({b for own in own_bounds for b in own})
+        resets = [[(int(round(a / self.dt_s)), int(round(z / self.dt_s)), tuple(cores)) for a, z, cores in s.resets]
+                  for s in schedules]
+        bounds = sorted({b for own in own_bounds for b in own}
+                        | {min(max(x, 0), steps) for r in resets for a, z, _ in r for x in (a, z)})
         noise_A = self.board.layout.membrane_noise_A
         stream, state = seeded_noise(np.zeros(copies), np.repeat(np.arange(copies), n))
         for start, stop in zip(bounds, bounds[1:]):
@@ -115,8 +120,10 @@ class Chip:
             ks = tuple(_k_at(c, start) for c in changes)
             d = self.batch_table(ks)
             lo, hi = np.searchsorted(in_step, [start, stop])
+            segment_neuron = self._reset_neurons(neuron, n, [next((cores for a, z, cores in r if a <= start < z), None)
+                                                             for r in resets])
             n_out = run_segment(stop - start, start, self.dt_s, (stream, state), noise_A, soma, isyn, queued, counters,
-                                neuron, synapse, constants, (d.indptr, d.post, d.syn, d.count),
+                                segment_neuron, synapse, constants, (d.indptr, d.post, d.syn, d.count),
                                 (in_step[lo:hi], in_source[lo:hi]), (out_step, out_neuron), n_out)
         if n_out > capacity:
             raise InputError(f"more than {max_rate_hz:g} Hz per neuron on average; raise max_rate_hz")
@@ -132,6 +139,32 @@ class Chip:
             events["t_us"] = np.rint(time_s[mine] * 1e6).astype(np.int64)
             runs.append(ChipRun(events, local, time_s[mine], duration_s, self.dt_s))
         return runs
+
+    def _reset_neurons(self, neuron: np.ndarray, n: int, reset_cores: list) -> np.ndarray:
+        """The packed neuron parameters of this segment: copy b's block taken from the chip with
+        reset_cores[b]'s IF_TAU1_N at its maximum where the host holds a reset, else unchanged."""
+        if all(cores is None for cores in reset_cores):
+            return neuron
+        out = neuron.copy()
+        for b, cores in enumerate(reset_cores):
+            if cores is not None:
+                out[:, b * n:(b + 1) * n] = self._silenced(cores)
+        return np.ascontiguousarray(out)
+
+    def _silenced(self, cores: tuple) -> np.ndarray:
+        """Packed neuron parameters with IF_TAU1_N at (top coarse, top fine) in `cores` (cached;
+        the same mismatch draws: they depend on the seed only)."""
+        key = tuple(sorted(tuple(c) for c in cores))
+        if key not in self._silenced_cache:
+            board = self.board
+            top = (len(board.coarse_max_current_A) - 1, board.fine_steps - 1)
+            document = self.placement.document_copy()
+            for c in document["cores"]:
+                if (c["chip"], c["core"]) in key:
+                    c["biases"] = {**c["biases"], "IF_TAU1_N": list(top)}
+            params = neuron_params(Placement(document, board), self.mismatch_seed, self.mismatch, self.dt_s)
+            self._silenced_cache[key] = pack(params)[0]
+        return self._silenced_cache[key]
 
     def batch_table(self, ks: tuple[int, ...]):
         """The block-diagonal delivery table of copies whose velocity slots are written for ks:

@@ -23,10 +23,14 @@ class Train:
 
 @dataclass
 class HostSchedule:
-    """k(t) as steps [(t_s, k), ...] and the FPGA trains; k = 0 before the first step."""
+    """k(t) as steps [(t_s, k), ...] and the FPGA trains; k = 0 before the first step. resets:
+    [(start_s, stop_s, ((chip, core), ...))]: from start to stop the host holds those cores'
+    IF_TAU1_N at its largest current, which silences their neurons (the paper group's reset
+    between runs: ut.set_neuron_tau1(..., (7, 255)) for 0.5 s), then restores it."""
 
     k_steps: list[tuple[float, int]] = field(default_factory=list)
     trains: list[Train] = field(default_factory=list)
+    resets: list[tuple[float, float, tuple]] = field(default_factory=list)
 
     def k_changes(self) -> list[tuple[float, int]]:
         return sorted(self.k_steps)

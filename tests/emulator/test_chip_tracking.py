@@ -173,4 +173,4 @@ def test_the_trajectory_starts_when_the_cue_ends_and_reanchoring_cues_the_true_a
     trains = session.schedule(0, cue_s=cue_s, later_cues=result["_anchors"]).trains
     assert any(np.any((tr.times_s >= cue_s + 1) & (tr.times_s < cue_s + 1.1)) for tr in trains)
     line = "\n".join(chip_runs.tracking_lines(session, result))
-    assert "re-anchored by a cue every 1 s" in line and "from the end of the 1 s cue" in line
+    assert "re-anchored every 1 s (a 0.3 s reset, then a 0.2 s cue)" in line and "from the end of the 1 s cue" in line

@@ -204,3 +204,19 @@ def test_a_batch_of_runs_gives_each_run_s_own_spikes(placement):
     jobs = [(0, [(0.5, 4)], 3), (4, [], 4)]
     for (q, steps, seed), (run, _) in zip(jobs, session.run_many(1.5, jobs)):
         assert np.array_equal(run.events, session.run(1.5, q, steps, seed=seed)[0].events)
+
+
+def test_a_host_reset_silences_the_ring_then_a_cue_restarts_it_where_cued(placement):
+    """HostSchedule.resets: IF_TAU1_N at its maximum on the ring's cores (the group's reset) stops
+    every spike within a few ms; afterwards a cue at another population starts the bump there
+    (where frozen mismatch may then move it: README).
+    Outside the reset the spikes are those of a run without it."""
+    session = ChipSession(placement, mismatch_seed=1)
+    plain, _ = session.run(4.0, 0, seed=2)
+    reset, trace = session.run(4.0, 0, later_cues=[(float(session.angles[5]), 2.3, 0.5)], resets=[(2.0, 2.3)],
+                               seed=2)
+    assert np.array_equal(reset.time_s[reset.time_s < 2.0], plain.time_s[plain.time_s < 2.0])
+    assert np.sum((plain.time_s >= 2.02) & (plain.time_s < 2.3)) > 0
+    assert np.sum((reset.time_s >= 2.02) & (reset.time_s < 2.3)) == 0
+    during_cue = trace.counts[int(2.3 / 0.05):int(2.8 / 0.05)].sum(axis=0)     # later, mismatch may move it
+    assert during_cue.argmax() in (4, 5, 6), during_cue

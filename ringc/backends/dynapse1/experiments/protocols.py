@@ -57,14 +57,20 @@ class ChipSession:
         return self.placement.board
 
     def schedule(self, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
-                 cue_kind: str = "relay", later_cues=()) -> HostSchedule:
-        """The cue at a population from 0 to cue_s, k(t), and later cues (angle_rad, start_s, duration_s)."""
+                 cue_kind: str = "relay", later_cues=(), resets=()) -> HostSchedule:
+        """The cue at a population from 0 to cue_s, k(t), later cues (angle_rad, start_s, duration_s)
+        and resets (start_s, stop_s) of the ring's cores (HostSchedule.resets)."""
         rng = np.random.default_rng(seed)
         trains = []
         for angle, start, duration in [(float(self.angles[cue_population]), 0.0, cue_s), *later_cues]:
             trains += cue_trains(self.placement, self.ring, angle, start, duration, kind=cue_kind,
                                  tick_s=self.board.fpga.tick_s, rng=rng)
-        return HostSchedule(list(k_steps), trains)
+        return HostSchedule(list(k_steps), trains, [(a, z, self.ring_cores) for a, z in resets])
+
+    @property
+    def ring_cores(self) -> tuple:
+        """(chip, core) of every core holding one of this ring's neurons (its pool's too)."""
+        return tuple(sorted({(r["chip"], r["core"]) for r in self.placement.neurons if r.get("ring") == self.ring}))
 
     def trace(self, run, duration_s: float):
         mine = self.population[run.neuron_index] >= 0
@@ -72,9 +78,9 @@ class ChipSession:
                                 duration_s, WINDOW_S)
 
     def run(self, duration_s: float, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
-            cue_kind: str = "relay", later_cues=()):
-        run = self.chip.run(duration_s, self.schedule(cue_population, k_steps, cue_s, seed, cue_kind, later_cues),
-                            init_seed=seed, noise_seed=seed)
+            cue_kind: str = "relay", later_cues=(), resets=()):
+        run = self.chip.run(duration_s, self.schedule(cue_population, k_steps, cue_s, seed, cue_kind, later_cues,
+                                                      resets), init_seed=seed, noise_seed=seed)
         return run, self.trace(run, duration_s)
 
     def run_many(self, duration_s: float, jobs: list[tuple[int, list, int]], cue_s: float = 1.0,

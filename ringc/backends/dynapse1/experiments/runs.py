@@ -257,7 +257,8 @@ def calibration_warning(session: ChipSession) -> str | None:
     return None
 
 
-REANCHOR_CUE_S = 0.1     # a re-anchoring cue's length (the spec's Brian2 cue: 100 ms)
+REANCHOR_RESET_S = 0.3   # the ring silenced first (the group's reset: IF_TAU1_N (7, 255), 0.5 s between runs)
+REANCHOR_CUE_S = 0.2     # then a cue from the true angle (long enough to ignite a silent ring: README)
 
 
 @dataclass(frozen=True)
@@ -280,8 +281,10 @@ def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: floa
     trajectory: velocity and truth start at cue_s (the run lasts cue_s + duration_s). Why: a cue
     clamps the bump where it points, whatever the velocity connections do, so a joint that moved
     during the chip's 1 s cue left every estimate 13-17 deg behind from the start (issue 18).
-    reanchor_s: a cue from the true angle every reanchor_s seconds (an absolute sensor; off by
-    default, REANCHOR_CUE_S long); its errors are those of a re-anchored estimate, not of the ring."""
+    reanchor_s: every reanchor_s seconds the host silences the ring (REANCHOR_RESET_S, as the
+    group reset theirs) and cues it from the true angle (REANCHOR_CUE_S): an absolute sensor, off
+    by default; its errors are those of a re-anchored estimate, not of the ring. A cue alone cannot
+    move a held bump (README)."""
     from ....trajectories.signals import Signal, integrate_angle
 
     cue_s = session.record["cue_duration_s"] if cue_s is None else cue_s
@@ -296,7 +299,9 @@ def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: floa
     anchors = [] if not reanchor_s else [
         (float(true_at(np.array([t]))[0]), float(t), REANCHOR_CUE_S)
         for t in np.arange(cue_s + reanchor_s, total_s - REANCHOR_CUE_S, reanchor_s)]
-    run, trace = session.run(total_s, cue_population, k_steps=steps, cue_s=cue_s, seed=seed, later_cues=anchors)
+    resets = [(start - REANCHOR_RESET_S, start) for _, start, _ in anchors]
+    run, trace = session.run(total_s, cue_population, k_steps=steps, cue_s=cue_s, seed=seed, later_cues=anchors,
+                             resets=resets)
     keep = trace.time_s >= cue_s
     t = trace.time_s[keep]
     true = true_at(t)
@@ -335,7 +340,8 @@ def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, 
 
 def tracking_lines(session: ChipSession, result: dict) -> list[str]:
     e = result["errors"]
-    anchored = f", re-anchored by a cue every {result['reanchor_s']:g} s" if result.get("reanchor_s") else ""
+    anchored = (f", re-anchored every {result['reanchor_s']:g} s (a {REANCHOR_RESET_S:g} s reset, then a "
+                f"{REANCHOR_CUE_S:g} s cue)" if result.get("reanchor_s") else "")
     lines = [f"{session.ring} on the emulated chip (mismatch seed {session.mismatch_seed}): {result['duration_s']:g} s "
              f"from the end of the {result['trajectory_start_s']:g} s cue (the joint held still during it){anchored}, "
              f"{result['spikes']} spikes, {result['k_changes']} k changes",
