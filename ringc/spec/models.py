@@ -308,6 +308,10 @@ class Dynapse1Options(Strict):
                              "CAM pattern; a kernel-derived ei_pool is not built yet)")
         if self.layout != "ei_pool" and self.pool is not None:
             raise ValueError(f"expected layout: ei_pool with a pool (got layout {self.layout})")
+        far = sorted(d for d in self.recurrent or {} if d > self.populations // 2)
+        if far:
+            raise ValueError(f"expected population offsets up to {self.populations // 2} on a ring of "
+                             f"{self.populations} populations (got {far}) in recurrent")
         on_ring = {t for counts in (self.recurrent or {}).values() for t, n in counts.items() if n}
         if self.recurrent is not None:      # no quantised kernel gives the cue and velocity a unit weight
             on_ring |= {self.cue.synapse} if self.cue.cam_slots else set()

@@ -28,7 +28,7 @@ def pattern_counts(pattern: dict[int, dict[str, int]], populations: int, neurons
     d = np.minimum(d, populations - d)
     out: dict[str, np.ndarray] = {}
     for offset, counts in sorted(pattern.items()):
-        mask = d == offset       # an offset beyond P // 2 matches nothing (plan.py refuses it first)
+        mask = d == offset       # an offset beyond P // 2 matches nothing (the spec refuses it)
         if offset == 0:
             np.fill_diagonal(mask, False)
         for syn, count in counts.items():
@@ -36,11 +36,6 @@ def pattern_counts(pattern: dict[int, dict[str, int]], populations: int, neurons
                 out.setdefault(syn, np.zeros((n, n), dtype=np.int64))
                 out[syn] += mask * int(count)
     return out
-
-
-def unreachable_offsets(pattern: dict[int, dict[str, int]], populations: int) -> list[int]:
-    """Offsets of the pattern a ring of `populations` does not have (more than P/2 away)."""
-    return sorted(d for d in pattern if d > populations // 2)
 
 
 def neighbour_velocity(populations: int, neurons_per_population: int, max_connections: int) -> np.ndarray:
@@ -73,10 +68,10 @@ def pool_counts(ring_size: int, pool_size: int, from_ring: dict[str, int], to_ri
     so the pool as a whole still hears the whole ring (with at least s pool neurons)."""
     per_ring_neuron = sum(from_ring.values())
     stride = max(1, math.ceil(ring_size * per_ring_neuron / pool_cam)) if pool_cam > 0 else 1
-    listens = (np.arange(ring_size)[None, :] % stride) == (np.arange(pool_size)[:, None] % stride)
+    listens = ((np.arange(ring_size)[None, :] % stride) == (np.arange(pool_size)[:, None] % stride)).astype(np.int64)
     into_pool = {syn: listens * int(c) for syn, c in from_ring.items() if c}
     onto_ring = {syn: np.full((ring_size, pool_size), int(c), dtype=np.int64) for syn, c in to_ring.items() if c}
-    return {k: v.astype(np.int64) for k, v in into_pool.items()}, onto_ring
+    return into_pool, onto_ring
 
 
 def projections_of(ring, options, cam_per_neuron: int):

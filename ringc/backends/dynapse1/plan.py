@@ -22,7 +22,7 @@ from ...ir.lower import wrap_angle
 from ...spec.models import Dynapse1Options
 from .biases import derive_biases
 from .hardware.board import Board, bias_problem
-from .pattern import neighbour_velocity, unreachable_offsets
+from .pattern import neighbour_velocity
 from .products import Coarsening, Quantisation
 
 
@@ -34,7 +34,7 @@ class RingPlan:
     population: np.ndarray          # per neuron
     angle_deg: np.ndarray           # per neuron, population angle
     role: list[str]                 # per neuron, the pool's after the ring's
-    counts: dict[str, np.ndarray]   # synapse type -> [post, pre] multiplicities among ring neurons
+    projections: Projections        # the IR's populations and typed [post, pre] multiplicities
     velocity: np.ndarray            # rows (post, direction, rank, pre)
     unit_weight: float
     velocity_coupling_per_rad_s: float   # sum of the excitatory sin coupling a neuron gets, per rad/s of v
@@ -45,14 +45,15 @@ class RingPlan:
     cue_angle_deg: float
     cue_start_s: float
     allowed_chips: list[int] = field(default_factory=list)
-    pool_size: int = 0
-    into_pool: dict[str, np.ndarray] = field(default_factory=dict)   # type -> [pool, ring]
-    onto_ring: dict[str, np.ndarray] = field(default_factory=dict)   # type -> [ring, pool]
 
     @property
     def size(self) -> int:
         """Ring neurons (the pool's come after them)."""
         return self.populations * self.neurons_per_population
+
+    @property
+    def pool_size(self) -> int:
+        return int(self.projections.pool_size)
 
     @property
     def all_neurons(self) -> int:
@@ -70,13 +71,12 @@ class RingPlan:
     def connections(self) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]:
         """(synapse type, post, pre, multiplicity) over all of the plan's static synapses,
         indices into the plan's neurons (ring, then pool)."""
+        first = {"ring": 0, "pool": self.size}
         out = []
-        blocks = [(self.counts, 0, 0)]
-        blocks += [(self.into_pool, self.size, 0), (self.onto_ring, 0, self.size)]
-        for table, post_base, pre_base in blocks:
-            for syn, counts in table.items():
+        for pre, post in (("ring", "ring"), ("ring", "pool"), ("pool", "ring")):
+            for syn, counts in self.projections.between(pre, post).items():
                 posts, pres = np.nonzero(counts)
-                out.append((syn, posts + post_base, pres + pre_base, counts[posts, pres]))
+                out.append((syn, posts + first[post], pres + first[pre], counts[posts, pres]))
         return out
 
     def bias_key(self, role: str) -> tuple:
@@ -128,12 +128,6 @@ def ring_plan(ring: Ring, options: Dynapse1Options, board: Board, allowed: list[
     angles_deg = np.degrees(ring.population.preferred_angle_rad)
     m, populations = coarse.neurons_per_population, coarse.populations
     cue = ring.cue
-    if options.recurrent is not None:
-        far = unreachable_offsets(options.recurrent, populations)
-        if far:
-            raise InputError([Problem(spec_file, None, None, "targets.dynapse1.recurrent",
-                                      f"expected population offsets up to {populations // 2} on a ring of "
-                                      f"{populations} populations (got {far})")])
     layout = ring.require(Projections, "a DYNAP-SE1 plan")
     if options.velocity.pattern == "neighbour":
         velocity = neighbour_velocity(populations, m, options.velocity.max_connections)
@@ -143,15 +137,14 @@ def ring_plan(ring: Ring, options: Dynapse1Options, board: Board, allowed: list[
     return RingPlan(
         name=ring.name, populations=populations, neurons_per_population=m,
         population=np.asarray(coarse.population), angle_deg=angles_deg, role=roles,
-        counts=layout.between("ring", "ring"), velocity=velocity,
+        projections=layout, velocity=velocity,
         unit_weight=1.0 if options.recurrent is not None else counts.unit_weight,
         velocity_coupling_per_rad_s=counts.velocity_coupling_per_rad_s,
         kernel_quantization={} if options.recurrent is not None else counts.kernel_quantization.as_dict(),
         options=options,
         biases=resolve_biases(board, options, _derived_biases(ring, board, options, set(roles)), spec_file),
         cue_rates_hz=cue_rates(angles_deg[::m], cue.angle_rad, options.cue.peak_rate, options.cue.width),
-        cue_angle_deg=float(np.degrees(cue.angle_rad)), cue_start_s=float(cue.start_s), allowed_chips=list(allowed),
-        pool_size=layout.pool_size, into_pool=layout.between("ring", "pool"), onto_ring=layout.between("pool", "ring"))
+        cue_angle_deg=float(np.degrees(cue.angle_rad)), cue_start_s=float(cue.start_s), allowed_chips=list(allowed))
 
 
 def _weight_units(ring: Ring, options: Dynapse1Options) -> dict[str, float]:

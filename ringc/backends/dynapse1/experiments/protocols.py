@@ -51,6 +51,9 @@ class ChipSession:
         self.angles = np.radians(self.record["population_angle_deg"])
         self.populations = len(self.angles)
         self.max_k = self.record["velocity_max_connections"]
+        # (chip, core) of every core holding one of this ring's neurons (its pool's too): what a reset silences
+        self.ring_cores = tuple(sorted({(r["chip"], r["core"]) for r in self.placement.neurons
+                                        if r.get("ring") == self.ring}))
 
     @property
     def board(self) -> Board:
@@ -66,11 +69,6 @@ class ChipSession:
             trains += cue_trains(self.placement, self.ring, angle, start, duration, kind=cue_kind,
                                  tick_s=self.board.fpga.tick_s, rng=rng)
         return HostSchedule(list(k_steps), trains, [(a, z, self.ring_cores) for a, z in resets])
-
-    @property
-    def ring_cores(self) -> tuple:
-        """(chip, core) of every core holding one of this ring's neurons (its pool's too)."""
-        return tuple(sorted({(r["chip"], r["core"]) for r in self.placement.neurons if r.get("ring") == self.ring}))
 
     def trace(self, run, duration_s: float):
         mine = self.population[run.neuron_index] >= 0

@@ -106,17 +106,22 @@ class TwinSession:
         group.v = np.concatenate([np.random.default_rng(seed).uniform(0.0, 0.9, n) for _, _, seed in jobs])
         net.add(group)
 
-        def offsets(rows_index):
-            return (np.arange(copies)[:, None] * n + np.asarray(rows_index)[None, :]).ravel()
+        def offsets(rows_index, size=n):
+            """Index rows_index of every copy (copy c's block starts at c * size)."""
+            return (np.arange(copies)[:, None] * size + np.asarray(rows_index)[None, :]).ravel()
+
+        def add_counted(source, t, pre, post, count):
+            """Synapses of type t adding count * w_t per pulse, from `source` into the ring's copies."""
+            syn = b2.Synapses(source, group, "count : 1 (constant)", on_pre=f"I_{t}_post += w * count",
+                              namespace={"w": view.weight[t]}, dt=self.dt_s * b2.second)
+            syn.connect(i=pre, j=offsets(post))
+            syn.count = np.tile(count, copies)
+            net.add(syn)
 
         for t in types:
             rows = [r for r in static if r[2] == t]
             if rows:
-                syn = b2.Synapses(group, group, "count : 1 (constant)", on_pre=f"I_{t}_post += w * count",
-                                  namespace={"w": view.weight[t]}, dt=self.dt_s * b2.second)
-                syn.connect(i=offsets([r[0] for r in rows]), j=offsets([r[1] for r in rows]))
-                syn.count = np.tile([r[3] for r in rows], copies)
-                net.add(syn)
+                add_counted(group, t, offsets([r[0] for r in rows]), [r[1] for r in rows], [r[3] for r in rows])
             rows = [r for r in velocity if r[2] == t]
             if rows:
                 syn = b2.Synapses(group, group, "direction : 1 (constant)\nrank : 1 (constant)",
@@ -148,12 +153,8 @@ class TwinSession:
                 rows = [r for r in from_generator if r[2] == t]
                 if not rows:
                     continue
-                syn = b2.Synapses(source, group, "count : 1 (constant)", on_pre=f"I_{t}_post += w * count",
-                                  namespace={"w": view.weight[t]}, dt=self.dt_s * b2.second)
-                pre = (np.arange(copies)[:, None] * len(slot) + np.array([slot[r[0]] for r in rows])[None, :]).ravel()
-                syn.connect(i=pre, j=offsets([r[1] for r in rows]))
-                syn.count = np.tile([r[3] for r in rows], copies)
-                net.add(syn)
+                add_counted(source, t, offsets([slot[r[0]] for r in rows], len(slot)), [r[1] for r in rows],
+                            [r[3] for r in rows])
         monitor = b2.SpikeMonitor(group)
         net.add(monitor)
         net.run(duration_s * b2.second)
