@@ -366,7 +366,7 @@ def cmd_tune(args) -> int:
     with scheduler(args.scheduler):
         found = chip_tune.search(spec, board, args.budget * 60.0, log=lambda line: print(line, flush=True))
     best = found["best"]
-    tuned = chip_tune.apply(spec, chip_tune.Candidate(**best["candidate"]))
+    tuned = chip_tune.apply(spec, chip_tune.candidate_of(spec, best["candidate"]))
     out = Path(args.output or "ringc-tune")
     print(f"best: {best['label']}: MAE {best['mean_mae_deg']:.2f} deg on the tuning set")
     held_out = chip_tune.report_held_out(tuned, board, log=print) if args.report else None

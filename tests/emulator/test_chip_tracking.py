@@ -174,3 +174,32 @@ def test_the_trajectory_starts_when_the_cue_ends_and_reanchoring_cues_the_true_a
     assert any(np.any((tr.times_s >= cue_s + 1) & (tr.times_s < cue_s + 1.1)) for tr in trains)
     line = "\n".join(chip_runs.tracking_lines(session, result))
     assert "re-anchored every 1 s (a 0.3 s reset, then a 0.2 s cue)" in line and "from the end of the 1 s cue" in line
+
+
+def test_an_ei_pool_spec_is_tuned_by_its_weights_drive_and_nmda_time_constant_on_probed_neurons():
+    """`ringc tune` of an ei_pool ring keeps its wiring and moves one axis at a time from the
+    spec's own setting; each candidate's placement takes the chip's probed typical neurons."""
+    from helpers import SPECS
+
+    from ringc.backends.dynapse1 import compile_placement, load_board
+    from ringc.backends.dynapse1.experiments import tune as chip_tune
+
+    spec = load_spec(SPECS / "dynapse1_ei_pool.yaml")
+    pool = chip_tune.pool_candidates(spec)
+    base = pool[0]
+    assert (base.nmda_weight, base.gaba_b_weight, base.drive, base.tau_nmda_ms) == (0.04, 0.043, 0.9, 30.0)
+    assert all(sum(getattr(c, f) != getattr(base, f) for f in ("nmda_weight", "gaba_b_weight", "drive",
+                                                                 "tau_nmda_ms")) == 1 for c in pool[1:])
+    tuned = chip_tune.apply(spec, pool[-1])
+    d1 = tuned.targets.dynapse1
+    assert d1.synapse_tau["NMDA"] == pytest.approx(pool[-1].tau_nmda_ms * 1e-3) and d1.weights["AMPA"] == 0.3
+    assert chip_tune.candidate_of(spec, {"nmda_weight": 0.05, "gaba_b_weight": 0.04, "drive": 0.9,
+                                         "tau_nmda_ms": 30.0}) == chip_tune.PoolCandidate(0.05, 0.04, 0.9, 30.0)
+    board = load_board()
+    plain = compile_placement(tuned, board).placement
+    probed = chip_tune.profiled_placement(tuned, board, plain, 100)
+
+    def ring_ids(placement):
+        return sorted((n["chip"], n["core"], n["neuron"]) for n in placement.document["neurons"]
+                      if n.get("role", "ring") == "ring")
+    assert len(ring_ids(probed)) == len(ring_ids(plain)) == 40 and ring_ids(probed) != ring_ids(plain)

@@ -81,6 +81,7 @@ def test_the_tune_search_as_dask_tasks_scores_as_the_loop(monkeypatch):
     from ringc.spec import load_spec
 
     monkeypatch.setattr(chip_tune, "TUNE_TRAJECTORY_SEEDS", (1000,))
+    monkeypatch.setattr(chip_tune, "TUNE_MISMATCH_SEEDS", (100,))
     spec, board = load_spec(RING40_SPEC), load_board()
     pool = [chip_tune.Candidate(10, 4, 36.0, 0.1, 4)]
     loop = chip_tune.search(spec, board, 1e9, log=lambda _: None, pool=pool, trajectory_s=2.0)

@@ -16,13 +16,20 @@ Every candidate is compiled (it must pass the DRC), calibrated on the emulator
 (speed(k) table, k = -K..K) and then tracks neck trajectories with the
 dithering host encoding; fitness is the mean MAE. Tuning uses its own mismatch
 seed and trajectory seeds (TUNE_*); `ringc tune` then reports the winner on
-held-out ones (REPORT_*)."""
+held-out ones (REPORT_*).
+
+A spec with `layout: ei_pool` (the paper group's excitatory ring and pool, with an explicit
+CAM pattern and the neighbour velocity table) keeps its wiring; the search varies what its
+speed and its stillness hang on instead: the NMDA weight (the neighbour connections and the
+ring's +-1 links are NMDA), the GABA_B weight (the pool's and far populations' hold on the
+bump), the ring's DC and the NMDA time constant. On every chip the ring's neurons are chosen
+by a probe of all cores at PROBE_DC first (`ringc compile --profile`), as a user would."""
 from __future__ import annotations
 
 import math
 import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -30,11 +37,13 @@ from ....errors import InputError
 from ....experiments.results import public
 from ... import EMULATED_TARGET, get_target
 
-TUNE_MISMATCH_SEEDS = (100,)
+TUNE_MISMATCH_SEEDS = (100, 101)
 TUNE_TRAJECTORY_SEEDS = (1000, 1001)
 REPORT_MISMATCH_SEEDS = (1, 2, 3, 4, 5)
 REPORT_TRAJECTORY_SEEDS = tuple(range(10))
 CALIBRATION_POSITIONS = 3      # cued populations per k while tuning (10 in `ringc calibrate`)
+PROBE_DC = (2, 80)             # IF_DC_P (coarse, fine) of the probe: an ei_pool ring's DC is below threshold,
+                               # so neurons are probed at a current where all fire (README, mismatch-aware placement)
 
 
 @dataclass(frozen=True)
@@ -61,16 +70,57 @@ def candidates() -> list[Candidate]:
     return out
 
 
-def apply(spec, candidate: Candidate):
+@dataclass(frozen=True)
+class PoolCandidate:
+    """An ei_pool ring's weights (threshold units per CAM entry), DC and NMDA time constant."""
+    nmda_weight: float
+    gaba_b_weight: float
+    drive: float
+    tau_nmda_ms: float
+
+    def label(self) -> str:
+        return (f"NMDA {self.nmda_weight:g} GABA_B {self.gaba_b_weight:g} drive {self.drive:g} "
+                f"tau_NMDA {self.tau_nmda_ms:g} ms")
+
+
+def pool_candidates(spec) -> list[PoolCandidate]:
+    """The spec's own setting first, then one axis at a time around it (coarse steps, so a short
+    budget sees each axis)."""
+    d1 = spec.targets.dynapse1
+    base = PoolCandidate(d1.weights.get("NMDA", 0.04), d1.weights.get("GABA_B", 0.043),
+                         d1.drive if d1.drive is not None else spec.ring.neuron.drive,
+                         1e3 * float(d1.synapse_tau.get("NMDA", spec.ring.neuron.tau_syn)))
+    out = [base]
+    for field, factors in (("nmda_weight", (0.75, 1.25)), ("gaba_b_weight", (0.7, 1.4)),
+                           ("drive", (0.9, 1.05)), ("tau_nmda_ms", (0.6, 1.6))):
+        out += [replace(base, **{field: round(getattr(base, field) * f, 4)}) for f in factors]
+    return out
+
+
+def candidate_of(spec, record: dict):
+    """The candidate a search record names (tune.json keeps them as dicts)."""
+    return (PoolCandidate if is_pool(spec) else Candidate)(**record)
+
+
+def is_pool(spec) -> bool:
+    return spec.targets.dynapse1.layout == "ei_pool"
+
+
+def apply(spec, candidate):
     """The spec with the candidate's mapping (and the Brian2 view of the same neuron count)."""
     d1 = spec.targets.dynapse1
+    field = get_target(EMULATED_TARGET).options_field
+    if isinstance(candidate, PoolCandidate):
+        d1 = d1.model_copy(update={
+            "weights": {**d1.weights, "NMDA": candidate.nmda_weight, "GABA_B": candidate.gaba_b_weight},
+            "drive": candidate.drive, "synapse_tau": {**d1.synapse_tau, "NMDA": candidate.tau_nmda_ms * 1e-3}})
+        return spec.model_copy(update={"targets": spec.targets.model_copy(update={field: d1})})
     velocity = d1.velocity.model_copy(update={
         "max_connections": candidate.max_connections, "weight": candidate.weight,
         "reach": None if candidate.reach_deg is None else math.radians(candidate.reach_deg)})
     d1 = d1.model_copy(update={"populations": candidate.populations,
                                "neurons_per_population": candidate.neurons_per_population, "velocity": velocity})
     ring = spec.ring.model_copy(update={"neurons": candidate.populations * candidate.neurons_per_population})
-    field = get_target(EMULATED_TARGET).options_field
     return spec.model_copy(update={"ring": ring, "targets": spec.targets.model_copy(update={field: d1})})
 
 
@@ -103,7 +153,8 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
         return {"fits": False, "error": compiled.errors[0].line()}
     per_set = {name: [] for name in trajs_by_set}
     for mseed in mismatch_seeds:
-        calibrated, sweep = _calibrate(ChipSession(compiled.placement, mseed), repetitions, positions)
+        placement = profiled_placement(spec, board, compiled.placement, mseed) if is_pool(spec) else compiled.placement
+        calibrated, sweep = _calibrate(ChipSession(placement, mseed), repetitions, positions)
         session = ChipSession(calibrated, mseed)
         for name, trajs in trajs_by_set.items():
             per_set[name].append({"mismatch_seed": mseed,
@@ -115,6 +166,17 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
     return {"fits": True, "placement": compiled.placement,
             "sets": {name: {"mean_mae_deg": float(np.mean([m for s in rows for m in s["mae_deg"]])),
                             "per_seed": rows} for name, rows in per_set.items()}}
+
+
+def profiled_placement(spec, board, placement, mismatch_seed: int):
+    """The placement with the ring's neurons chosen by a probe of every core of this chip
+    (`ringc probe --cores all --dc PROBE_DC`, then `ringc compile --profile`)."""
+    from ....emulator.probe import probe
+    from .. import compile_placement
+
+    result = probe(placement, mismatch_seed, "all", dc=PROBE_DC)
+    profile = {(n["chip"], n["core"], n["neuron"]): n["rate_hz"] for n in result.neurons}
+    return compile_placement(spec, board, profile=profile).placement
 
 
 def _calibrate(session, repetitions, positions):
@@ -130,14 +192,15 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
     start = time.monotonic()
     trajs = trajectories(TUNE_TRAJECTORY_SEEDS, duration_s=trajectory_s)
     tried = []
-    pool = candidates() if pool is None else pool
+    if pool is None:
+        pool = pool_candidates(spec) if is_pool(spec) else candidates()
     from ....experiments.distributed import SCHEDULER
 
     if SCHEDULER.get() is not None:      # a cluster evaluates every candidate at once: no budget to spend
         from ....experiments.study import pool_map
 
         log(f"evaluating all {len(pool)} candidates as Dask tasks on {SCHEDULER.get()}")
-        for cand, (record, seconds) in zip(pool, pool_map(_scored, [(spec, board, c, trajs) for c in pool])):
+        for cand, (record, seconds) in zip(pool, pool_map(_scored, [(spec, board, c, trajs, TUNE_MISMATCH_SEEDS) for c in pool])):
             tried.append(_tried(cand, record, seconds))
             log(f"{cand.label()}: {_score(record)} ({seconds:g} s)")
         return _best(tried, start, trajectory_s)
@@ -145,7 +208,7 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
         if tried and time.monotonic() - start > budget_s:
             log(f"budget of {budget_s / 60:.1f} min spent after {len(tried)} candidates")
             break
-        record, seconds = _scored((spec, board, cand, trajs))
+        record, seconds = _scored((spec, board, cand, trajs, TUNE_MISMATCH_SEEDS))
         tried.append(_tried(cand, record, seconds))
         log(f"[{i}/{len(pool)}] {cand.label()}: {_score(record)} ({seconds:g} s)")
     return _best(tried, start, trajectory_s)
@@ -153,9 +216,9 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
 
 def _scored(job) -> tuple[dict, float]:
     """(the candidate's tuning-set record, seconds): one task of the search."""
-    spec, board, cand, trajs = job
+    spec, board, cand, trajs, mismatch_seeds = job
     t0 = time.monotonic()
-    record = evaluate(apply(spec, cand), board, TUNE_MISMATCH_SEEDS, {"limited": trajs})
+    record = evaluate(apply(spec, cand), board, mismatch_seeds, {"limited": trajs})
     record.pop("placement", None)          # the search keeps scores, not placements
     if record["fits"]:
         record.update(record.pop("sets")["limited"])
@@ -191,7 +254,9 @@ def tuned_yaml(spec, found: dict, origin: str, held_out: dict | None = None) -> 
 
     best = found["best"]
     lines = [f"# Tuned by `ringc tune {origin} --target dynapse1` in {found['elapsed_s'] / 60:.1f} min.",
-             "# Searched (populations x neurons, velocity.reach, velocity.weight, velocity.max_connections);",
+             "# Searched " + ("(weights NMDA and GABA_B, drive, synapse_tau NMDA); neurons chosen by a probe of "
+                              f"all cores at IF_DC_P {PROBE_DC} on each chip;" if is_pool(spec) else
+                              "(populations x neurons, velocity.reach, velocity.weight, velocity.max_connections);"),
              f"# each candidate compiled, calibrated (speed(k), k = -K..K, {CALIBRATION_POSITIONS} cued populations) "
              f"on mismatch seed(s) {list(TUNE_MISMATCH_SEEDS)},",
              f"# then tracked neck trajectories (limited, seeds {list(TUNE_TRAJECTORY_SEEDS)}, "
