@@ -146,10 +146,10 @@ def _queue_pulses(source, step, deliveries, delay, queued):
 
 
 @numba.njit(inline="always")
-def _soma_step(im, dt, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm):
-    """One step of Imem in log space; split into sub-steps where ln(Imem) would change by
-    more than 0.1 and Imem comes near Ig (the end of the fast rise after a reset)."""
-    y = dt * _log_drift(im, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm)
+def _soma_step(im, y, dt, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb_norm):
+    """One step of Imem in log space, given y = dt d ln(Imem)/dt at its start; split into
+    sub-steps where ln(Imem) would change by more than 0.1 and Imem comes near Ig (the end of
+    the fast rise after a reset)."""
     if -0.1 <= y <= 0.1:
         return im * _exp_small(y)
     grown = im * math.exp(y)
@@ -185,7 +185,7 @@ def seeded_noise(seeds, stream=0) -> tuple[np.ndarray, np.ndarray]:
     return stream, state
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, counters, neuron, synapse, constants,
                 deliveries, inputs, outputs, n_out):
     """Advance the state n_steps; spikes go to outputs = (step, neuron) arrays from n_out on.
@@ -233,6 +233,12 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
     noise_step = np.empty(n)
     for i in range(n):
         noise_step[i] = noise_A * math.sqrt(-math.expm1(-2.0 * dt / tau_mem[i]))
+    feedback_from = fb_th - 14.0 * fb_norm    # below, the feedback sigmoid is < 1e-6 of its gain (_log_drift)
+    refractory_now = np.empty(n, dtype=np.bool_)
+    slow = np.empty(n, dtype=np.bool_)
+    slow_ids = np.empty(n, dtype=np.int64)
+    log_step = np.empty(n)                   # y = dt d ln(Imem)/dt without the feedback (NaN where it is on)
+    input_now = np.empty(n)                  # Iin of this step
     k_in = 0
     n_in = input_step.shape[0]
     for step in range(first_step, first_step + n_steps):
@@ -244,9 +250,8 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
         while k_in < n_in and input_step[k_in] == step:
             _queue_pulses(input_source[k_in], step, deliveries, delay, queued)
             k_in += 1
-        n_spiking = 0
         now = queued[step % slots]
-        for i in range(n):
+        for i in range(n):        # the pulses whose midpoint is this step (few neurons per step)
             if now[ANY, i] > 0.0:
                 now[ANY, i] = 0.0
                 for t in range(4):
@@ -258,32 +263,60 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
                         else:
                             isyn[t, i] = _dpi_pulse(isyn[t, i], m * syn_w_ratio[t, i], syn_igain[t, i],
                                                     syn_pulse[t, i])
-            for t in range(4):     # the decay, held at the floor (Io: the output transistor's leakage)
-                isyn[t, i] = max(isyn[t, i] * syn_decay[t, i], floor)
+        # the passes below touch every neuron with the same operations (no calls, selects rather
+        # than branches) so the compiler can vectorise them; each neuron's arithmetic is the one
+        # the module docstring gives, in the same order as a neuron-at-a-time loop
+        for t in range(4):        # the decay, held at the floor (Io: the output transistor's leakage)
+            row, decay_row = isyn[t], syn_decay[t]
+            for i in range(n):
+                row[i] = max(row[i] * decay_row[i], floor)
+        for i in range(n):
             iahp[i] *= ahp_decay[i]
-            if refractory_left[i] > 0:
-                refractory_left[i] -= 1
-                imem[i] = ireset
-                continue
-            inmda = isyn[NMDA, i]
-            if inmda_thr[i] > 0.0:
-                inmda = inmda / (1.0 + inmda_thr[i] / imem[i])
-            iin = idc[i] + isyn[AMPA, i] + inmda - isyn[GABA_B, i]
-            if iin < 0.0:
-                iin = 0.0
+        for i in range(n):        # Imem's step where it is easy: one log-space step, no feedback
+            im = imem[i]
+            refractory = refractory_left[i] > 0
+            refractory_now[i] = refractory
+            inmda = isyn[NMDA, i] / (1.0 + inmda_thr[i] / im)      # inmda_thr 0: exactly isyn[NMDA, i]
+            iin = max(idc[i] + isyn[AMPA, i] + inmda - isyn[GABA_B, i], 0.0)
             ishunt = isyn[GABA_A, i] + iahp[i]
-            if imem[i] <= io and iin - ishunt <= itau_mem[i] and no_feedback_at_rest:
-                imem[i] = io      # at rest and the input below the leak: the drift is < 0, Imem stays at Io
+            at_rest = (im <= io) & (iin - ishunt <= itau_mem[i]) & no_feedback_at_rest
+            y = dt * _soma_log_rate(im, tau_mem[i], itau_mem[i], gain_ratio[i], iin, ishunt, 0.0)
+            no_feedback = im <= feedback_from
+            easy = (y >= -0.1) & (y <= 0.1) & no_feedback
+            stepped = im * _exp_small(y)
+            imem[i] = ireset if refractory else (io if at_rest else (stepped if easy else im))
+            slow[i] = (not refractory) & (not at_rest) & (not easy)
+            log_step[i] = y if no_feedback else math.nan
+            input_now[i] = iin
+        n_slow = 0
+        for i in range(n):        # the others' indices, without a branch per neuron
+            slow_ids[n_slow] = i
+            n_slow += slow[i]
+        for j in range(n_slow):   # the rest: sub-steps, the positive feedback
+            i = slow_ids[j]
+            ishunt = isyn[GABA_A, i] + iahp[i]
+            y = log_step[i]
+            if math.isnan(y):     # the feedback is on: y with it
+                y = dt * _log_drift(imem[i], tau_mem[i], itau_mem[i], gain_ratio[i], input_now[i], ishunt,
+                                    fb_gain, fb_th, fb_norm)
+            imem[i] = _soma_step(imem[i], y, dt, tau_mem[i], itau_mem[i], gain_ratio[i], input_now[i], ishunt,
+                                 fb_gain, fb_th, fb_norm)
+        if noise_A > 0.0:         # one generator's draws in neuron order (refractory neurons draw none)
+            if one_stream:
+                for i in range(n):
+                    if not refractory_now[i]:
+                        imem[i] += noise_step[i] * _normal(rng)
             else:
-                imem[i] = _soma_step(imem[i], dt, tau_mem[i], itau_mem[i], gain_ratio[i], iin, ishunt,
-                                     fb_gain, fb_th, fb_norm)
-            if noise_A > 0.0:
-                if one_stream:
-                    imem[i] += noise_step[i] * _normal(rng)
-                else:
-                    rng[0] = state[stream[i]]
-                    imem[i] += noise_step[i] * _normal(rng)
-                    state[stream[i]] = rng[0]
+                for i in range(n):
+                    if not refractory_now[i]:
+                        rng[0] = state[stream[i]]
+                        imem[i] += noise_step[i] * _normal(rng)
+                        state[stream[i]] = rng[0]
+        n_spiking = 0
+        for i in range(n):
+            if refractory_now[i]:
+                refractory_left[i] -= 1
+                continue
             if imem[i] < io:
                 imem[i] = io
             if imem[i] > ispkthr[i]:
