@@ -59,26 +59,25 @@ HALF_UNIT = 1.0 / 4294967296.0   # 2**-32
 
 
 @numba.njit(inline="always")
-def _xorshift(state):
-    """xorshift64* (Vigna 2016): one 64-bit step of a cheap, well-mixed generator."""
-    x = state[0]
+def _xorshift(x):
+    """xorshift64* (Vigna 2016): (output, next state) of one 64-bit step of a cheap, well-mixed
+    generator (the state stays in a register: no memory round trip per draw)."""
     x ^= x >> numba.uint64(12)
     x ^= x << numba.uint64(25)
     x ^= x >> numba.uint64(27)
-    state[0] = x
-    return x * numba.uint64(2685821657736338717)
+    return x * numba.uint64(2685821657736338717), x
 
 
 @numba.njit(inline="always")
-def _normal(state):
-    """Approximately N(0, 1): the sum of four uniforms, centred and scaled (Irwin-Hall, var 4/12),
-    the four taken as the 32-bit halves of two draws. Cheap draws cost less than one exact
-    normal, and analog noise needs no exact tails."""
+def _normal(x):
+    """(z, next state): z approximately N(0, 1), the sum of four uniforms, centred and scaled
+    (Irwin-Hall, var 4/12), the four taken as the 32-bit halves of two draws. Cheap draws cost
+    less than one exact normal, and analog noise needs no exact tails."""
     total = 0.0
     for _ in range(2):
-        x = _xorshift(state)
-        total += (x >> numba.uint64(32)) * HALF_UNIT + (x & numba.uint64(0xFFFFFFFF)) * HALF_UNIT
-    return (total - 2.0) * 1.7320508075688772
+        r, x = _xorshift(x)
+        total += (r >> numba.uint64(32)) * HALF_UNIT + (r & numba.uint64(0xFFFFFFFF)) * HALF_UNIT
+    return (total - 2.0) * 1.7320508075688772, x
 
 
 @numba.njit(inline="always")
@@ -163,6 +162,17 @@ def _soma_step(im, y, dt, tau, itau, gain_ratio, iin, ishunt, fb_gain, fb_th, fb
     return im
 
 
+@numba.njit(inline="always")
+def _indices(flags, n, out):
+    """The indices of the set flags, into out; their count. No branch per element (a flag
+    that is set one step and not the next costs a mispredicted branch, not a vector loop)."""
+    count = 0
+    for i in range(n):
+        out[count] = i
+        count += flags[i]
+    return count
+
+
 # Row indices of the packed arrays the step loop takes (params.pack, chip.new_state).
 TAU_MEM, GAIN_RATIO, ITAU_MEM, IDC, ISPKTHR, REFRACTORY_STEPS, INMDA_THR, AHP_DECAY, AHP_JUMP, PULSE_DELAY = range(10)
 NEURON_ROWS = 10                                        # neuron[row, i]: per-neuron parameters
@@ -219,10 +229,6 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
         refractory_steps[i] = int(neuron[REFRACTORY_STEPS, i] + 0.5)
     n = n_neurons
     stream, state = noise
-    rng = np.empty(1, dtype=np.uint64)
-    one_stream = state.shape[0] == 1      # a single run: keep its generator in a local
-    if one_stream:
-        rng[0] = state[0]
     spiking = np.empty(n, dtype=np.int64)
     slots = queued.shape[0]
     delay = np.empty(n, dtype=np.int64)
@@ -236,8 +242,10 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
     feedback_from = fb_th - 14.0 * fb_norm    # below, the feedback sigmoid is < 1e-6 of its gain (_log_drift)
     refractory_now = np.empty(n, dtype=np.bool_)
     slow = np.empty(n, dtype=np.bool_)
-    slow_ids = np.empty(n, dtype=np.int64)
-    log_step = np.empty(n)                   # y = dt d ln(Imem)/dt without the feedback (NaN where it is on)
+    in_feedback = np.empty(n, dtype=np.bool_)
+    ids = np.empty(n, dtype=np.int64)        # the neurons a flag selects (_indices)
+    feedback = np.empty(n)                   # Ia of this step
+    log_step = np.empty(n)                   # y = dt d ln(Imem)/dt of this step
     input_now = np.empty(n)                  # Iin of this step
     k_in = 0
     n_in = input_step.shape[0]
@@ -272,46 +280,45 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
                 row[i] = max(row[i] * decay_row[i], floor)
         for i in range(n):
             iahp[i] *= ahp_decay[i]
-        for i in range(n):        # Imem's step where it is easy: one log-space step, no feedback
+        for i in range(n):        # Iin, and which neurons are in the positive feedback's range
+            refractory_now[i] = refractory_left[i] > 0
+            inmda = isyn[NMDA, i] / (1.0 + inmda_thr[i] / imem[i])      # inmda_thr 0: exactly isyn[NMDA, i]
+            input_now[i] = max(idc[i] + isyn[AMPA, i] + inmda - isyn[GABA_B, i], 0.0)
+            in_feedback[i] = imem[i] > feedback_from
+            feedback[i] = 0.0
+        n_fb = _indices(in_feedback, n, ids)
+        for j in range(n_fb):     # the feedback's sigmoid (_log_drift's), where it is not negligible
+            i = ids[j]
+            feedback[i] = fb_gain / (1.0 + math.exp(-(imem[i] - fb_th) / fb_norm))
+        for i in range(n):        # Imem's step where it is easy: one log-space step of at most 0.1
             im = imem[i]
-            refractory = refractory_left[i] > 0
-            refractory_now[i] = refractory
-            inmda = isyn[NMDA, i] / (1.0 + inmda_thr[i] / im)      # inmda_thr 0: exactly isyn[NMDA, i]
-            iin = max(idc[i] + isyn[AMPA, i] + inmda - isyn[GABA_B, i], 0.0)
+            refractory = refractory_now[i]
+            iin = input_now[i]
             ishunt = isyn[GABA_A, i] + iahp[i]
             at_rest = (im <= io) & (iin - ishunt <= itau_mem[i]) & no_feedback_at_rest
-            y = dt * _soma_log_rate(im, tau_mem[i], itau_mem[i], gain_ratio[i], iin, ishunt, 0.0)
-            no_feedback = im <= feedback_from
-            easy = (y >= -0.1) & (y <= 0.1) & no_feedback
+            y = dt * _soma_log_rate(im, tau_mem[i], itau_mem[i], gain_ratio[i], iin, ishunt, feedback[i])
+            easy = (y >= -0.1) & (y <= 0.1)
             stepped = im * _exp_small(y)
             imem[i] = ireset if refractory else (io if at_rest else (stepped if easy else im))
             slow[i] = (not refractory) & (not at_rest) & (not easy)
-            log_step[i] = y if no_feedback else math.nan
-            input_now[i] = iin
-        n_slow = 0
-        for i in range(n):        # the others' indices, without a branch per neuron
-            slow_ids[n_slow] = i
-            n_slow += slow[i]
-        for j in range(n_slow):   # the rest: sub-steps, the positive feedback
-            i = slow_ids[j]
-            ishunt = isyn[GABA_A, i] + iahp[i]
-            y = log_step[i]
-            if math.isnan(y):     # the feedback is on: y with it
-                y = dt * _log_drift(imem[i], tau_mem[i], itau_mem[i], gain_ratio[i], input_now[i], ishunt,
-                                    fb_gain, fb_th, fb_norm)
-            imem[i] = _soma_step(imem[i], y, dt, tau_mem[i], itau_mem[i], gain_ratio[i], input_now[i], ishunt,
-                                 fb_gain, fb_th, fb_norm)
-        if noise_A > 0.0:         # one generator's draws in neuron order (refractory neurons draw none)
-            if one_stream:
-                for i in range(n):
-                    if not refractory_now[i]:
-                        imem[i] += noise_step[i] * _normal(rng)
-            else:
-                for i in range(n):
-                    if not refractory_now[i]:
-                        rng[0] = state[stream[i]]
-                        imem[i] += noise_step[i] * _normal(rng)
-                        state[stream[i]] = rng[0]
+            log_step[i] = y
+        n_slow = _indices(slow, n, ids)
+        for j in range(n_slow):   # the rest: one exp step far below Ig, else sub-steps
+            i = ids[j]
+            imem[i] = _soma_step(imem[i], log_step[i], dt, tau_mem[i], itau_mem[i], gain_ratio[i], input_now[i],
+                                 isyn[GABA_A, i] + iahp[i], fb_gain, fb_th, fb_norm)
+        if noise_A > 0.0 and n > 0:   # each generator's draws in neuron order (refractory neurons draw none)
+            g = stream[0]
+            x = state[g]
+            for i in range(n):
+                if stream[i] != g:    # the next copy's generator (a copy's neurons are contiguous)
+                    state[g] = x
+                    g = stream[i]
+                    x = state[g]
+                if not refractory_now[i]:
+                    z, x = _normal(x)
+                    imem[i] += noise_step[i] * z
+            state[g] = x
         n_spiking = 0
         for i in range(n):
             if refractory_now[i]:
@@ -332,6 +339,4 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
         pending[0] = n_spiking
         for p in range(n_spiking):
             pending[1 + p] = spiking[p]
-    if one_stream:
-        state[0] = rng[0]
     return n_out
