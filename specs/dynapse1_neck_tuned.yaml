@@ -1,33 +1,48 @@
-# Tuned by `ringc tune specs/dynapse1_ring40.yaml --target dynapse1` in 4.1 min.
-# Searched (populations x neurons, velocity.reach, velocity.weight, velocity.max_connections);
-# each candidate compiled, calibrated (speed(k), k = -K..K, 3 cued populations) on mismatch seed(s) [100],
-# then tracked neck trajectories (limited, seeds [1000, 1001], 12 s) with the dithering host; MAE in deg:
-#   10x4 reach sin weight 1 K 8: 71.31
-#   10x4 reach 36deg weight 1 K 8: 55.81
-#   120x1 reach 30deg weight 1 K 8: 116.18
-#   60x2 reach 30deg weight 1 K 8: 87.11
-#   10x4 reach 36deg weight 0.5 K 12: 55.94
-#   120x1 reach 30deg weight 0.5 K 12: 126.85
-#   60x2 reach 30deg weight 0.5 K 12: 101.70
-#   10x4 reach 36deg weight 0.5 K 8: 52.57
-#   120x1 reach 30deg weight 0.5 K 8: 94.55
-#   60x2 reach 30deg weight 0.5 K 8: 81.05
-#   10x4 reach 36deg weight 1 K 12: 59.82
-#   120x1 reach 30deg weight 1 K 12: 106.10
-#   60x2 reach 30deg weight 1 K 12: 93.21
-# Best: 10x4 reach 36deg weight 0.5 K 8.
-# Held out (limited, trajectory seeds [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]): MAE per chip seed 1: 34.0, seed 2: 122.7, seed 3: 37.7, seed 4: 36.1, seed 5: 78.1 deg
-# Held out (wide, trajectory seeds [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]): MAE per chip seed 1: 55.9, seed 2: 109.1, seed 3: 49.8, seed 4: 45.1, seed 5: 82.1 deg
-# Shipped copy: name and description set by hand; everything else as ringc tune wrote it.
+# Tuned by `ringc tune --target dynapse1` in two rounds from specs/dynapse1_ei_pool.yaml (8.2 + 7.6 min,
+# this machine, 2 cores): the second round started from the first's winner. Each round searched
+# the NMDA and GABA_B weights, the ring's DC and the NMDA time constant one axis at a time; every
+# candidate's ring neurons were chosen by a probe of all cores at IF_DC_P (2, 80) of each chip;
+# each candidate was calibrated (speed(k), k = -8..8, 3 cued populations) on tuning chips 100 and
+# 101 and tracked limited neck trajectories 1000-1001 (12 s) with the dithering host. MAE in deg:
+# round 1:
+#   NMDA 0.04 GABA_B 0.043 drive 0.9 tau_NMDA 30 ms: 55.58
+#   NMDA 0.03 GABA_B 0.043 drive 0.9 tau_NMDA 30 ms: 52.62
+#   NMDA 0.05 GABA_B 0.043 drive 0.9 tau_NMDA 30 ms: 69.07
+#   NMDA 0.04 GABA_B 0.0301 drive 0.9 tau_NMDA 30 ms: 57.94
+#   NMDA 0.04 GABA_B 0.0602 drive 0.9 tau_NMDA 30 ms: 53.03
+#   NMDA 0.04 GABA_B 0.043 drive 0.81 tau_NMDA 30 ms: 52.73
+#   NMDA 0.04 GABA_B 0.043 drive 0.945 tau_NMDA 30 ms: 66.87
+#   NMDA 0.04 GABA_B 0.043 drive 0.9 tau_NMDA 18 ms: 41.26
+#   NMDA 0.04 GABA_B 0.043 drive 0.9 tau_NMDA 48 ms: 71.34
+# round 2 (from round 1's best):
+#   NMDA 0.04 GABA_B 0.043 drive 0.9 tau_NMDA 18 ms: 41.26
+#   NMDA 0.03 GABA_B 0.043 drive 0.9 tau_NMDA 18 ms: 61.65
+#   NMDA 0.05 GABA_B 0.043 drive 0.9 tau_NMDA 18 ms: 51.66
+#   NMDA 0.04 GABA_B 0.0301 drive 0.9 tau_NMDA 18 ms: 59.21
+#   NMDA 0.04 GABA_B 0.0602 drive 0.9 tau_NMDA 18 ms: 39.73
+#   NMDA 0.04 GABA_B 0.043 drive 0.81 tau_NMDA 18 ms: 67.03
+#   NMDA 0.04 GABA_B 0.043 drive 0.945 tau_NMDA 18 ms: 47.23
+#   NMDA 0.04 GABA_B 0.043 drive 0.9 tau_NMDA 10.8 ms: 64.69
+#   NMDA 0.04 GABA_B 0.043 drive 0.9 tau_NMDA 28.8 ms: 52.83
+# Best: NMDA 0.04, GABA_B 0.0602, drive 0.9, tau_NMDA 18 ms (39.7 deg on the tuning set; the best
+# kernel mapping `ringc tune specs/dynapse1_ring40.yaml` finds on the same chips and trajectories:
+# 60 x 2, reach 30 deg, weight 0.5, K 8 at 76.7 deg; README, Tracking on the chip).
+# Held out (chips 1-5, each calibrated on its own seed; trajectory seeds 0-9, 12 s), MAE per chip:
+#   limited 128.0, 46.9, 108.1, 47.2, 74.1 deg; wide 113.0, 48.5, 103.8, 48.8, 71.6 deg.
+# On a chip, choose the ring's neurons first, as the search did:
+#     ringc probe specs/dynapse1_neck_tuned.yaml --mismatch-seed S --cores all --dc 2,80 -o probe/
+#     ringc compile specs/dynapse1_neck_tuned.yaml --target dynapse1 --profile probe/probe.json -o chip/
+# Shipped copy: name, description and this header set by hand; everything else as ringc tune wrote it
+# (the NMDA time constant rounded to 18 ms).
 format: ringc.spec
 version: 1
 name: dynapse1_neck_tuned
-description: The paper's gains on DYNAP-SE1, mapping chosen by ringc tune (unbounded ring cued at 90 deg).
-  gains.
+description: The paper group's DYNAP-SE1 layout (ei_pool, 10 x 4 ring, pool of 4), weights,
+  DC and NMDA time constant chosen by ringc tune on chips 100-101.
 ring:
   neurons: 40
   neuron:
-    tau_m: 0.01 s
+    tau_m: 0.02 s
     tau_syn: 0.01 s
     refractory: 0.002 s
     threshold: 1.0
@@ -44,7 +59,7 @@ kernel:
   velocity_map: null
 joint_limits: null
 cue:
-  angle: 1.5707963267948966 rad
+  angle: 0.0 rad
   start: 0.0 s
   duration: 0.1 s
   amplitude: 3.0
@@ -56,7 +71,7 @@ readout:
   step: 0.01 s
 simulation:
   dt: 0.0001 s
-  duration: 6.0 s
+  duration: 12.0 s
   seed: 1
 targets:
   brian2:
@@ -67,18 +82,42 @@ targets:
     neurons_per_population: 4
     excitatory_synapse: AMPA
     inhibitory_synapse: GABA_B
-    layout: sign
+    layout: ei_pool
+    recurrent:
+      '0':
+        AMPA: 1
+      '1':
+        NMDA: 2
+      '5':
+        GABA_B: 2
+    weights:
+      AMPA: 0.3
+      NMDA: 0.04
+      GABA_B: 0.0602
+    synapse_tau:
+      AMPA: 0.01 s
+      NMDA: 0.018 s
+      GABA_B: 0.1 s
+    drive: 0.9
+    pool:
+      neurons: 4
+      from_ring:
+        NMDA: 1
+      to_ring:
+        GABA_B: 1
+      drive: 0.0
     velocity:
       max_connections: 8
       synapse: NMDA
-      weight: 0.5
-      reach: 0.6283185307179586 rad
+      weight: 1.0
+      reach: null
+      pattern: neighbour
     cue:
       synapse: AMPA
-      cam_slots: 2
-      peak_rate: 200.0 Hz
-      width: 0.3490658503988659 rad
-      duration: 1.0 s
-    chips:
-    - 0
+      cam_slots: 1
+      peak_rate: 500.0 Hz
+      width: 0.17453292519943295 rad
+      duration: 0.72 s
+    chips: null
     biases: {}
+joints: null

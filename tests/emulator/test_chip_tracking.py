@@ -192,7 +192,7 @@ def test_an_ei_pool_spec_is_tuned_by_its_weights_drive_and_nmda_time_constant_on
                                                                  "tau_nmda_ms")) == 1 for c in pool[1:])
     tuned = chip_tune.apply(spec, pool[-1])
     d1 = tuned.targets.dynapse1
-    assert d1.synapse_tau["NMDA"] == pytest.approx(pool[-1].tau_nmda_ms * 1e-3) and d1.weights["AMPA"] == 0.3
+    assert d1.synapse_tau["NMDA"] == pytest.approx(pool[-1].tau_nmda_ms / 1e3) and d1.weights["AMPA"] == 0.3
     assert chip_tune.candidate_of(spec, {"nmda_weight": 0.05, "gaba_b_weight": 0.04, "drive": 0.9,
                                          "tau_nmda_ms": 30.0}) == chip_tune.PoolCandidate(0.05, 0.04, 0.9, 30.0)
     board = load_board()

@@ -113,7 +113,7 @@ def apply(spec, candidate):
     if isinstance(candidate, PoolCandidate):
         d1 = d1.model_copy(update={
             "weights": {**d1.weights, "NMDA": candidate.nmda_weight, "GABA_B": candidate.gaba_b_weight},
-            "drive": candidate.drive, "synapse_tau": {**d1.synapse_tau, "NMDA": candidate.tau_nmda_ms * 1e-3}})
+            "drive": candidate.drive, "synapse_tau": {**d1.synapse_tau, "NMDA": candidate.tau_nmda_ms / 1e3}})
         return spec.model_copy(update={"targets": spec.targets.model_copy(update={field: d1})})
     velocity = d1.velocity.model_copy(update={
         "max_connections": candidate.max_connections, "weight": candidate.weight,
