@@ -274,16 +274,17 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
         # the passes below touch every neuron with the same operations (no calls, selects rather
         # than branches) so the compiler can vectorise them; each neuron's arithmetic is the one
         # the module docstring gives, in the same order as a neuron-at-a-time loop
-        for t in range(4):        # the decay, held at the floor (Io: the output transistor's leakage)
-            row, decay_row = isyn[t], syn_decay[t]
-            for i in range(n):
-                row[i] = max(row[i] * decay_row[i], floor)
-        for i in range(n):
+        for i in range(n):        # the synapses' decay (held at the floor, Io: the output transistor's
+            # leakage), Iin, and which neurons are in the positive feedback's range
+            ampa = max(isyn[AMPA, i] * syn_decay[AMPA, i], floor)
+            nmda = max(isyn[NMDA, i] * syn_decay[NMDA, i], floor)
+            gaba_a = max(isyn[GABA_A, i] * syn_decay[GABA_A, i], floor)
+            gaba_b = max(isyn[GABA_B, i] * syn_decay[GABA_B, i], floor)
+            isyn[AMPA, i], isyn[NMDA, i], isyn[GABA_A, i], isyn[GABA_B, i] = ampa, nmda, gaba_a, gaba_b
             iahp[i] *= ahp_decay[i]
-        for i in range(n):        # Iin, and which neurons are in the positive feedback's range
             refractory_now[i] = refractory_left[i] > 0
-            inmda = isyn[NMDA, i] / (1.0 + inmda_thr[i] / imem[i])      # inmda_thr 0: exactly isyn[NMDA, i]
-            input_now[i] = max(idc[i] + isyn[AMPA, i] + inmda - isyn[GABA_B, i], 0.0)
+            inmda = nmda / (1.0 + inmda_thr[i] / imem[i])      # inmda_thr 0: exactly the NMDA current
+            input_now[i] = max(idc[i] + ampa + inmda - gaba_b, 0.0)
             in_feedback[i] = imem[i] > feedback_from
             feedback[i] = 0.0
         n_fb = _indices(in_feedback, n, ids)
@@ -307,23 +308,22 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
             i = ids[j]
             imem[i] = _soma_step(imem[i], log_step[i], dt, tau_mem[i], itau_mem[i], gain_ratio[i], input_now[i],
                                  isyn[GABA_A, i] + iahp[i], fb_gain, fb_th, fb_norm)
-        if noise_A > 0.0 and n > 0:   # each generator's draws in neuron order (refractory neurons draw none)
-            g = stream[0]
-            x = state[g]
-            for i in range(n):
-                if stream[i] != g:    # the next copy's generator (a copy's neurons are contiguous)
-                    state[g] = x
-                    g = stream[i]
-                    x = state[g]
-                if not refractory_now[i]:
-                    z, x = _normal(x)
-                    imem[i] += noise_step[i] * z
-            state[g] = x
+        # analog noise (each generator's draws in neuron order; refractory neurons draw none), the
+        # floor and the threshold
         n_spiking = 0
+        g = stream[0] if n > 0 else 0
+        x = state[g] if n > 0 else numba.uint64(0)
         for i in range(n):
             if refractory_now[i]:
                 refractory_left[i] -= 1
                 continue
+            if noise_A > 0.0:
+                if stream[i] != g:    # the next copy's generator (a copy's neurons are contiguous)
+                    state[g] = x
+                    g = stream[i]
+                    x = state[g]
+                z, x = _normal(x)
+                imem[i] += noise_step[i] * z
             if imem[i] < io:
                 imem[i] = io
             if imem[i] > ispkthr[i]:
@@ -336,6 +336,8 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
                     out_step[n_out] = step
                     out_neuron[n_out] = i
                 n_out += 1
+        if noise_A > 0.0 and n > 0:
+            state[g] = x
         pending[0] = n_spiking
         for p in range(n_spiking):
             pending[1 + p] = spiking[p]
