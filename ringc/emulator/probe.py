@@ -16,8 +16,9 @@ import numpy as np
 
 from ..backends.dynapse1.hardware.board import Board
 from ..backends.dynapse1.hardware.placement import Placement
+from ..errors import InputError
 from .dpi import soma_log_rate
-from .params import NeuronParams, pack, params_at, pulse_slots, tile
+from .params import NeuronParams, pack, params_at, pulse_slots
 
 SETTLE_S = 0.2          # rates are counted after the first 0.2 s (the membrane leaves its reset state)
 LOW_LEVEL = 0.6         # the second DC level, as a fraction of the core's
@@ -103,10 +104,6 @@ def probe(placement: Placement, mismatch_seed: int = 0, which: str = "used", dur
           dc: tuple[int, int] | None = None, noise_seed: int = 0) -> ProbeResult:
     """Emulate every neuron of the probed cores alone (no deliveries) for duration_s at its core's
     IF_DC_P (or `dc` for every core) and at LOW_LEVEL of that current; rates after SETTLE_S."""
-    from ..errors import InputError
-    from .chip import new_state
-    from .kernel import IDC, run_segment, seeded_noise
-
     if not duration_s > SETTLE_S:
         raise InputError(f"a probe must last longer than its {SETTLE_S:g} s settling time (got {duration_s:g} s)")
 
@@ -123,21 +120,8 @@ def probe(placement: Placement, mismatch_seed: int = 0, which: str = "used", dur
     p = params_at(board, addresses, [core_biases[a[0], a[1]] for a in addresses], mismatch_seed)
     n = len(addresses)
     neuron, synapse, constants = pack(p)
-    neuron, synapse = tile(neuron, synapse, 2)
-    neuron[IDC, n:] *= LOW_LEVEL
     steps = int(round(duration_s / p.dt_s))
-    soma, isyn, queued, counters = new_state(2 * n, p.io, pulse_slots(p))
-    empty = np.zeros(0, dtype=np.int64)
-    deliveries = (np.zeros(2 * n + 1, dtype=np.int64), empty, empty, empty)
-    capacity = int(2 * n * duration_s * MAX_RATE_HZ) + 16
-    outputs = (np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.int64))
-    noise = seeded_noise([noise_seed, noise_seed + 1], np.repeat(np.arange(2), n))
-    n_out = run_segment(steps, 0, p.dt_s, noise, board.layout.membrane_noise_A, soma, isyn, queued, counters, neuron,
-                        synapse, constants, deliveries, (empty, empty), outputs, 0)
-    if n_out > capacity:
-        raise InputError(f"neurons fire above {MAX_RATE_HZ:g} Hz on average alone: check the refractory bias")
-    counted = outputs[0][:n_out] * p.dt_s >= SETTLE_S
-    counts = np.bincount(outputs[1][:n_out][counted], minlength=2 * n)
+    counts = np.concatenate(_level_counts(neuron, synapse, constants, p, board, steps, duration_s, noise_seed))
     rates = counts / (duration_s - SETTLE_S)
     rate, rate_low = rates[:n], rates[n:]
     estimate = rate_estimate_hz(p)
@@ -154,6 +138,37 @@ def probe(placement: Placement, mismatch_seed: int = 0, which: str = "used", dur
                       "silent_fraction": float(np.mean(rate[mine] == 0)),
                       "noise_free_rate_cv": rate_cv(estimate[mine])})
     return ProbeResult(mismatch_seed, duration_s, cores, neurons)
+
+
+def _level_counts(neuron, synapse, constants, p, board: Board, steps: int, duration_s: float,
+                  noise_seed: int) -> list[np.ndarray]:
+    """Spikes per neuron after SETTLE_S at the core's DC and at LOW_LEVEL of it: one run per level
+    (level j's analog noise from generator noise_seed + j), the two on two threads (the step loop
+    releases the GIL)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from .chip import new_state
+    from .kernel import IDC, run_segment, seeded_noise
+
+    n = neuron.shape[1]
+    empty = np.zeros(0, dtype=np.int64)
+    deliveries = (np.zeros(n + 1, dtype=np.int64), empty, empty, empty)
+    capacity = int(n * duration_s * MAX_RATE_HZ) + 16
+
+    def level(j: int) -> np.ndarray:
+        at_level = neuron.copy()
+        at_level[IDC] *= (1.0, LOW_LEVEL)[j]
+        soma, isyn, queued, counters = new_state(n, p.io, pulse_slots(p))
+        outputs = (np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.int64))
+        n_out = run_segment(steps, 0, p.dt_s, seeded_noise([noise_seed + j], n), board.layout.membrane_noise_A, soma,
+                            isyn, queued, counters, at_level, synapse, constants, deliveries, (empty, empty), outputs, 0)
+        if n_out > capacity:
+            raise InputError(f"neurons fire above {MAX_RATE_HZ:g} Hz on average alone: check the refractory bias")
+        counted = outputs[0][:n_out] * p.dt_s >= SETTLE_S
+        return np.bincount(outputs[1][:n_out][counted], minlength=n)
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return list(pool.map(level, (0, 1)))
 
 
 def probe_lines(result: ProbeResult) -> list[str]:
