@@ -65,7 +65,8 @@ def mean_ci(values, confidence: float = 0.95) -> MeanCI:
     n = len(v)
     if n == 0:
         return MeanCI(float("nan"), float("nan"), float("nan"), 0)
-    from scipy import stats     # here, not at the top: importing scipy.stats takes 1-1.5 s of every chip command
+    # imported here, not at the top: importing scipy.stats takes 1-1.5 s of every chip command
+    from scipy import stats
 
     sem = float(v.std(ddof=1) / np.sqrt(n)) if n > 1 else 0.0
     t = float(stats.t.ppf(0.5 + confidence / 2, n - 1)) if n > 1 else 0.0
