@@ -30,6 +30,9 @@ PROTOCOLS = ("drift", "translation", "velocity-sweep", "acceleration")
 BATCH_NEURONS = 1000     # chip copies per compiled call: about 1000 neurons (25 runs of the paper ring)
 THREADS = os.cpu_count() or 1   # run_many's threads: every core
 WINDOW_S = 0.05          # PVA window of the hardware analysis
+SWEEP_FIT_S = (2.5, 9.0)                  # a sweep's speed: the line fit over this span (k from 2 s to 9 s)
+SWEEP_RUN_S = SWEEP_FIT_S[1] + WINDOW_S   # a sweep run ends with the fit's last PVA window (the translation
+                                          # protocol's 9-12 s recovery does not enter the speed)
 
 
 @dataclass
@@ -165,10 +168,11 @@ def sweep_speeds(session: ChipSession, ks, repetitions: int, progress=None,
     populations = cued_populations(session) if populations is None else populations
     jobs = [(k, q, 100_000 * abs(k) + 1000 * q + rep + (50_000_000 if k < 0 else 0))
             for k in ks for q in populations for rep in range(repetitions)]
-    runs = session.run_many(12.0, [(q, [(2.0, k), (9.0, 0)], seed) for k, q, seed in jobs], progress=progress)
+    runs = session.run_many(SWEEP_RUN_S, [(q, [(2.0, k), (SWEEP_FIT_S[1], 0)], seed) for k, q, seed in jobs],
+                            progress=progress)
     speeds = {k: [] for k in ks}
     for (k, _, _), (_, trace) in zip(jobs, runs):
-        speeds[k].append(math.degrees(angular_speed(trace, 2.5, 9.0)))
+        speeds[k].append(math.degrees(angular_speed(trace, *SWEEP_FIT_S)))
     return speeds
 
 
@@ -187,7 +191,7 @@ def velocity_sweep(session: ChipSession, ks=None, repetitions: int = 10, progres
                  "r_squared": f.r_squared}
     return {
         "protocol": "velocity-sweep", "repetitions_per_population": repetitions,
-        "populations": session.populations, "cued_populations": populations, "window_s": [2.5, 9.0],
+        "populations": session.populations, "cued_populations": populations, "window_s": list(SWEEP_FIT_S),
         "per_k": [{"k": k, "mean_deg_s": summary[k].mean, "sem_deg_s": summary[k].sem,
                    "ci95_half_width_deg_s": summary[k].half_width, "n": summary[k].n} for k in ks],
         "weighted_fit": {"slope_deg_s_per_connection": fit.slope, "intercept_deg_s": fit.intercept,

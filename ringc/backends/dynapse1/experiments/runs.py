@@ -24,7 +24,7 @@ from ....experiments.results import public
 from ....fileio import make_dir, write_json
 from ..hardware.placement import Placement
 from .encoding import k_schedule_dither, k_schedule_round
-from .protocols import ChipSession, acceleration, cued_populations, drift, sweep_speeds, translation, velocity_sweep
+from .protocols import SWEEP_RUN_S, ChipSession, acceleration, cued_populations, drift, sweep_speeds, translation, velocity_sweep
 
 
 @dataclass
@@ -156,7 +156,7 @@ PROTOCOLS: dict[str, Protocol] = {p.name: p for p in (
              lambda r: _phase_lines("translation", r["phases"].items()),
              _raster("translation", lambda r: [(2.0, r["k"]), (9.0, 0)])),
     Protocol("velocity-sweep", 10, lambda s, reps, progress: velocity_sweep(s, repetitions=reps, progress=progress),
-             lambda s, reps: ((s.max_k + 1) * len(cued_populations(s)) * reps, 12.0), sweep_lines, _plot_sweep),
+             lambda s, reps: ((s.max_k + 1) * len(cued_populations(s)) * reps, SWEEP_RUN_S), sweep_lines, _plot_sweep),
     Protocol("acceleration", 1, lambda s, reps, progress: acceleration(s), lambda s, reps: (1, 2.0 * s.max_k + 3.0),
              lambda r: _phase_lines("acceleration", ((f"k={p['k']} at {p['t_s'][0]:g} s", p) for p in r["phases"])),
              _raster("acceleration", lambda r: [(p["t_s"][0], p["k"]) for p in r["phases"]])),
@@ -197,7 +197,7 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
     """(calibrated placement, sweep result): the speed(k) table for k = -K..K and the
     deg/s per connection of the weighted fit where the bump moves (all k if it never
     stops), written into `velocity` with the mismatch seed of this chip."""
-    _emulator_cost(session, calibration_runs(session, repetitions), 12.0)
+    _emulator_cost(session, calibration_runs(session, repetitions), SWEEP_RUN_S)
     sweep = velocity_sweep(session, repetitions=repetitions, progress=progress, populations=populations)
     negative = sweep_speeds(session, range(-session.max_k, 0), repetitions, progress, sweep["cued_populations"])
     table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"]}
