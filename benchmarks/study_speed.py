@@ -1,13 +1,16 @@
 """Batched trials vs one network per trial, in one run: the neck experiment and `ringc calibrate`.
 
-    python benchmarks/study_speed.py [--trials 20] [--duration 12] [--workers 2] [--skip-calibrate]
+    python benchmarks/study_speed.py [--trials 20] [--duration 12] [--workers 2] [--skip-calibrate] [--dask]
 
 neck: the paper's neck experiment (limited and wide, bounded and unbounded rings, MuJoCo
 trajectories when installed), once as ringc runs it (trials batched into one Brian2 network
 per worker) and once one network per trial over the same worker pool. Prints the wall times,
 their ratio and the largest difference of any trial's MAE (0 when noise is off: the same spikes).
 calibrate: `calibrate_spec` on the neck spec (grid, g_sin refinement, transfer curve), batched
-vs each point in its own network."""
+vs each point in its own network.
+--dask: the same neck study as Dask tasks on a local cluster (`--scheduler local`) of 1 worker and
+of 2 workers, one thread each; the wall times include starting each cluster (a few seconds), as a
+user's run does. Prints their ratio and whether both gave the same results."""
 from __future__ import annotations
 
 import argparse
@@ -44,6 +47,23 @@ def time_neck(trials: int, duration_s: float, workers: int) -> tuple[float, floa
     return batched_s, single_s, diff
 
 
+def time_dask(trials: int, duration_s: float) -> tuple[float, float, bool]:
+    """(1-worker s, 2-worker s, same MAEs) of the neck study's trials as Dask tasks."""
+    from ringc.experiments.distributed import scheduler
+    from ringc.experiments.study import run_trials
+
+    jobs = neck_trials(trials, duration_s)
+    seconds, maes = [], []
+    for workers in (1, 2):
+        start = time.perf_counter()
+        with scheduler("local"):
+            results = run_trials(jobs, workers, "neck", progress=False)
+        seconds.append(time.perf_counter() - start)
+        maes.append([r["mae_deg"] for r in results])
+        print(f"  dask, {workers} worker(s): {seconds[-1]:.1f} s", flush=True)
+    return seconds[0], seconds[1], maes[0] == maes[1]
+
+
 def time_calibrate() -> tuple[float, float, float]:
     from ringc.experiments import calibration
     from ringc.spec import load_spec
@@ -69,7 +89,13 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=12.0)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--skip-calibrate", action="store_true")
+    parser.add_argument("--dask", action="store_true", help="only the neck study on Dask: 1 worker vs 2")
     args = parser.parse_args()
+    if args.dask:
+        one, two, same = time_dask(args.trials, args.duration)
+        print(f"neck {args.trials} trials x 2 regimes x 2 rings, {args.duration:g} s on Dask: 1 worker {one:.1f} s, "
+              f"2 workers {two:.1f} s, speed-up {one / two:.2f}x (goal 1.6x); same results: {same}")
+        return
     print(f"{'case':<44}{'batched s':>10}{'one by one s':>14}{'speed-up':>10}{'max diff':>10}")
     rows = [(f"neck {args.trials} trials x 2 regimes x 2 rings, {args.duration:g} s", "neck",
              time_neck(args.trials, args.duration, args.workers))]

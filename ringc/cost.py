@@ -51,8 +51,11 @@ def velocity_samples(duration_s: float, step_s: float = 1e-3) -> Cost:
     return Cost(f"the {duration_s:g} s velocity input", 4 * 8 * duration_s / step_s, 0.0)
 
 
-def brian2_run(neurons: int, duration_s: float, dt_s: float = 1e-4, runs: int = 1, workers: int = 1) -> Cost:
-    synapses = float(neurons) ** 2
+def brian2_run(neurons: int, duration_s: float, dt_s: float = 1e-4, runs: int = 1, workers: int = 1,
+               synapses: float | None = None) -> Cost:
+    """synapses: the network's count (default neurons^2: one all-to-all ring; a batch of rings
+    has the sum of its rings' squares)."""
+    synapses = float(neurons) ** 2 if synapses is None else float(synapses)
     per_run = BRIAN2_BUILD_S + duration_s * (1e-4 / dt_s) * (BRIAN2_WALL_S_PER_SIM_S
                                                             + BRIAN2_WALL_S_PER_SIM_S_PER_SYNAPSE * synapses)
     memory = (BRIAN2_BASE_BYTES + BYTES_PER_BRIAN2_SYNAPSE * synapses + 16 * 0.25 * neurons * 100 * duration_s) \

@@ -156,3 +156,19 @@ def test_neck3_reports_every_joint_bounded_and_unbounded(tmp_path):
     assert len(summary_lines(result)) == 6
     names = {p.name for p in write_experiment(result, tmp_path)}
     assert names == {"neck3.json", "neck3.png"}
+
+
+def test_one_worker_runs_the_full_neck_study_as_one_network_within_the_memory_limit(neck_spec):
+    """`experiment neck --workers 1` puts all 80 trials (20 x 2 regimes x 2 rings) in one network of
+    9600 neurons; its cost check counts the rings' own synapses (80 x 120^2), not 9600^2 (which
+    refused it: "would take about 9.64 GiB")."""
+    from ringc.backends.brian2.model import batch_model
+    from ringc.experiments.study import Trial, batches, trial_spec, trial_velocity
+
+    trials = [Trial(neck_spec, numpy_neck("limited", 0.05, seed)) for seed in range(80)]
+    (group,) = batches(trials, workers=1)
+    names = [f"trial{i}" for i in group]
+    model = batch_model([trial_spec(trials[i]) for i in group], names,
+                        {name: trial_velocity(trials[i]) for name, i in zip(names, group)})
+    results = model.run_all(0.002)
+    assert len(group) == 80 and len(results) == 80

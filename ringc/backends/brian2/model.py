@@ -151,7 +151,8 @@ class Brian2Model:
         """Simulate duration_s more of every ring; per ring name, all its spikes so far."""
         from ... import cost
 
-        cost.check(cost.brian2_run(int(self.offsets[-1]), duration_s, self.ir.dt_s))
+        cost.check(cost.brian2_run(int(self.offsets[-1]), duration_s, self.ir.dt_s,
+                                   synapses=sum(float(r.size) ** 2 for r in self.rings)))
         b2 = self._b2
         now = self._now_s()
         self._set_velocity(velocity, now, duration_s)
