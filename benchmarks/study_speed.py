@@ -1,6 +1,7 @@
 """Batched trials vs one network per trial, in one run: the neck experiment and `ringc calibrate`.
 
     python benchmarks/study_speed.py [--trials 20] [--duration 12] [--workers 2] [--skip-calibrate] [--dask]
+    python benchmarks/study_speed.py --against-plain [--trials 10] [--duration 6]
 
 neck: the paper's neck experiment (limited and wide, bounded and unbounded rings, MuJoCo
 trajectories when installed), once as ringc runs it (trials batched into one Brian2 network
@@ -10,7 +11,11 @@ calibrate: `calibrate_spec` on the neck spec (grid, g_sin refinement, transfer c
 vs each point in its own network.
 --dask: the same neck study as Dask tasks on a local cluster (`--scheduler local`) of 1 worker and
 of 2 workers, one thread each; the wall times include starting each cluster (a few seconds), as a
-user's run does. Prints their ratio and whether both gave the same results."""
+user's run does. Prints their ratio and whether both gave the same results.
+--against-plain: `ringc experiment neck --trials T --duration D` as a user runs it (a subprocess:
+imports, trajectories, decoding and outputs included) against the hand-written Brian2 numpy ring
+of benchmarks/brian2_speed.py (the same N = 120 model) run once for D s in the same session: the
+per-run throughput ratio (4 T runs of D s in the study's wall time, against one run's)."""
 from __future__ import annotations
 
 import argparse
@@ -64,6 +69,24 @@ def time_dask(trials: int, duration_s: float) -> tuple[float, float, bool]:
     return seconds[0], seconds[1], maes[0] == maes[1]
 
 
+def time_against_plain(trials: int, duration_s: float) -> tuple[float, float, int]:
+    """(study wall s, one plain run's wall s, the study's runs)."""
+    import subprocess
+    import sys
+    import tempfile
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from brian2_speed import measure
+
+    plain = measure("plain", "numpy", duration_s)
+    with tempfile.TemporaryDirectory() as out:
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "ringc.cli", "experiment", "neck", "--trials", str(trials), "--duration",
+                        str(duration_s), "-o", out], check=True, capture_output=True)
+        study_s = time.perf_counter() - start
+    return study_s, plain["build_s"] + plain["run_s"], 4 * trials
+
+
 def time_calibrate() -> tuple[float, float, float]:
     from ringc.experiments import calibration
     from ringc.spec import load_spec
@@ -90,7 +113,15 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--skip-calibrate", action="store_true")
     parser.add_argument("--dask", action="store_true", help="only the neck study on Dask: 1 worker vs 2")
+    parser.add_argument("--against-plain", action="store_true", help="only the study against the hand-written "
+                        "script's per-run throughput")
     args = parser.parse_args()
+    if args.against_plain:
+        study_s, plain_s, runs = time_against_plain(args.trials, args.duration)
+        print(f"`ringc experiment neck --trials {args.trials} --duration {args.duration:g}`: {runs} runs in {study_s:.1f} s "
+              f"({study_s / runs:.2f} s per run); the hand-written numpy ring: {plain_s:.2f} s per run; per-run "
+              f"throughput {plain_s * runs / study_s:.1f}x (goal 10x)")
+        return
     if args.dask:
         one, two, same = time_dask(args.trials, args.duration)
         print(f"neck {args.trials} trials x 2 regimes x 2 rings, {args.duration:g} s on Dask: 1 worker {one:.1f} s, "
