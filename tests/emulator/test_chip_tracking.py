@@ -51,8 +51,12 @@ def test_a_table_is_made_monotone_and_zero_at_k_zero():
 
 
 @pytest.mark.long
-def test_tune_with_a_tiny_budget_writes_a_spec_that_compiles(tmp_path, capsys):
-    """One candidate (the budget is spent after the first): the paper's mapping, scored, written."""
+def test_tune_with_a_tiny_budget_writes_a_spec_that_compiles(tmp_path, capsys, monkeypatch):
+    """One candidate (the budget is spent after the first): the paper's mapping, scored, written
+    (on one tuning chip here, to keep the test short)."""
+    from ringc.backends.dynapse1.experiments import tune as chip_tune
+
+    monkeypatch.setattr(chip_tune, "TUNE_MISMATCH_SEEDS", (100,))
     assert main(["tune", str(RING40_SPEC), "--target", "dynapse1", "--budget", "0.001", "-o", str(tmp_path),
                  "--no-report"]) == 0
     out = capsys.readouterr().out
