@@ -76,7 +76,9 @@ def _normal(x):
     total = 0.0
     for _ in range(2):
         r, x = _xorshift(x)
-        total += (r >> numba.uint64(32)) * HALF_UNIT + (r & numba.uint64(0xFFFFFFFF)) * HALF_UNIT
+        # each half is below 2**32, so converting it as a signed integer gives the same double
+        # (and one instruction, where an unsigned 64-bit conversion takes several without AVX-512)
+        total += numba.int64(r >> numba.uint64(32)) * HALF_UNIT + numba.int64(r & numba.uint64(0xFFFFFFFF)) * HALF_UNIT
     return (total - 2.0) * 1.7320508075688772, x
 
 
