@@ -200,7 +200,8 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
         from ....experiments.study import pool_map
 
         log(f"evaluating all {len(pool)} candidates as Dask tasks on {SCHEDULER.get()}")
-        for cand, (record, seconds) in zip(pool, pool_map(_scored, [(spec, board, c, trajs, TUNE_MISMATCH_SEEDS) for c in pool])):
+        jobs = [(spec, board, c, trajs, TUNE_MISMATCH_SEEDS) for c in pool]
+        for cand, (record, seconds) in zip(pool, pool_map(_scored, jobs)):
             tried.append(_tried(cand, record, seconds))
             log(f"{cand.label()}: {_score(record)} ({seconds:g} s)")
         return _best(tried, start, trajectory_s)
