@@ -6,6 +6,7 @@ in ringc, 130/143 interrupted (SIGINT/SIGTERM); see guard.py."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -390,14 +391,29 @@ def cmd_experiment(args) -> int:
         spec = load_spec(args.spec)
     kwargs = experiment.kwargs(args.trials, args.seed, args.workers, args.duration, spec, args.source, args.calibrate_each)
     experiment.precheck(args.trials, args.duration, spec, args.workers)
+    codegen = study.resolved_codegen(_study_codegen(args.codegen))
+    print(f"Brian2 code generation: {codegen}" + (" (the first run of a network compiles it, then it is cached)"
+                                                 if codegen == "cython" else ""), file=sys.stderr)
     from .experiments.distributed import scheduler
 
-    with scheduler(args.scheduler):
+    with scheduler(args.scheduler), study.study_codegen(codegen):
         result = experiment.run(**kwargs)
     print("\n".join(summary_lines(result)))
     for path in write_experiment(result, args.output, plot=True):
         print(f"wrote {path}")
     return EXIT_OK
+
+
+def _study_codegen(given: str | None) -> str:
+    """--codegen, else RINGC_STUDY_CODEGEN, else auto."""
+    from .experiments.study import CODEGENS
+
+    if given is not None:
+        return given
+    value = os.environ.get("RINGC_STUDY_CODEGEN", "auto")
+    if value not in CODEGENS:
+        raise_input(f"RINGC_STUDY_CODEGEN: expected one of {', '.join(CODEGENS)} (got {value!r})")
+    return value
 
 
 def cmd_specs(args) -> int:
@@ -618,6 +634,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "LocalCluster of --workers processes) or tcp://HOST:PORT of a running Dask scheduler "
                    "(default: forked processes on this machine)")
     p.add_argument("--calibrate-each", action="store_true", help="size: refine g_sin for every N before its trials")
+    p.add_argument("--codegen", choices=("auto", "numpy", "cython"), help="Brian2 runtime code generation (default "
+                   "auto, or RINGC_STUDY_CODEGEN: cython where it compiles here, else numpy; the same results)")
     p.set_defaults(func=cmd_experiment)
 
     p = _command(sub, "specs", help="list the bundled specs (usable by name wherever a spec path goes)")

@@ -1,7 +1,15 @@
-"""Fixtures: the bundled specs, loaded once."""
+"""Fixtures: the bundled specs, loaded once.
+
+`ringc experiment` compiles the study's networks with Cython where it can (RINGC_STUDY_CODEGEN,
+default auto); the suite runs them with numpy (a first Cython build takes about a minute), and
+tests/experiments/test_study.py checks that Cython gives the same results."""
 from __future__ import annotations
 
+import os
+
 import pytest
+
+os.environ.setdefault("RINGC_STUDY_CODEGEN", "numpy")
 from helpers import NECK_SPEC, PAPER_SPEC
 
 

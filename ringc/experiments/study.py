@@ -9,9 +9,12 @@ Trials are independent (one random trajectory each, seed = base seed + trial) an
 parallel on the machine's cores. Every number in a result carries its trial count and seeds."""
 from __future__ import annotations
 
+import functools
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
@@ -26,6 +29,38 @@ from ..trajectories.neck import PHASES, NeckTrajectory, neck_trajectory, numpy_n
 from .results import public
 
 NECK_SPEC = "icub_neck_yaw.yaml"
+CODEGENS = ("auto", "numpy", "cython")
+# Brian2's runtime code generation for the study's networks. `ringc experiment` sets it (default
+# auto: cython where it compiles here, about 5x faster on the study's batches with the same
+# results, tests/experiments); library calls keep numpy unless they set it.
+STUDY_CODEGEN: ContextVar[str] = ContextVar("ringc_study_codegen", default="numpy")
+
+
+@contextmanager
+def study_codegen(codegen: str):
+    """Run the study's networks with this Brian2 runtime codegen (numpy or cython) in this block."""
+    token = STUDY_CODEGEN.set(codegen)
+    try:
+        yield
+    finally:
+        STUDY_CODEGEN.reset(token)
+
+
+def resolved_codegen(requested: str) -> str:
+    """auto: cython where Brian2 can build Cython extensions here (Cython and a C compiler), else numpy."""
+    if requested != "auto":
+        return requested
+    return "cython" if _cython_available() else "numpy"
+
+
+@functools.cache
+def _cython_available() -> bool:
+    try:
+        from brian2.codegen.runtime.cython_rt import CythonCodeObject
+
+        return bool(CythonCodeObject.is_available())
+    except Exception:      # no Cython, no compiler, or a broken toolchain: numpy it is
+        return False
 PAPER = {  # SUMMARY.md
     "ring360": {"mae_deg": "< 5"},
     "neck": {"limited": {"bounded": "4.6 +- 3.2", "unbounded": "5.2 +- 3.8", "p": 0.14},
@@ -73,14 +108,15 @@ def run_trial(trial: Trial) -> dict:
     return trial_result(trial, spec, result)
 
 
-def run_batch(trials: list[Trial]) -> list[dict]:
+def run_batch(trials: list[Trial], codegen: str = "numpy") -> list[dict]:
     """Trials as rings of one Brian2 network (same time step and duration): per trial, the
-    same result as run_trial (noise off: the same spikes; see tests/experiments)."""
+    same result as run_trial (noise off: the same spikes; see tests/experiments), with either
+    runtime codegen."""
     from ..backends.brian2.model import batch_model
 
     specs = [trial_spec(t) for t in trials]
     names = [f"trial{i}" for i in range(len(trials))]
-    model = batch_model(specs, names, {name: trial_velocity(t) for name, t in zip(names, trials)})
+    model = batch_model(specs, names, {name: trial_velocity(t) for name, t in zip(names, trials)}, codegen=codegen)
     results = model.run_all(max(t.trajectory.duration_s for t in trials))
     return [trial_result(t, spec, results[name]) for t, spec, name in zip(trials, specs, names)]
 
@@ -174,7 +210,8 @@ def run_trials(trials: list[Trial], workers: int | None = None, label: str = "",
 
     groups = batches(trials, workers or os.cpu_count() or 1)
     out: list[dict | None] = [None] * len(trials)
-    results = pool_map(run_batch, [[trials[i] for i in g] for g in groups], workers)
+    run = functools.partial(run_batch, codegen=resolved_codegen(STUDY_CODEGEN.get()))
+    results = pool_map(run, [[trials[i] for i in g] for g in groups], workers)
     shown = Progress(f"{label} trials".strip(), total=len(trials)) if progress else None
     try:
         for group, batch in zip(groups, results):

@@ -213,12 +213,14 @@ class Brian2Model:
         return out
 
 
-def batch_model(specs, names: list[str], velocities: dict | None = None) -> Brian2Model:
+def batch_model(specs, names: list[str], velocities: dict | None = None, codegen: str = "numpy") -> Brian2Model:
     """The specs' rings, renamed `names`, as one Brian2 network (B trials, or points of a sweep):
-    velocities maps a name to its Signal (default: each spec's own velocity input)."""
+    velocities maps a name to its Signal (default: each spec's own velocity input); codegen:
+    Brian2's runtime target (numpy or cython)."""
     from ... import build_ir
     from ...ir import join
     from ...trajectories.signals import velocity_signal
 
     ir = join([build_ir(spec) for spec in specs], "batch", ring_names=names)
-    return Brian2Model(ir, velocities or {name: velocity_signal(spec) for name, spec in zip(names, specs)})
+    return Brian2Model(ir, velocities or {name: velocity_signal(spec) for name, spec in zip(names, specs)},
+                       codegen=codegen)
