@@ -329,10 +329,14 @@ def _calibrate_brian2(args) -> int:
     from .spec import load_spec
 
     spec = load_spec(args.spec)
+    from .experiments import study
     from .progress import Progress
 
+    codegen = study.resolved_codegen(_study_codegen(args.codegen))
+    print(f"Brian2 code generation: {codegen}", file=sys.stderr)
     progress = Progress("calibrating (Brian2 runs)")
-    calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map, progress=progress)
+    with study.study_codegen(codegen):
+        calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map, progress=progress)
     progress.close()
     start, best = report["g_sin"]["start"], report["g_sin"]["best"]
     if "grid" in report:
@@ -606,6 +610,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--repetitions", type=REPETITIONS, default=3, help="repetitions per population and k (default 3)")
     p.add_argument("--mismatch-seed", type=SEED, help="dynapse1: which emulated chip, the seed of its frozen "
                    "mismatch (default: the spec's simulation.seed, 0 for a placement file)")
+    p.add_argument("--codegen", choices=("auto", "numpy", "cython"), help="brian2: runtime code generation "
+                   "(default auto, or RINGC_STUDY_CODEGEN: cython where it compiles here, else numpy)")
     p.set_defaults(func=cmd_calibrate)
 
     p = _command(sub, "tune", help="search the DYNAP-SE1 mapping that integrates velocity best on the emulator; "

@@ -43,10 +43,11 @@ def _runs(runs: list[tuple[object, float]], duration_s: float) -> list[tuple[obj
     at the velocity. All runs are rings of one Brian2 network (the specs share cue timing and
     time step), so a calibration costs a few network runs, not one per point."""
     from ..backends.brian2.model import batch_model
+    from .study import STUDY_CODEGEN, resolved_codegen
 
     settle = runs[0][0].cue.start + runs[0][0].cue.duration
     names = [f"run{i}" for i in range(len(runs))]
-    model = batch_model([spec for spec, _ in runs], names)
+    model = batch_model([spec for spec, _ in runs], names, codegen=resolved_codegen(STUDY_CODEGEN.get()))
     model.run_all(settle)
     results = model.run_all(duration_s, velocity={name: float(v) for name, (_, v) in zip(names, runs)})
     return [(results[name], decode_result(results[name]), settle) for name in names]
