@@ -2,7 +2,7 @@
 
 `ringc experiment` compiles the study's networks with Cython where it can (RINGC_STUDY_CODEGEN,
 default auto); the suite runs them with numpy (a first Cython build takes about a minute), and
-tests/experiments/test_study.py checks that Cython gives the same results."""
+tests/experiments/test_codegen.py checks that Cython gives the same results."""
 from __future__ import annotations
 
 import os

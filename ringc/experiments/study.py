@@ -32,7 +32,7 @@ NECK_SPEC = "icub_neck_yaw.yaml"
 CODEGENS = ("auto", "numpy", "cython")
 # Brian2's runtime code generation for the study's networks. `ringc experiment` sets it (default
 # auto: cython where it compiles here, about 5x faster on the study's batches with the same
-# results, tests/experiments); library calls keep numpy unless they set it.
+# results, tests/experiments/test_codegen.py); library calls keep numpy unless they set it.
 STUDY_CODEGEN: ContextVar[str] = ContextVar("ringc_study_codegen", default="numpy")
 
 
