@@ -180,7 +180,14 @@ def velocity_sweep(session: ChipSession, ks=None, repetitions: int = 10, progres
                    populations: list[int] | None = None) -> dict:
     ks = list(range(0, session.max_k + 1)) if ks is None else list(ks)
     populations = cued_populations(session) if populations is None else populations
-    speeds = sweep_speeds(session, ks, repetitions, progress, populations)
+    return sweep_summary(session, ks, repetitions, populations, sweep_speeds(session, ks, repetitions, progress,
+                                                                            populations))
+
+
+def sweep_summary(session: ChipSession, ks: list[int], repetitions: int, populations: list[int],
+                  speeds: dict[int, list[float]]) -> dict:
+    """The velocity-sweep result from the speeds of its runs (sweep_speeds) for ks."""
+    speeds = {k: speeds[k] for k in ks}
     summary = {k: mean_ci(v) for k, v in speeds.items()}
     fit = weighted_fit(ks, [summary[k].mean for k in ks], [summary[k].sem for k in ks])
     moving = [k for k in ks if k > 0 and abs(summary[k].mean) > 1.0]

@@ -24,7 +24,17 @@ from ....experiments.results import public
 from ....fileio import make_dir, write_json
 from ..hardware.placement import Placement
 from .encoding import k_schedule_dither, k_schedule_round
-from .protocols import SWEEP_RUN_S, ChipSession, acceleration, cued_populations, drift, sweep_speeds, translation, velocity_sweep
+from .protocols import (
+    SWEEP_RUN_S,
+    ChipSession,
+    acceleration,
+    cued_populations,
+    drift,
+    sweep_speeds,
+    sweep_summary,
+    translation,
+    velocity_sweep,
+)
 
 
 @dataclass
@@ -198,10 +208,12 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
     deg/s per connection of the weighted fit where the bump moves (all k if it never
     stops), written into `velocity` with the mismatch seed of this chip."""
     _emulator_cost(session, calibration_runs(session, repetitions), SWEEP_RUN_S)
-    sweep = velocity_sweep(session, repetitions=repetitions, progress=progress, populations=populations)
-    negative = sweep_speeds(session, range(-session.max_k, 0), repetitions, progress, sweep["cued_populations"])
+    populations = cued_populations(session) if populations is None else populations
+    # every k's runs in one batch of batches, so the threads stay busy to the end
+    speeds = sweep_speeds(session, range(-session.max_k, session.max_k + 1), repetitions, progress, populations)
+    sweep = sweep_summary(session, list(range(0, session.max_k + 1)), repetitions, populations, speeds)
     table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"]}
-    table.update({k: float(np.mean(v)) for k, v in negative.items()})
+    table.update({k: float(np.mean(v)) for k, v in speeds.items() if k < 0})
     fit = sweep["weighted_fit_moving"] or dict(sweep["weighted_fit"], ks=[x["k"] for x in sweep["per_k"]])
     measured = [fit["slope_deg_s_per_connection"], *table.values()]
     if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in measured):
