@@ -21,10 +21,9 @@ from pathlib import Path
 import numpy as np
 
 from ringc.backends.dynapse1.experiments.protocols import ChipSession
-from ringc.backends.dynapse1.experiments.runs import calibrate, track
-from ringc.backends.dynapse1.experiments.tune import PROBE_DC, trajectories
+from ringc.backends.dynapse1.experiments.runs import calibrate
+from ringc.backends.dynapse1.experiments.tune import PROBE_DC, track_errors, trajectories
 from ringc.backends.dynapse1.hardware.placement_file import load_placement
-from ringc.trajectories.signals import Signal, hold_on_grid
 
 
 def seeds(text: str) -> list[int]:
@@ -45,14 +44,9 @@ def chip_row(spec: str, chip: int, folder: Path, trajectory_seeds: list[int]) ->
            "weighted_r2": round(sweep["weighted_fit"]["r_squared"], 3)}
     for regime in ("limited", "wide"):
         for reanchor_s in (None, 2.0):
-            maes, still = [], []
-            for traj in trajectories(trajectory_seeds, regime):
-                velocity = hold_on_grid(traj.time_s, traj.command_rad_s, traj.duration_s)
-                truth = Signal(traj.time_s[1] - traj.time_s[0], traj.angle_rad)
-                result = track(session, velocity, traj.duration_s, float(traj.angle_rad[0]), truth, seed=chip,
-                               reanchor_s=reanchor_s)
-                maes.append(result["errors"]["mae_deg"])
-                still.append(result["errors"]["still_mae_deg"])
+            errors = [track_errors(session, traj, seed=chip, reanchor_s=reanchor_s)
+                      for traj in trajectories(trajectory_seeds, regime)]
+            maes, still = [e["mae_deg"] for e in errors], [e["still_mae_deg"] for e in errors]
             key = regime + ("" if reanchor_s is None else "_reanchored_2s")
             row[key] = {"mae_deg": round(float(np.mean(maes)), 1), "never_moving_mae_deg": round(float(np.mean(still)), 1)}
     return row

@@ -332,8 +332,7 @@ def _calibrate_brian2(args) -> int:
     from .experiments import study
     from .progress import Progress
 
-    codegen = study.resolved_codegen(_study_codegen(args.codegen))
-    print(f"Brian2 code generation: {codegen}", file=sys.stderr)
+    codegen = _study_codegen(args.codegen)
     progress = Progress("calibrating (Brian2 runs)")
     with study.study_codegen(codegen):
         calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map, progress=progress)
@@ -395,9 +394,7 @@ def cmd_experiment(args) -> int:
         spec = load_spec(args.spec)
     kwargs = experiment.kwargs(args.trials, args.seed, args.workers, args.duration, spec, args.source, args.calibrate_each)
     experiment.precheck(args.trials, args.duration, spec, args.workers)
-    codegen = study.resolved_codegen(_study_codegen(args.codegen))
-    print(f"Brian2 code generation: {codegen}" + (" (the first run of a network compiles it, then it is cached)"
-                                                 if codegen == "cython" else ""), file=sys.stderr)
+    codegen = _study_codegen(args.codegen)
     from .experiments.distributed import scheduler
 
     with scheduler(args.scheduler), study.study_codegen(codegen):
@@ -409,15 +406,17 @@ def cmd_experiment(args) -> int:
 
 
 def _study_codegen(given: str | None) -> str:
-    """--codegen, else RINGC_STUDY_CODEGEN, else auto."""
-    from .experiments.study import CODEGENS
+    """The Brian2 codegen of --codegen, else RINGC_STUDY_CODEGEN, else auto, resolved (auto: cython
+    where it builds here) and said on stderr."""
+    from .experiments.study import CODEGENS, resolved_codegen
 
-    if given is not None:
-        return given
-    value = os.environ.get("RINGC_STUDY_CODEGEN", "auto")
+    value = given if given is not None else os.environ.get("RINGC_STUDY_CODEGEN", "auto")
     if value not in CODEGENS:
         raise_input(f"RINGC_STUDY_CODEGEN: expected one of {', '.join(CODEGENS)} (got {value!r})")
-    return value
+    codegen = resolved_codegen(value)
+    print(f"Brian2 code generation: {codegen}" + (" (the first run of a network compiles it, then it is cached)"
+                                                 if codegen == "cython" else ""), file=sys.stderr)
+    return codegen
 
 
 def cmd_specs(args) -> int:

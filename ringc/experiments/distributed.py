@@ -14,13 +14,18 @@ SCHEDULER: contextvars.ContextVar[str | None] = contextvars.ContextVar("ringc_sc
 
 
 @contextmanager
-def scheduler(address: str | None):
-    """Run the study's tasks on `address` (None: forked processes) inside this block."""
-    token = SCHEDULER.set(address)
+def bound(variable: contextvars.ContextVar, value):
+    """`variable` set to `value` inside this block (a study's run setting: scheduler, codegen)."""
+    token = variable.set(value)
     try:
         yield
     finally:
-        SCHEDULER.reset(token)
+        variable.reset(token)
+
+
+def scheduler(address: str | None):
+    """Run the study's tasks on `address` (None: forked processes) inside this block."""
+    return bound(SCHEDULER, address)
 
 
 def check_address(address: str) -> str:

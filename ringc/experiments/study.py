@@ -13,7 +13,6 @@ import functools
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor
-from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
 from multiprocessing import get_context
@@ -36,14 +35,11 @@ CODEGENS = ("auto", "numpy", "cython")
 STUDY_CODEGEN: ContextVar[str] = ContextVar("ringc_study_codegen", default="numpy")
 
 
-@contextmanager
 def study_codegen(codegen: str):
     """Run the study's networks with this Brian2 runtime codegen (numpy or cython) in this block."""
-    token = STUDY_CODEGEN.set(codegen)
-    try:
-        yield
-    finally:
-        STUDY_CODEGEN.reset(token)
+    from .distributed import bound
+
+    return bound(STUDY_CODEGEN, codegen)
 
 
 def resolved_codegen(requested: str) -> str:

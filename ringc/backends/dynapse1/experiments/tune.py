@@ -130,15 +130,21 @@ def trajectories(seeds, regime: str = "limited", duration_s: float = 12.0):
     return [neck_trajectory(regime, duration_s, s) for s in seeds]
 
 
-def track_trajectory(session, traj, seed: int = 0) -> float:
-    """MAE (deg) of the calibrated chip on one neck trajectory (target-velocity commands)."""
+def track_errors(session, traj, seed: int = 0, reanchor_s: float | None = None) -> dict:
+    """The errors (`mae_deg`, `still_mae_deg`, ...) of the calibrated chip on one neck trajectory
+    (target-velocity commands), re-anchored every reanchor_s if given."""
     from ....trajectories.signals import Signal, hold_on_grid
     from .runs import track
 
     velocity = hold_on_grid(traj.time_s, traj.command_rad_s, traj.duration_s)
     truth = Signal(traj.time_s[1] - traj.time_s[0], traj.angle_rad)
-    result = track(session, velocity, traj.duration_s, float(traj.angle_rad[0]), truth, seed=seed)
-    return result["errors"]["mae_deg"]
+    return track(session, velocity, traj.duration_s, float(traj.angle_rad[0]), truth, seed=seed,
+                 reanchor_s=reanchor_s)["errors"]
+
+
+def track_trajectory(session, traj, seed: int = 0) -> float:
+    """MAE (deg) of the calibrated chip on one neck trajectory."""
+    return track_errors(session, traj, seed)["mae_deg"]
 
 
 def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int = 1,
