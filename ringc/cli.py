@@ -169,8 +169,21 @@ def cmd_run(args) -> int:
         raise_input(f"--protocol, --placement and --reanchor need an emulated target (--target {EMULATED_TARGET})")
     import math
 
-    from .experiments.tracking import run_tracking, summary_lines, write_outputs
+    from .experiments.tracking import run_joints, run_tracking, summary_lines, write_joint_outputs, write_outputs
+    from .spec import load_spec
 
+    if args.joint is None and load_spec(args.spec).joints:
+        if args.cue_angle is not None:
+            raise_input("--cue-angle cues one ring: give --joint NAME with it (each joint keeps its own cue.angle)")
+        trackings = run_joints(args.spec, velocity=args.velocity, truth=args.truth, duration_s=args.duration,
+                               progress=True, seed=args.seed)
+        for tracking in trackings:
+            for warning in tracking.warnings:
+                print(f"{tracking.name}: {warning}", file=sys.stderr)
+            print("\n".join(summary_lines(tracking)))
+        for path in write_joint_outputs(trackings, args.output, plot=args.plot) if args.output else []:
+            print(f"wrote {path}")
+        return EXIT_OK
     tracking = run_tracking(args.spec, velocity=args.velocity, truth=args.truth, duration_s=args.duration,
                             progress=True, seed=args.seed, joint=args.joint,
                             cue_angle_rad=None if args.cue_angle is None else math.radians(args.cue_angle))
@@ -550,9 +563,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _command(sub, "run", help="simulate a spec (Brian2) or emulate its DYNAP-SE1 placement, decode by PVA")
     p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
-    p.add_argument("--velocity", type=Path, help="CSV 'time [s],velocity [deg/s]' replacing the spec's velocity")
-    p.add_argument("--joint", help="the joint to run, of a spec with several (joints: ...)")
-    p.add_argument("--truth", type=Path, help="CSV 'time [s],angle [deg]' with the true joint angle")
+    p.add_argument("--velocity", type=Path, help="CSV 'time [s],velocity [deg/s]' replacing the spec's velocity "
+                   "(of a spec with joints: 'time [s],NAME [deg/s],...', a column per joint)")
+    p.add_argument("--joint", help="run one joint of a spec with several (default: every joint, in one network)")
+    p.add_argument("--truth", type=Path, help="CSV 'time [s],angle [deg]' with the true joint angle (of a spec "
+                   "with joints: 'time [s],NAME [deg],...'); default: score against the commanded angle")
     p.add_argument("--duration", type=SECONDS, help="simulated seconds (default: the spec's)")
     p.add_argument("--cue-angle", type=_number(float, -360, 360, "degrees, a number from -360 to 360"),
                    help="cue the ring at this angle in degrees (default: the spec's cue.angle, or the placement's)")
@@ -672,8 +687,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_spec_warnings() -> None:
+    """A SpecWarning prints as its located text on stderr, once per text (a spec read twice by one
+    command warns once); other warnings keep Python's format."""
+    import warnings
+
+    from .errors import SpecWarning
+
+    shown = warnings.showwarning
+    if getattr(shown, "ringc", False):
+        return
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, SpecWarning):
+            print(message, file=sys.stderr)
+        else:
+            shown(message, category, filename, lineno, file, line)
+
+    show.ringc = True
+    warnings.showwarning = show
+    warnings.simplefilter("default", SpecWarning)
+
+
 def main(argv: list[str] | None = None) -> int:
     from .guard import before_guard, guarded
+
+    _show_spec_warnings()
 
     args = before_guard(lambda: build_parser().parse_args(argv))
     return guarded(_checked_then_run, args, debug=args.debug)

@@ -35,6 +35,11 @@ def expected_message(pydantic_message: str) -> str:
                                                                              "expected a value (missing required key)")
 
 
+class SpecWarning(UserWarning):
+    """A spec that is legal and probably not what its author meant (ringc.spec.checks); its
+    text is located like a Problem. The CLI prints it on stderr once."""
+
+
 class RingcError(Exception):
     """Base class; `code` is stable across releases."""
 

@@ -225,3 +225,16 @@ def write_npz(path: str | Path, **arrays: np.ndarray) -> Path:
     buffer = io.BytesIO()
     np.savez(buffer, **arrays)
     return write_bytes(path, buffer.getvalue())
+
+
+def line_of_item(text: str, separators: bytes, limit: int) -> int | None:
+    """The 1-based line where `text` holds its (limit + 1)-th separator, or None within the limit:
+    a bound on values (commas, newlines) counted in milliseconds, before a slow parser sees them."""
+    import numpy as np
+
+    data = np.frombuffer(text.encode("utf-8", "surrogatepass"), dtype=np.uint8)
+    is_separator = np.isin(data, np.frombuffer(separators, dtype=np.uint8))
+    positions = np.flatnonzero(is_separator)
+    if len(positions) <= limit:
+        return None
+    return int(np.count_nonzero(data[:positions[limit]] == ord("\n"))) + 1

@@ -150,6 +150,13 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
                              f"{m['mean']:.2f} +- {m['sd']:.2f} deg (n={m['n']})"))
             rows.append((f"neck {regime}, paired p", f"{paper['p']}", f"{r['paired']['t_test_p']:.3g} (t), "
                          f"{r['paired']['wilcoxon_p']:.3g} (Wilcoxon)"))
+    if "neck3" in results:
+        for regime, r in results["neck3"]["regimes"].items():
+            for joint, x in r["joints"].items():
+                rows.append((f"neck3 {regime}, {joint}: bounded / unbounded", "-",
+                             f"{x['bounded']['mean']:.2f} +- {x['bounded']['sd']:.2f} / {x['unbounded']['mean']:.2f} "
+                             f"+- {x['unbounded']['sd']:.2f} deg (n={x['bounded']['n']}), paired t p = "
+                             f"{x['paired']['t_test_p']:.3g}"))
     if "size" in results:
         rows.append(("size: MAE vs N", results["size"]["paper"], ", ".join(
             f"N={r['neurons']}: {r['mae_deg']['mean']:.1f}" for r in results["size"]["per_size"])))
@@ -159,31 +166,63 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
     return rows
 
 
+REPORTED = ("ring360", "neck", "neck_paper", "neck3", "size", "rate")
+"""Every result file `ringc experiment NAME -o DIR` writes, in the report's order."""
+
+FULL_FORM = {"ring360": (20, 1.0), "neck": (20, 12.0), "neck3": (20, 12.0), "size": (5, 12.0), "rate": (5, 12.0)}
+"""(trials, seconds) of each experiment's full form: fewer or shorter runs are a smoke test, and the
+report says so beside the paper's column."""
+
+
+def _sources(result: dict) -> str:
+    found = sorted({r.get("source") for r in result.get("regimes", {}).values() if isinstance(r, dict)} - {None})
+    if "source" in result:
+        found = [result["source"]]
+    names = {"mujoco": "MuJoCo", "numpy": "NumPy (minimum-jerk, clipped)"}
+    return ", ".join(names.get(f, str(f)) for f in found)
+
+
+def run_settings(name: str, result: dict) -> str:
+    """One line: spec, trials, seeds, duration, trajectory source, and a caveat for a short form."""
+    parts = [f"spec `{result.get('spec')}`", f"{result.get('trials')} trial(s)", f"seeds {result.get('seeds')}",
+             f"{result.get('duration_s')} s per trial"]
+    if _sources(result):
+        parts.append(f"trajectories: {_sources(result)}")
+    line = ", ".join(parts)
+    full = FULL_FORM.get(name)
+    if full and (float(result.get("trials") or 0) < full[0] or float(result.get("duration_s") or 0) < full[1]):
+        line += (f". **Short form** (the full form is {full[0]} trials of {full[1]:g} s): these numbers are a smoke "
+                 "test, not comparable to the paper's column")
+    return line
+
+
 def report(directory: str | Path) -> list[Path]:
     """report.md and report.html from every <experiment>.json in directory."""
     d = Path(directory)
     results = {}
-    for name in ("ring360", "neck", "size", "rate"):
+    for name in REPORTED:
         f = d / f"{name}.json"
         if f.is_file():
             results[name] = json.loads(f.read_text())
     if not results:
         from ..errors import InputError
 
-        raise InputError(f"{d}: expected results of `ringc experiment NAME -o {d}` (no ring360/neck/size/rate.json)")
+        raise InputError(f"{d}: expected results of `ringc experiment NAME -o {d}` (none of "
+                         f"{', '.join(n + '.json' for n in REPORTED)})")
     rows = _table_rows(results)
     md = ["# ringc simulation study", "", "| quantity | paper | ringc |", "| --- | --- | --- |"]
     md += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    body_html = []
     for name in results:
-        r = results[name]
-        md += ["", f"## {name}", "", f"spec `{r.get('spec')}`, {r.get('trials')} trials, seeds {r.get('seeds')}, "
-               f"{r.get('duration_s')} s per trial"]
+        settings = run_settings(name, results[name])
+        md += ["", f"## {name}", "", settings]
+        body_html.append(f"<h2>{name}</h2><p>{html.escape(settings).replace('**', '')}</p>")
         if (d / f"{name}.png").is_file():
             md.append(f"![{name}]({name}.png)")
+            body_html.append(f'<img src="{name}.png" alt="{name}">')
     rows_html = "".join(f"<tr><td>{html.escape(a)}</td><td>{html.escape(str(b))}</td><td>{html.escape(c)}</td></tr>"
                         for a, b, c in rows)
-    figs = "".join(f'<h2>{n}</h2><img src="{n}.png" alt="{n}">' for n in results if (d / f"{n}.png").is_file())
     page = (f"<!doctype html><meta charset='utf-8'><title>ringc simulation study</title>"
             f"<h1>ringc simulation study</h1><table border=1 cellpadding=4><tr><th>quantity</th><th>paper</th>"
-            f"<th>ringc</th></tr>{rows_html}</table>{figs}")
+            f"<th>ringc</th></tr>{rows_html}</table>{''.join(body_html)}")
     return [write_text(d / "report.md", "\n".join(md) + "\n"), write_text(d / "report.html", page + "\n")]

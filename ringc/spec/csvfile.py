@@ -26,6 +26,7 @@ def _fail(file: str, line: int | None, message: str) -> DataFileError:
 # (a 1e300 velocity, a time after 11 days), and the simulation would overflow or never end.
 LIMITS_SI = {"time": 1e6, "angle": 1e4, "angular velocity": 1e3, "frequency": 1e6}
 MAX_CSV_BYTES = 200 * 2**20
+MAX_CSV_ROWS = 1_000_000   # counted before parsing (the row loop takes seconds per million rows)
 
 
 def read_columns(path: str | Path, wanted: dict[str, str]) -> dict[str, np.ndarray]:
@@ -34,10 +35,14 @@ def read_columns(path: str | Path, wanted: dict[str, str]) -> dict[str, np.ndarr
     Every cell must be a finite number within LIMITS_SI, rows no longer than the
     header, column names unique; errors name the line. Returns the columns and,
     under the key `_line`, the file line of each row (for later located errors)."""
-    from ..fileio import read_input_text
+    from ..fileio import line_of_item, read_input_text
 
     file = str(path)
     text = read_input_text(path, MAX_CSV_BYTES, "CSV file", DataFileError)
+    crowded = line_of_item(text, b"\n", MAX_CSV_ROWS + 1)
+    if crowded is not None:
+        raise _fail(file, crowded, f"expected at most {MAX_CSV_ROWS} data rows ({MAX_CSV_ROWS * 1e-3:g} s at one "
+                                   "sample per ms; the run holds its input on a 1 ms grid): resample the signal")
     rows = list(csv.reader(io.StringIO(text)))
     if not rows:
         raise _fail(file, 1, "expected a header such as 'time [s],velocity [deg/s]' (got an empty file)")

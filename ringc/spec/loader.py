@@ -217,13 +217,46 @@ def _problem(err: dict, data: Any, pos: _Positions, file: str, model: type[BaseM
 
 def parse_spec_text(text: str, file: str = "<string>") -> Spec:
     """Validate YAML text; raise SpecError with every problem found."""
-    return parse_model_text(text, file, Spec)[0]
+    spec, pos = parse_model_text(text, file, Spec)
+    _cross_check(spec, pos, file)
+    return spec
+
+
+def _located(pos: _Positions, file: str, path: PathKey, message: str) -> Problem:
+    """At the value, or (a default the file does not write) at the nearest section it does."""
+    for cut in range(len(path), -1, -1):
+        if path[:cut] in pos.value:
+            line, col = pos.value[path[:cut]]
+            return Problem(file, line, col, _dotted(path), message)
+    return Problem(file, None, None, _dotted(path), message)
+
+
+def _cross_check(spec: Spec, pos: _Positions, file: str) -> None:
+    """Errors across fields raise SpecError; warnings go to warnings.warn (SpecWarning)."""
+    import warnings
+
+    from ..errors import SpecWarning
+    from .checks import findings
+
+    errors, cautions = findings(spec)
+    if errors:
+        raise SpecError(sorted((_located(pos, file, f.path, f.message) for f in errors),
+                               key=lambda p: (p.line or 0, p.column or 0)))
+    for finding in cautions:
+        problem = _located(pos, file, finding.path, f"warning: {finding.message}")
+        warnings.warn(SpecWarning(str(problem)), stacklevel=2)
 
 
 def parse_model_text(text: str, file: str, model: type[BaseModel], error=SpecError,
                      what: str = "at least 'name'") -> tuple[Any, _Positions]:
     """Validate YAML text against any strict pydantic model (specs, board files);
     raise `error` with every problem located as FILE:LINE:COL."""
+    from ..fileio import line_of_item
+
+    crowded = line_of_item(text, b",\n", MAX_VALUES)      # no more values than commas + lines (before aliases)
+    if crowded is not None:
+        raise error([Problem(file, crowded, None, "", f"expected at most {MAX_VALUES} values (line {crowded} "
+                             "passes that many); put long signals in a CSV file")])
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
@@ -266,6 +299,7 @@ def load_spec(path: str | Path) -> Spec:
                                  f"usable by name: {', '.join(bundled_names())}; `ringc init NAME` writes a new one)")])
     text = read_input_text(path, MAX_SPEC_BYTES, "a spec file", SpecError)
     spec, pos = parse_model_text(text, str(path), Spec)
+    _cross_check(spec, pos, str(path))
     _check_velocity_file(spec, path, pos)
     return spec
 

@@ -63,3 +63,22 @@ def integrate_angle(start_rad: float, velocity: Signal, time_s: np.ndarray, star
     grid_t = np.arange(len(cumulative)) * velocity.step_s
     angle_at = lambda t: np.interp(t, grid_t, cumulative)  # noqa: E731  (exact for piecewise-constant v)
     return start_rad + angle_at(np.asarray(time_s)) - angle_at(start_s)
+
+
+def commanded_angle(start_rad: float, velocity: Signal, time_s: np.ndarray,
+                    limits_rad: tuple[float, float] | None = None) -> np.ndarray:
+    """The angle a joint reaches when it follows the velocity command exactly from start_rad at 0 s,
+    stopping at its limits (a real joint does: the command into a limit moves nothing, the reverse
+    command leaves it at once). The reference a run is scored against when no truth is given."""
+    steps = velocity.values * velocity.step_s
+    if limits_rad is None:
+        angle = start_rad + np.concatenate([[0.0], np.cumsum(steps)])
+    else:
+        lower, upper = limits_rad
+        angle = np.empty(len(steps) + 1)
+        angle[0] = current = min(max(start_rad, lower), upper)
+        for k, step in enumerate(steps, start=1):      # clamped each step: no closed form
+            current = min(max(current + step, lower), upper)
+            angle[k] = current
+    grid_t = np.arange(len(angle)) * velocity.step_s
+    return np.interp(np.asarray(time_s), grid_t, angle)

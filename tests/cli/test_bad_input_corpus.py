@@ -339,3 +339,19 @@ def test_a_read_only_output_folder_is_refused_before_any_work(tmp_path, capsys, 
     outcome = run_case(Case("ro", ["compile", str(PAPER_SPEC), "-o", str(tmp_path / "out")]), tmp_path, capsys)
     assert outcome["code"] == 2 and "not writable" in outcome["err"] and not outcome["new_files"]
 
+
+
+def test_a_million_element_list_and_a_ten_million_row_csv_are_refused_in_seconds(tmp_path, capsys):
+    """Counted before parsing: composing a 10^6-value YAML list took 42 s, parsing a 10^7-row CSV
+    63 s, before either was refused (issue 20)."""
+    spec = tmp_path / "long.yaml"
+    spec.write_text("format: ringc.spec\nversion: 1\nname: long\nvelocity:\n  kind: list\n  step: 1 ms\n  values: ["
+                    + ", ".join(["0"] * 10**6) + "]\n")
+    outcome = run_case(Case("long list", ["check", str(spec)]), tmp_path / "a", capsys)
+    assert outcome["code"] == 2 and "long.yaml:7: expected at most 200000 values" in outcome["err"], outcome
+    assert outcome["elapsed_s"] < 5.0, outcome
+    rows = tmp_path / "rows.csv"
+    rows.write_text("time [s],velocity [deg/s]\n" + "".join(f"{k},0\n" for k in range(10**7 // 8)) * 8)
+    outcome = run_case(Case("long csv", ["run", str(PAPER_SPEC), "--velocity", str(rows)]), tmp_path / "b", capsys)
+    assert outcome["code"] == 2 and "rows.csv:1000002: expected at most 1000000 data rows" in outcome["err"], outcome
+    assert outcome["elapsed_s"] < 5.0, outcome
