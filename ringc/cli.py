@@ -165,8 +165,9 @@ def cmd_run(args) -> int:
         return EXIT_OK
     if target.emulated:
         return _run_chip(args)
-    if args.protocol or args.placement or args.reanchor:
-        raise_input(f"--protocol, --placement and --reanchor need an emulated target (--target {EMULATED_TARGET})")
+    if args.protocol or args.placement or args.reanchor or args.mismatch_seed is not None:
+        raise_input(f"--protocol, --placement, --reanchor and --mismatch-seed need an emulated target (--target "
+                    f"{EMULATED_TARGET}); a Brian2 run has no mismatch (its noise seed is --seed)")
     import math
 
     from .experiments.tracking import run_joints, run_tracking, summary_lines, write_joint_outputs, write_outputs
@@ -213,11 +214,22 @@ def _chip_session(args):
     if getattr(args, "seed", None) is not None:
         raise_input("--seed is a Brian2 run's simulation seed; for the emulated chip give --mismatch-seed N "
                     "(which chip)")
-    seed = args.mismatch_seed if args.mismatch_seed is not None else (loaded.spec.simulation.seed if loaded.spec else 0)
+    seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
+    print(f"emulated chip: mismatch seed {seed} ({origin})")
     joint = getattr(args, "joint", None)
     if joint is not None and joint not in [r["name"] for r in loaded.placement.rings]:
         raise_input(f"no ring {joint!r} in this placement (rings: {', '.join(r['name'] for r in loaded.placement.rings)})")
     return loaded, ChipSession(loaded.placement, mismatch_seed=seed, ring=joint)
+
+
+def _mismatch_seed(given: int | None, spec) -> tuple[int, str]:
+    """(which emulated chip, where that choice came from): --mismatch-seed, else the spec's
+    simulation.seed, else 0 for a placement file."""
+    if given is not None:
+        return given, "--mismatch-seed"
+    if spec is not None:
+        return spec.simulation.seed, "the spec's simulation.seed; --mismatch-seed N picks another chip"
+    return 0, "the default for a placement file; --mismatch-seed N picks another chip"
 
 
 def _twin(loaded, session):
@@ -298,7 +310,8 @@ def cmd_probe(args) -> int:
         raise_input("give a spec or --placement FILE")
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
                        warn=lambda line: print(line, file=sys.stderr))
-    seed = args.mismatch_seed if args.mismatch_seed is not None else (loaded.spec.simulation.seed if loaded.spec else 0)
+    seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
+    print(f"emulated chip: mismatch seed {seed} ({origin})")
     result = probe(loaded.placement, seed, args.cores, args.duration, args.dc)
     print("\n".join(probe_lines(result)))
     make_dir(args.output)
@@ -359,8 +372,14 @@ def _calibrate_brian2(args) -> int:
           f"{100 * (start['gain'] - 1):+.1f}%")
     print(f"velocity gain after:  {best['gain']:.4f} (g_sin {best['g_sin']:.5g}), gain error "
           f"{100 * (best['gain'] - 1):+.1f}%, intercept {best['intercept_rad_s']:+.4f} rad/s")
-    out = Path(args.output or "ringc-calibration") / f"{spec.name}.calibrated.yaml"
-    print(f"wrote {write_text(out, calibrated_yaml(calibrated, report, str(args.spec)))}")
+    from .experiments.calibration import calibrated_suffix
+
+    out = Path(args.output or "ringc-calibration") / f"{spec.name}.{calibrated_suffix(report)}.yaml"
+    options = "".join(flag for flag, given in ((" --no-grid", args.no_grid), (" --velocity-map", args.velocity_map))
+                      if given)
+    replaced = out.exists()
+    print(f"wrote {write_text(out, calibrated_yaml(calibrated, report, str(args.spec), options))}"
+          + (" (replaced the earlier one)" if replaced else ""))
     return EXIT_OK
 
 
@@ -405,13 +424,21 @@ def cmd_experiment(args) -> int:
         from .spec import load_spec
 
         spec = load_spec(args.spec)
-    kwargs = experiment.kwargs(args.trials, args.seed, args.workers, args.duration, spec, args.source, args.calibrate_each)
-    experiment.precheck(args.trials, args.duration, spec, args.workers)
+    paper_options = {key: value for key, value in (
+        ("speed_deg_s", args.speed), ("amplitude_deg", {regime: amplitude for regime, amplitude in (
+            ("limited", args.amplitude_limited), ("wide", args.amplitude_wide)) if amplitude is not None} or None))
+        if value is not None}
+    run = experiment.function(args.protocol)
+    kwargs = experiment.kwargs(args.trials, args.seed, args.workers, args.duration, spec, args.source,
+                               args.calibrate_each, args.protocol, paper_options)
+    paper = args.protocol == "paper"
+    experiment.precheck(args.trials or (1 if paper else None), args.duration or (14.0 if paper else None), spec,
+                        args.workers)
     codegen = _study_codegen(args.codegen)
     from .experiments.distributed import scheduler
 
     with scheduler(args.scheduler), study.study_codegen(codegen):
-        result = experiment.run(**kwargs)
+        result = run(**kwargs)
     print("\n".join(summary_lines(result)))
     for path in write_experiment(result, args.output, plot=True):
         print(f"wrote {path}")
@@ -654,6 +681,15 @@ def build_parser() -> argparse.ArgumentParser:
                    "LocalCluster of --workers processes) or tcp://HOST:PORT of a running Dask scheduler "
                    "(default: forked processes on this machine)")
     p.add_argument("--calibrate-each", action="store_true", help="size: refine g_sin for every N before its trials")
+    p.add_argument("--protocol", choices=("study", "paper"), default="study", help="neck, size: 'paper' scores ONE "
+                   "trajectory of alternating constant-speed sweeps per regime as the paper's group did (MAE +- SD "
+                   "over 50 ms samples, paired tests over samples); 'study' (default): random movements, SD over trials")
+    p.add_argument("--speed", type=_number(float, 1, 1000, "deg/s, a number from 1 to 1000"),
+                   help="--protocol paper: sweep speed in deg/s (default 60, the paper's)")
+    p.add_argument("--amplitude-limited", type=_number(float, 1, 180, "degrees, a number from 1 to 180"),
+                   help="--protocol paper: limited sweeps' amplitude in deg (default 26)")
+    p.add_argument("--amplitude-wide", type=_number(float, 1, 180, "degrees, a number from 1 to 180"),
+                   help="--protocol paper: wide sweeps' amplitude in deg (default: to the joint limits)")
     p.add_argument("--codegen", choices=("auto", "numpy", "cython"), help="Brian2 runtime code generation (default "
                    "auto, or RINGC_STUDY_CODEGEN: cython where it compiles here, else numpy; the same results)")
     p.set_defaults(func=cmd_experiment)

@@ -6,8 +6,8 @@
 #   input->speed, 4 s each, mean of 2 cues half a neuron apart, mirrored for v < 0): 0.05->0.069, 0.1->0.040, 0.175->0.085, 0.25->0.098, 0.35->0.343, 0.5->0.525, 0.7->0.777, 1->1.158, 1.4->1.379, 1.75->1.633, 2.5->2.353.
 format: ringc.spec
 version: 1
-name: icub_neck_yaw
-description: Bounded ring, iCub 2.x neck yaw, the paper's gains with boundary attenuation
+name: icub_neck_yaw_calibrated_map
+description: The iCub neck-yaw ring (icub_neck_yaw.yaml) with g_sin and a velocity map fitted by `ringc calibrate --velocity-map`; boundary attenuation
   and an out-of-range arc.
 ring:
   neurons: 120

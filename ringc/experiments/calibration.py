@@ -25,7 +25,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import yaml
 
 from ..analysis.metrics import bump_health, bump_profile_hz, bump_velocity, line_fit
 from ..analysis.pva import decode_result
@@ -201,10 +200,18 @@ def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, prog
     return original.model_copy(update={"kernel": kernel}), report
 
 
-def calibrated_yaml(spec, report: dict, origin: str) -> str:
+def calibrated_suffix(report: dict) -> str:
+    """The derived spec's name suffix (and file name part): a velocity map is another spec."""
+    return "calibrated_map" if "transfer" in report else "calibrated"
+
+
+def calibrated_yaml(spec, report: dict, origin: str, command_options: str = "") -> str:
+    """command_options: the calibrate command's options as typed (the header repeats the command)."""
+    from ..spec.derived import derived_spec_yaml
+
     start, best = report["g_sin"]["start"], report["g_sin"]["best"]
     v = ", ".join(f"{x:g}" for x in report["velocities_rad_s"])
-    lines = [f"# Calibrated by `ringc calibrate {origin}`.",
+    lines = [f"# Calibrated by `ringc calibrate {origin}{command_options}`.",
              "# Fitted: g_sin by secant steps so that bump angular velocity = joint velocity, on cued bumps",
              f"#   at v = {v} rad/s (3 s each, line fit to the unwrapped PVA trace; ring without joint limits).",
              f"#   gain {start['gain']:.4f} -> {best['gain']:.4f} (g_sin {start['g_sin']:.5g} -> {best['g_sin']:.5g}); "
@@ -218,5 +225,4 @@ def calibrated_yaml(spec, report: dict, origin: str) -> str:
         pairs = ", ".join(f"{v:g}->{sp:.3f}" for v, sp in zip(t["inputs_rad_s"], t["speeds_rad_s"]))
         lines.append("#   kernel.velocity_map: the inverse of the bump speed measured at constant inputs (rad/s,")
         lines.append(f"#   input->speed, 4 s each, mean of 2 cues half a neuron apart, mirrored for v < 0): {pairs}.")
-    body = yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
-    return "\n".join(lines) + "\n" + body
+    return derived_spec_yaml(spec, calibrated_suffix(report), lines)

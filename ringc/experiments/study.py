@@ -24,7 +24,7 @@ from scipy import stats
 from ..guard import end_pool, worker_init
 from ..spec import Spec, load_spec
 from ..spec.models import VelocityMap
-from ..trajectories.neck import PHASES, NeckTrajectory, neck_trajectory, numpy_neck
+from ..trajectories.neck import PAPER_SPEED_DEG_S, PHASES, NeckTrajectory, neck_trajectory, numpy_neck
 from .results import public
 
 NECK_SPEC = "icub_neck_yaw.yaml"
@@ -79,6 +79,7 @@ class Trial:
     spec: Spec
     trajectory: NeckTrajectory
     use_instantaneous_velocity: bool = False
+    paper_samples: bool = False       # also the paper's 50 ms samples (paper_sample_errors)
 
 
 def trial_spec(trial: Trial) -> Spec:
@@ -135,7 +136,9 @@ def trial_result(trial: Trial, spec: Spec, result) -> dict:
         windows[w] = float(err[sel].mean()) if sel.any() else float("nan")
     rates = bump_profile_hz(result.spike_times_s, result.spike_indices, result.preferred_angle_rad, trace.time_s,
                             trace.angle_rad, settle, result.duration_s, result.pva_window_s)
+    samples = {"_samples": paper_sample_errors(result, settle, traj)} if trial.paper_samples else {}
     return {
+        **samples,
         "mae_deg": float(err[keep].mean()) if keep.any() else float("nan"),
         "decoded_fraction": float(keep.sum() / max(1, (trace.time_s >= settle).sum())),
         "window_mae_deg": [windows[w] for w in sorted(windows)],
@@ -144,6 +147,25 @@ def trial_result(trial: Trial, spec: Spec, result) -> dict:
         "peak_rate_hz": bump_health(rates).peak_rate_hz,
         "_trace": (trace.time_s, trace.angle_rad), "_truth": (traj.time_s, traj.angle_rad),
     }
+
+
+PAPER_SAMPLE_S = 0.05
+
+
+def paper_sample_errors(result, settle_s: float, traj: NeckTrajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(time_s, |error| deg) on the paper's samples: the PVA of non-overlapping 50 ms windows that
+    start after the cue, each against the truth at the window's middle (the group compared it with
+    the angle at the window's start, half a window behind the bump: 1.5 deg at 60 deg/s). A
+    window without spikes is an error of NaN (left out, and counted in decoded_fraction)."""
+    from ..analysis.metrics import angular_error
+    from ..analysis.pva import pva
+
+    trace = pva(result.spike_times_s, result.spike_indices, result.preferred_angle_rad, result.duration_s,
+                PAPER_SAMPLE_S, PAPER_SAMPLE_S, result.joint_centre_rad)
+    keep = trace.time_s - PAPER_SAMPLE_S >= settle_s - 1e-9
+    t = trace.time_s[keep]
+    truth = np.interp(t - PAPER_SAMPLE_S / 2, traj.time_s, traj.angle_rad)
+    return t, np.degrees(np.abs(angular_error(trace.angle_rad[keep], truth)))
 
 
 MAX_BATCH_SYNAPSES = 4_000_000
@@ -277,6 +299,62 @@ def neck(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec |
     return out
 
 
+def sample_statistics(bounded: np.ndarray, unbounded: np.ndarray) -> dict:
+    """The paper's statistic on one trajectory: per model the mean |error| +- its SD over samples
+    (ddof 0, as the group's np.std), and paired tests over the samples both decoded."""
+    both = np.isfinite(bounded) & np.isfinite(unbounded)
+    return {"bounded": sample_mean_sd(bounded), "unbounded": sample_mean_sd(unbounded),
+            "paired": paired(bounded[both], unbounded[both])}
+
+
+def sample_mean_sd(errors_deg: np.ndarray) -> dict:
+    """Mean +- SD (ddof 0) over the decoded samples of one run."""
+    e = errors_deg[np.isfinite(errors_deg)]
+    return {"mean": float(e.mean()) if len(e) else float("nan"), "sd": float(e.std()) if len(e) else 0.0,
+            "n": int(len(e))}
+
+
+def paper_trajectory(spec: Spec, regime: str, source: str = "auto", amplitude_deg: float | None = None,
+                     speed_deg_s: float = PAPER_SPEED_DEG_S, duration_s: float | None = None) -> NeckTrajectory:
+    """The paper's sweeps within the spec's joint limits, starting when its cue ends."""
+    from ..trajectories.neck import paper_sweeps
+
+    if spec.joint_limits is None:
+        from ..errors import InputError
+
+        raise InputError(f"the paper protocol sweeps between joint limits: {spec.name} needs joint_limits")
+    limits_deg = (math.degrees(spec.joint_limits.lower), math.degrees(spec.joint_limits.upper))
+    return paper_sweeps(regime, limits_deg, amplitude_deg, speed_deg_s, duration_s, spec.cue.start + spec.cue.duration,
+                        source)
+
+
+def neck_paper(seed: int = 0, spec: Spec | None = None, source: str = "auto", workers: int | None = None,
+               amplitude_deg: dict | None = None, speed_deg_s: float = PAPER_SPEED_DEG_S,
+               duration_s: float | None = None, trials: int = 1) -> dict:
+    """The neck experiment on the paper's protocol: per regime ONE trajectory of alternating
+    constant-speed sweeps (`paper_sweeps`), the ring given sign(velocity) x speed, bounded and
+    unbounded rings on it, MAE +- SD over 50 ms samples and paired tests over samples. With a
+    deterministic spec (noise_sigma 0) seeds change nothing; trials > 1 repeat the run on seeds
+    seed..seed+trials-1 (each its own statistic; the first is the headline)."""
+    bounded = spec or bundled_spec(NECK_SPEC)
+    seeds = [seed + t for t in range(trials)]
+    out = {"experiment": "neck_paper", "protocol": "paper", "spec": bounded.name, "trials": trials, "seeds": seeds,
+           "speed_deg_s": speed_deg_s, "paper": PAPER["neck"], "regimes": {}, "_results": {}}
+    for regime in ("limited", "wide"):
+        traj = paper_trajectory(bounded, regime, source, (amplitude_deg or {}).get(regime), speed_deg_s, duration_s)
+        models = [m.model_copy(update={"simulation": m.simulation.model_copy(update={"seed": s})})
+                  for s in seeds for m in (bounded, unbounded(bounded))]
+        results = run_trials([Trial(m, traj, paper_samples=True) for m in models], workers, f"neck (paper) {regime}")
+        runs = [sample_statistics(b["_samples"][1], u["_samples"][1]) for b, u in zip(results[0::2], results[1::2])]
+        out["_results"][regime] = {"bounded": results[0::2], "unbounded": results[1::2], "trajectories": [traj]}
+        out["regimes"][regime] = {
+            "source": traj.source, "duration_s": traj.duration_s,
+            "reached_deg": [float(np.degrees(traj.angle_rad.min())), float(np.degrees(traj.angle_rad.max()))],
+            **runs[0], "per_seed": runs}
+    out["duration_s"] = max(r["duration_s"] for r in out["regimes"].values())
+    return out
+
+
 NECK3_SPEC = "icub_neck3.yaml"
 
 
@@ -328,11 +406,16 @@ def _calibration_for(spec: Spec) -> dict:
 
 def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
          regime: str = "wide", spec: Spec | None = None, source: str = "auto", workers: int | None = None,
-         calibrate_each: bool = False) -> dict:
+         calibrate_each: bool = False, protocol: str = "study") -> dict:
     """calibrate_each: refine g_sin and measure the velocity map for every N first (otherwise
-    every N uses the spec's g_sin and map)."""
+    every N uses the spec's g_sin and map). protocol "paper": every N on the paper's one
+    trajectory of the regime (`paper_trajectory`), MAE +- SD over its 50 ms samples."""
     base = spec or bundled_spec(NECK_SPEC)
-    trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
+    if protocol == "paper":
+        trials, trajs = 1, [paper_trajectory(base, regime, source)]
+        duration_s = trajs[0].duration_s
+    else:
+        trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
     specs = {n: base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": n})}) for n in sizes}
     calibration = {}
     if calibrate_each:
@@ -341,14 +424,17 @@ def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, 
             "g_sin": calibration[n]["g_sin"],
             "velocity_map": VelocityMap(**calibration[n]["velocity_map"]) if calibration[n]["velocity_map"] else None})})
             for n, s in specs.items()}
-    jobs = [Trial(specs[n], tr) for n in sizes for tr in trajs]
+    jobs = [Trial(specs[n], tr, paper_samples=protocol == "paper") for n in sizes for tr in trajs]
     results = run_trials(jobs, workers, "size")
     per = {n: results[i * trials:(i + 1) * trials] for i, n in enumerate(sizes)}
-    return {"experiment": "size", "spec": base.name, "regime": regime, "trials": trials, "duration_s": duration_s,
+    mae = {n: sample_mean_sd(per[n][0]["_samples"][1]) if protocol == "paper" else
+           mean_sd([r["mae_deg"] for r in per[n]]) for n in sizes}
+    return {"experiment": "size" if protocol == "study" else "size_paper", "protocol": protocol, "spec": base.name,
+            "regime": regime, "trials": trials, "duration_s": duration_s, "source": trajs[0].source,
             "seeds": [seed + t for t in range(trials)], "paper": PAPER["size"],
             "calibrate_each": calibrate_each,
             "per_size": [{"neurons": n, "g_sin": specs[n].kernel.g_sin, "gain": calibration.get(n, {}).get("gain"),
-                          "mae_deg": mean_sd([r["mae_deg"] for r in per[n]]),
+                          "mae_deg": mae[n],
                           "peak_rate_hz": mean_sd([r["peak_rate_hz"] for r in per[n]])} for n in sizes]}
 
 
@@ -379,12 +465,35 @@ class Experiment:
     neurons_per_condition: tuple[int | None, ...]     # None: the spec's N
     takes_source: bool = True
     takes_calibrate_each: bool = False
+    paper_protocol: object = None       # the function of `--protocol paper`, where the paper had one
 
-    def kwargs(self, trials, seed, workers, duration_s, spec, source, calibrate_each) -> dict:
+    def function(self, protocol: str):
+        """The study's function, or the paper protocol's."""
+        from ..errors import InputError
+
+        if protocol == "paper":
+            if self.paper_protocol is None:
+                raise InputError(f"--protocol paper: expected experiment neck or size (the paper's tracking "
+                                 f"protocol has no {self.name} form)")
+            return self.paper_protocol
+        return self.run
+
+    def kwargs(self, trials, seed, workers, duration_s, spec, source, calibrate_each, protocol: str = "study",
+               paper_options: dict | None = None) -> dict:
         """The function's arguments from the command line's (an option it does not take is refused)."""
         from ..errors import InputError
 
-        out = {"seed": seed, "workers": workers}
+        if protocol != "paper" and paper_options:
+            raise InputError(f"{', '.join(paper_options)}: options of --protocol paper")
+        if protocol == "paper" and self.name == "size" and (trials or duration_s):
+            raise InputError("size --protocol paper runs each N once on the paper's trajectory: drop --trials and "
+                             "--duration")
+        out = {"seed": seed, "workers": workers, **({"protocol": "paper"} if protocol == "paper" and
+                                                    self.name == "size" else {})}
+        if protocol == "paper" and paper_options:
+            if self.name != "neck":
+                raise InputError(f"{', '.join(paper_options)}: options of `experiment neck --protocol paper`")
+            out.update(paper_options)
         if trials:
             out["trials"] = trials
         if duration_s:
@@ -413,8 +522,8 @@ class Experiment:
 
 EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
     Experiment("ring360", ring360, 20, 1.0, (None,), takes_source=False),
-    Experiment("neck", neck, 20, 12.0, (None, None)),
+    Experiment("neck", neck, 20, 12.0, (None, None), paper_protocol=neck_paper),
     Experiment("neck3", neck3, 20, 12.0, (None,) * 6),
-    Experiment("size", size, 5, 12.0, tuple(size.__defaults__[0]), takes_calibrate_each=True),
+    Experiment("size", size, 5, 12.0, tuple(size.__defaults__[0]), takes_calibrate_each=True, paper_protocol=size),
     Experiment("rate", rate, 5, 12.0, (None,) * len(rate.__defaults__[0])),
 )}

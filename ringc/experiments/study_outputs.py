@@ -75,15 +75,30 @@ def figures(result: dict, out: Path) -> list[Path]:
             axes[row][0].set_ylabel("angle (deg)")
         axes[0][0].legend(fontsize=7, loc="upper right")
         paths.append(_save(plt, fig, out / "neck3.png"))
-    elif name in ("size", "rate"):
+    elif name == "neck_paper":
+        fig, axes = plt.subplots(2, 1, figsize=(11, 6))
+        for ax, regime in zip(axes, ("limited", "wide")):
+            runs = result["_results"][regime]
+            t, truth = runs["bounded"][0]["_truth"]
+            ax.plot(t, np.degrees(truth), color="k", lw=1.5, label=f"ground truth ({result['regimes'][regime]['source']})")
+            for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
+                r = result["regimes"][regime][model]
+                tt, angle = runs[model][0]["_trace"]
+                ax.plot(tt, np.degrees(np.unwrap(angle)), color=color, lw=1.0,
+                        label=f"{model}: {r['mean']:.2f} +- {r['sd']:.2f} deg")
+            ax.set_ylabel(f"paper {regime}: angle (deg)")
+            ax.legend(fontsize=7, loc="upper right")
+        axes[1].set_xlabel("time (s)")
+        paths.append(_save(plt, fig, out / "neck_paper.png"))
+    elif name in ("size", "rate", "size_paper"):
         fig, ax = plt.subplots(figsize=(5, 3.5))
-        rows = result["per_size"] if name == "size" else result["per_drive"]
-        x = [r["neurons"] for r in rows] if name == "size" else [r["peak_rate_hz"]["mean"] for r in rows]
+        rows = result["per_drive"] if name == "rate" else result["per_size"]
+        x = [r["peak_rate_hz"]["mean"] for r in rows] if name == "rate" else [r["neurons"] for r in rows]
         y = [r["mae_deg"]["mean"] for r in rows]
         sd = [r["mae_deg"]["sd"] for r in rows]
         ax.errorbar(x, y, yerr=sd, fmt="o-", color="k", capsize=3)
-        ax.set_xlabel("neurons N" if name == "size" else "bump peak rate (Hz)")
-        ax.set_ylabel("MAE (deg), mean +- SD")
+        ax.set_xlabel("bump peak rate (Hz)" if name == "rate" else "neurons N")
+        ax.set_ylabel("MAE (deg), mean +- SD" + (" over samples" if name == "size_paper" else " over trials"))
         paths.append(_save(plt, fig, out / f"{name}.png"))
     elif name == "ring360":
         fig, ax = plt.subplots(figsize=(7, 3.5))
@@ -120,6 +135,16 @@ def summary_lines(result: dict) -> list[str]:
                          f"unbounded {u['mean']:.2f} +- {u['sd']:.2f} deg, paired t p = {p['t_test_p']:.3g} "
                          f"(paper: {paper['bounded']} vs {paper['unbounded']}, p = {paper['p']})")
         return lines
+    if name == "neck_paper":
+        lines = []
+        for regime, r in result["regimes"].items():
+            b, u, p = r["bounded"], r["unbounded"], r["paired"]
+            paper = result["paper"][regime]
+            lines.append(f"neck {regime}, paper protocol ({r['source']}, one trajectory, {b['n']} samples of 50 ms): "
+                         f"bounded {b['mean']:.2f} +- {b['sd']:.2f} deg, unbounded {u['mean']:.2f} +- {u['sd']:.2f} "
+                         f"deg, paired t p = {p['t_test_p']:.3g}, Wilcoxon p = {p['wilcoxon_p']:.3g} (paper: "
+                         f"{paper['bounded']} vs {paper['unbounded']}, p = {paper['p']})")
+        return lines
     if name == "neck3":
         lines = []
         for regime, r in result["regimes"].items():
@@ -129,8 +154,8 @@ def summary_lines(result: dict) -> list[str]:
                              f"{b['sd']:.2f} deg, unbounded {u['mean']:.2f} +- {u['sd']:.2f} deg, "
                              f"paired t p = {p['t_test_p']:.3g}")
         return lines
-    rows = result["per_size"] if name == "size" else result["per_drive"]
-    key = "neurons" if name == "size" else "drive"
+    rows = result["per_drive"] if name == "rate" else result["per_size"]
+    key = "drive" if name == "rate" else "neurons"
     return [f"{name}: " + "; ".join(
         f"{key} {r[key]:g}: MAE {r['mae_deg']['mean']:.2f} deg" + (f" at {r['peak_rate_hz']['mean']:.0f} Hz"
                                                                    if name == "rate" else "") for r in rows)]
@@ -150,6 +175,15 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
                              f"{m['mean']:.2f} +- {m['sd']:.2f} deg (n={m['n']})"))
             rows.append((f"neck {regime}, paired p", f"{paper['p']}", f"{r['paired']['t_test_p']:.3g} (t), "
                          f"{r['paired']['wilcoxon_p']:.3g} (Wilcoxon)"))
+    if "neck_paper" in results:
+        for regime, r in results["neck_paper"]["regimes"].items():
+            paper = results["neck_paper"]["paper"][regime]
+            for model in ("bounded", "unbounded"):
+                m = r[model]
+                rows.append((f"neck {regime}, {model}, paper protocol", f"{paper[model]} deg",
+                             f"{m['mean']:.2f} +- {m['sd']:.2f} deg (one trajectory, {m['n']} samples)"))
+            rows.append((f"neck {regime}, paired p, paper protocol", f"{paper['p']}",
+                         f"{r['paired']['t_test_p']:.3g} (t), {r['paired']['wilcoxon_p']:.3g} (Wilcoxon), over samples"))
     if "neck3" in results:
         for regime, r in results["neck3"]["regimes"].items():
             for joint, x in r["joints"].items():
@@ -160,13 +194,16 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
     if "size" in results:
         rows.append(("size: MAE vs N", results["size"]["paper"], ", ".join(
             f"N={r['neurons']}: {r['mae_deg']['mean']:.1f}" for r in results["size"]["per_size"])))
+    if "size_paper" in results:
+        rows.append(("size: MAE vs N, paper protocol", results["size_paper"]["paper"], ", ".join(
+            f"N={r['neurons']}: {r['mae_deg']['mean']:.1f}" for r in results["size_paper"]["per_size"])))
     if "rate" in results:
         rows.append(("rate: MAE vs peak rate", results["rate"]["paper"], ", ".join(
             f"{r['peak_rate_hz']['mean']:.0f} Hz: {r['mae_deg']['mean']:.1f}" for r in results["rate"]["per_drive"])))
     return rows
 
 
-REPORTED = ("ring360", "neck", "neck_paper", "neck3", "size", "rate")
+REPORTED = ("ring360", "neck", "neck_paper", "neck3", "size", "size_paper", "rate")
 """Every result file `ringc experiment NAME -o DIR` writes, in the report's order."""
 
 FULL_FORM = {"ring360": (20, 1.0), "neck": (20, 12.0), "neck3": (20, 12.0), "size": (5, 12.0), "rate": (5, 12.0)}

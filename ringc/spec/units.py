@@ -96,3 +96,30 @@ Time = _quantity_type("time")                        # seconds
 Angle = _quantity_type("angle")                      # radians
 AngularVelocity = _quantity_type("angular velocity")  # rad/s
 Frequency = _quantity_type("frequency")              # Hz
+
+
+READABLE_UNIT = {"s": ("time", None), "rad": ("angle", "deg"), "rad/s": ("angular velocity", "deg/s")}
+_SI_QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*(s|rad|rad/s)\s*$")
+
+
+def readable_quantity(text: str) -> str:
+    """'0.01 s' -> '10 ms', '0.8726646259971648 rad' -> '50 deg' (12 significant digits: the value
+    read back differs from the SI one by under 1e-12 of itself); other strings unchanged. For
+    specs ringc writes for people (calibrated, tuned)."""
+    match = _SI_QUANTITY.match(text) if isinstance(text, str) else None
+    if not match:
+        return text
+    value, unit = float(match.group(1)), match.group(2)
+    dimension, readable = READABLE_UNIT[unit]
+    if readable is None:            # time: ms below a second
+        readable = "ms" if abs(value) < 1 and value != 0 else "s"
+    return f"{value / UNITS[dimension][readable]:.12g} {readable}"
+
+
+def readable_document(data):
+    """readable_quantity on every string of a JSON-like document."""
+    if isinstance(data, dict):
+        return {key: readable_document(value) for key, value in data.items()}
+    if isinstance(data, list):
+        return [readable_document(value) for value in data]
+    return readable_quantity(data)

@@ -157,22 +157,81 @@ def mujoco_neck(regime: str, duration_s: float, seed: int, limits_deg=ICUB_NECK_
     limits = (math.radians(limits_deg[0]), math.radians(limits_deg[1]))
     time_s = np.arange(int(round(duration_s / STEP_S))) * STEP_S
     reference, command = reference_and_command(plan_movements(regime, duration_s, rng, limits_deg), time_s, limits)
+    angle = _mujoco_follow(mujoco, reference, limits, kp, kv)
+    return NeckTrajectory(time_s, angle, command, phases(angle, command, limits), regime, "mujoco", limits)
+
+
+def _mujoco_follow(mujoco, reference: np.ndarray, limits, kp: float = 100.0, kv: float = 2.0) -> np.ndarray:
+    """The yaw joint's angle, one STEP_S at a time, while its position actuator follows `reference`."""
     model = mujoco.MjModel.from_xml_string(NECK_MJCF.format(dt=STEP_S, lo=limits[0], hi=limits[1], kp=kp, kv=kv))
     data = mujoco.MjData(model)
-    angle = np.zeros_like(time_s)
+    angle = np.zeros_like(reference)
     for i, target in enumerate(reference):
         angle[i] = data.qpos[0]
         data.ctrl[0] = target
         mujoco.mj_step(model, data)
-    return NeckTrajectory(time_s, angle, command, phases(angle, command, limits), regime, "mujoco", limits)
+    return angle
 
 
-def neck_trajectory(regime: str, duration_s: float, seed: int, source: str = "auto") -> NeckTrajectory:
+PAPER_SPEED_DEG_S = 60.0
+PAPER_SWEEPS = {"limited": (26.0, 8.35), "wide": (None, 13.85)}
+"""The paper's tracking protocol (the group's `training_targetVel.py`; notes in README): alternating
+constant-speed sweeps at 60 deg/s, the network given only sign(velocity) x 60 deg/s. Per regime
+(amplitude deg, seconds of sweeps after the 0.1 s cue): limited about +-26 deg (their 17.5-sample,
+50 ms sweeps at 60 deg/s), 8.35 s; wide the joint's limits (theirs were +-44 deg, the sweeps touched
+them), 13.85 s. None: the half-range of the joint."""
+
+
+def triangle_sweeps(time_s: np.ndarray, start_s: float, amplitude_rad: float, speed_rad_s: float,
+                    centre_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(reference, command): from the centre at start_s up to +amplitude, down to -amplitude, and on
+    at constant speed; the command is the sign of the motion times the speed (0 before start_s)."""
+    travel = speed_rad_s * np.clip(time_s - start_s, 0.0, None)
+    cycle = np.mod(travel + 3 * amplitude_rad, 4 * amplitude_rad)        # 3A at the start: rising through 0
+    reference = centre_rad + np.abs(cycle - 2 * amplitude_rad) - amplitude_rad
+    command = np.where(time_s < start_s, 0.0, np.where(cycle >= 2 * amplitude_rad, speed_rad_s, -speed_rad_s))
+    return reference, command
+
+
+def paper_sweeps(regime: str, limits_deg=ICUB_NECK_YAW_DEG, amplitude_deg: float | None = None,
+                 speed_deg_s: float = PAPER_SPEED_DEG_S, duration_s: float | None = None, start_s: float = 0.1,
+                 source: str = "auto") -> NeckTrajectory:
+    """The paper's trajectory form for one regime (PAPER_SWEEPS gives the defaults): the joint holds
+    at its range's centre during the cue (start_s), then sweeps; duration_s counts from 0 (default:
+    start_s + the paper's sweep time). `mujoco`: a position actuator follows the sweeps (the truth
+    lags and turns smoothly); `numpy`: the sweeps themselves."""
+    default_amplitude, default_sweep_s = PAPER_SWEEPS[regime]
+    lo, hi = limits_deg
+    amplitude = (hi - lo) / 2 if amplitude_deg is None and default_amplitude is None else \
+        (default_amplitude if amplitude_deg is None else amplitude_deg)
+    duration_s = start_s + default_sweep_s if duration_s is None else duration_s
+    limits = (math.radians(lo), math.radians(hi))
+    time_s = np.arange(int(round(duration_s / STEP_S))) * STEP_S
+    reference, command = triangle_sweeps(time_s, start_s, math.radians(amplitude), math.radians(speed_deg_s),
+                                         math.radians((lo + hi) / 2))
+    reference = np.clip(reference, *limits)
+    source = _resolved_source(source)
+    if source == "mujoco":
+        import mujoco
+
+        angle = _mujoco_follow(mujoco, reference, limits)
+    else:
+        angle = reference
+    return NeckTrajectory(time_s, angle, command, phases(angle, command, limits), f"paper {regime}", source, limits)
+
+
+def _resolved_source(source: str) -> str:
     """`auto`: MuJoCo when installed, else NumPy."""
     if source == "auto":
         import importlib.util
 
-        source = "mujoco" if importlib.util.find_spec("mujoco") else "numpy"
+        return "mujoco" if importlib.util.find_spec("mujoco") else "numpy"
+    return source
+
+
+def neck_trajectory(regime: str, duration_s: float, seed: int, source: str = "auto") -> NeckTrajectory:
+    """`auto`: MuJoCo when installed, else NumPy."""
+    source = _resolved_source(source)
     return (mujoco_neck if source == "mujoco" else numpy_neck)(regime, duration_s, seed)
 
 
@@ -233,10 +292,7 @@ def neck3_trajectories(regime: str, duration_s: float, seed: int, limits_deg: di
         from ..errors import InputError
 
         raise InputError(f"the neck model has 3 joints (pitch, roll, yaw); the spec has {len(names)}: {names}")
-    if source == "auto":
-        import importlib.util
-
-        source = "mujoco" if importlib.util.find_spec("mujoco") else "numpy"
+    source = _resolved_source(source)
     limits = {n: (math.radians(lo), math.radians(hi)) for n, (lo, hi) in limits_deg.items()}
     time_s = np.arange(int(round(duration_s / STEP_S))) * STEP_S
     plans = {n: reference_and_command(plan_movements(regime, duration_s, np.random.default_rng([seed, i]),

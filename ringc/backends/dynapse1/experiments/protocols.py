@@ -201,7 +201,7 @@ def sweep_summary(session: ChipSession, ks: list[int], repetitions: int, populat
         "populations": session.populations, "cued_populations": populations, "window_s": list(SWEEP_FIT_S),
         "per_k": [{"k": k, "mean_deg_s": summary[k].mean, "sem_deg_s": summary[k].sem,
                    "ci95_half_width_deg_s": summary[k].half_width, "n": summary[k].n} for k in ks],
-        "weighted_fit": {"slope_deg_s_per_connection": fit.slope, "intercept_deg_s": fit.intercept,
+        "weighted_fit": {"ks": list(ks), "slope_deg_s_per_connection": fit.slope, "intercept_deg_s": fit.intercept,
                          "r_squared": fit.r_squared},
         "weighted_fit_moving": above,
         "speeds_deg_s": {str(k): v for k, v in speeds.items()},

@@ -118,8 +118,9 @@ def sweep_lines(result: dict) -> list[str]:
     fit, moving = result["weighted_fit"], result["weighted_fit_moving"]
     lines = ["velocity-sweep: k: mean deg/s +- 95% CI (n)"]
     lines += [f"  {x['k']}: {x['mean_deg_s']:.1f} +- {x['ci95_half_width_deg_s']:.1f} ({x['n']})" for x in result["per_k"]]
-    lines.append(f"  weighted fit over all k: {fit['slope_deg_s_per_connection']:.1f} deg/s per connection, "
-                 f"R^2 {fit['r_squared']:.3f}")
+    ks = fit.get("ks") or [x["k"] for x in result["per_k"]]
+    lines.append(f"  weighted fit over k {ks[0]}..{ks[-1]}: {fit['slope_deg_s_per_connection']:.1f} deg/s per "
+                 f"connection, R^2 {fit['r_squared']:.3f}")
     if moving:
         lines.append(f"  weighted fit where the bump moves (k {moving['ks'][0]}..{moving['ks'][-1]}): "
                      f"{moving['slope_deg_s_per_connection']:.1f} deg/s per connection, R^2 {moving['r_squared']:.3f}")
@@ -212,9 +213,10 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
     # every k's runs in one batch of batches, so the threads stay busy to the end
     speeds = sweep_speeds(session, range(-session.max_k, session.max_k + 1), repetitions, progress, populations)
     sweep = sweep_summary(session, list(range(0, session.max_k + 1)), repetitions, populations, speeds)
+    every_k = sweep_summary(session, list(range(-session.max_k, session.max_k + 1)), repetitions, populations, speeds)
+    sweep = {**sweep, "per_k": every_k["per_k"], "speeds_deg_s": every_k["speeds_deg_s"]}   # the fit: k >= 0
     table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"]}
-    table.update({k: float(np.mean(v)) for k, v in speeds.items() if k < 0})
-    fit = sweep["weighted_fit_moving"] or dict(sweep["weighted_fit"], ks=[x["k"] for x in sweep["per_k"]])
+    fit = sweep["weighted_fit_moving"] or sweep["weighted_fit"]
     measured = [fit["slope_deg_s_per_connection"], *table.values()]
     if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in measured):
         from ....errors import BackendError

@@ -257,7 +257,7 @@ def public_record(found: dict) -> dict:
 
 def tuned_yaml(spec, found: dict, origin: str, held_out: dict | None = None) -> str:
     """The winning spec with a header: what was searched, on which seeds, what each candidate scored."""
-    import yaml
+    from ....spec.derived import derived_spec_yaml
 
     best = found["best"]
     lines = [f"# Tuned by `ringc tune {origin} --target dynapse1` in {found['elapsed_s'] / 60:.1f} min.",
@@ -275,8 +275,7 @@ def tuned_yaml(spec, found: dict, origin: str, held_out: dict | None = None) -> 
     for regime, rows in (held_out or {}).items():
         lines.append(f"# Held out ({regime}, trajectory seeds {list(REPORT_TRAJECTORY_SEEDS)}): MAE per chip "
                      + ", ".join(f"seed {r['mismatch_seed']}: {r['mean_mae_deg']:.1f}" for r in rows) + " deg")
-    body = yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
-    return "\n".join(lines) + "\n" + body
+    return derived_spec_yaml(spec, "tuned", lines)
 
 
 def report_held_out(spec, board, mismatch_seeds=REPORT_MISMATCH_SEEDS, trajectory_seeds=REPORT_TRAJECTORY_SEEDS,
