@@ -17,6 +17,8 @@ import sys
 import time
 from pathlib import Path
 
+from _say import say  # run as a script: benchmarks/ is on sys.path
+
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = ROOT / "specs" / "paper_ring120.yaml"
 
@@ -120,6 +122,7 @@ def main() -> None:
     print(f"{'device':<16}{'impl':<8}{'build s':>9}{'run s':>9}{'sim s/wall s':>14}{'ratio ringc/plain':>19}")
     batch = f"batch{args.batch}"
     for device in args.devices.split(","):
+        say(f"{device}: the hand-written ring, ringc's, ringc's batch of {args.batch}")
         rows = {impl: measure(impl, device, args.duration) for impl in ("plain", "ringc", batch)}
         for impl, row in rows.items():
             speed = args.duration / row["run_s"]
@@ -127,7 +130,7 @@ def main() -> None:
             if impl == batch:
                 ratio = None
             print(f"{device:<16}{impl:<8}{row['build_s']:>9.2f}{row['run_s']:>9.2f}{speed:>14.2f}"
-                  + (f"{ratio:>19.2f}" if ratio is not None else f"{'':>19}"))
+                  + (f"{ratio:>19.2f}" if ratio is not None else f"{'':>19}"), flush=True)
         per_trial = (args.batch * args.duration / rows[batch]["run_s"]) / (args.duration / rows["plain"]["run_s"])
         print(f"{device:<16}per-trial throughput, ringc batch of {args.batch} / plain trial by trial: {per_trial:.1f}x")
 

@@ -25,6 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from _say import say  # noqa: E402  (run as a script: benchmarks/ is on sys.path)
+
 from ringc import compile as ringc_compile
 from ringc.backends.dynapse1 import Placement, compile_placement, load_board
 from ringc.emulator import Chip, HostSchedule, cue_trains
@@ -95,15 +97,19 @@ def main() -> None:
     parser.add_argument("--against", metavar="REV", help="also time the emulator of this git revision")
     args = parser.parse_args()
     board = load_board()
+    if args.against:
+        say(f"the emulator of {args.against} (a git worktree)")
     baseline = baseline_rates(args.against, args.duration) if args.against else None
     print(f"{'case':<26}{'emulator sim s/wall s':>22}{'linear synapse':>15}{'full cost':>10}"
           f"{'Brian2 sim s/wall s':>21}{'ratio':>8}{'spikes':>9}")
     cases = (("paper ring 10 x 4 = 40", spec_for(10, 4)), ("full chip 255 x 4 = 1020", spec_for(255, 4)))
     for j, (label, spec) in enumerate(cases):
+        say(f"{label}: emulator (DPI, linear synapse), then Brian2")
         emu, first, spikes = emulator_rate(spec, board, args.duration)
         linear, _, _ = emulator_rate(spec, board, args.duration, "linear")
         b2 = brian2_rate(spec, min(args.duration, 2.0))
-        print(f"{label:<26}{emu:>22.1f}{linear:>15.1f}{linear / emu:>9.2f}x{b2:>21.2f}{emu / b2:>8.1f}{spikes:>9}")
+        print(f"{label:<26}{emu:>22.1f}{linear:>15.1f}{linear / emu:>9.2f}x{b2:>21.2f}{emu / b2:>8.1f}{spikes:>9}",
+              flush=True)
         if baseline:
             print(f"{'':<26}{args.against} emulator: {baseline[j]:.1f} sim s/wall s, this one costs "
                   f"{baseline[j] / emu:.2f}x its time")

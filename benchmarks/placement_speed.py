@@ -12,6 +12,8 @@ import argparse
 import statistics
 import time
 
+from _say import say  # run as a script: benchmarks/ is on sys.path
+
 from ringc.backends.dynapse1 import check_placement, compile_placement, load_board
 from ringc.backends.dynapse1.hardware.placement import Placement
 from ringc.spec import Spec
@@ -45,6 +47,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=3)
     args = parser.parse_args()
     board = load_board()
+    say(f"compile + DRC of the paper ring, then of {args.rings} rings on a full board ({args.runs} runs each)")
     small = timed([ring("paper", 10, 4)], board, args.runs)
     full = timed([ring(f"joint{i}", 25, 10) for i in range(args.rings)], board, args.runs)
     print(f"{'case':<28}{'neurons':>8}{'CAM entries':>12}{'compile+DRC s':>15}{'DRC alone s':>13}")

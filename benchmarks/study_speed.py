@@ -22,6 +22,8 @@ import argparse
 import time
 from pathlib import Path
 
+from _say import say  # run as a script: benchmarks/ is on sys.path
+
 ROOT = Path(__file__).resolve().parent.parent
 GOALS_S = {"neck": 45.0, "calibrate": 15.0}     # issue 12, full form, 2 cores
 
@@ -117,20 +119,24 @@ def main() -> None:
                         "script's per-run throughput")
     args = parser.parse_args()
     if args.against_plain:
+        say("the study, then the hand-written numpy ring")
         study_s, plain_s, runs = time_against_plain(args.trials, args.duration)
         print(f"`ringc experiment neck --trials {args.trials} --duration {args.duration:g}`: {runs} runs in {study_s:.1f} s "
               f"({study_s / runs:.2f} s per run); the hand-written numpy ring: {plain_s:.2f} s per run; per-run "
               f"throughput {plain_s * runs / study_s:.1f}x (goal 10x)")
         return
     if args.dask:
+        say("the neck study on Dask: 1 worker, then 2")
         one, two, same = time_dask(args.trials, args.duration)
         print(f"neck {args.trials} trials x 2 regimes x 2 rings, {args.duration:g} s on Dask: 1 worker {one:.1f} s, "
               f"2 workers {two:.1f} s, speed-up {one / two:.2f}x (goal 1.6x); same results: {same}")
         return
     print(f"{'case':<44}{'batched s':>10}{'one by one s':>14}{'speed-up':>10}{'max diff':>10}")
+    say(f"neck study, batched then one network per trial ({args.trials} trials, {args.duration:g} s)")
     rows = [(f"neck {args.trials} trials x 2 regimes x 2 rings, {args.duration:g} s", "neck",
              time_neck(args.trials, args.duration, args.workers))]
     if not args.skip_calibrate:
+        say("calibrate icub_neck_yaw, batched then one network per run")
         rows.append(("calibrate icub_neck_yaw (grid, g_sin, map)", "calibrate", time_calibrate()))
     full = args.trials == 20 and args.duration == 12.0
     for label, key, (batched, single, diff) in rows:

@@ -161,7 +161,8 @@ def cmd_run(args) -> int:
 
         print("\n".join(compare_lines(compare(args.spec, args.target if target.emulated else EMULATED_TARGET,
                                                args.placement, args.velocity, args.truth, args.duration,
-                                               args.mismatch_seed, args.output))))
+                                               args.mismatch_seed, args.output,
+                                               say=lambda line: print(line, file=sys.stderr)))))
         return EXIT_OK
     if target.emulated:
         return _run_chip(args)
@@ -538,10 +539,12 @@ def _limit_options(parser: argparse.ArgumentParser, default=None) -> None:
                         default=default, help="refuse work estimated to take longer (default 4, or RINGC_MAX_HOURS)")
 
 
-def _command(sub, name: str, help: str, **kwargs) -> argparse.ArgumentParser:  # noqa: A002 (argparse's name)
-    """A sub-command whose `--help` starts with what it does (the list's one-liner, as a sentence)."""
+def _command(sub, name: str, help: str, costly: bool = True, **kwargs) -> argparse.ArgumentParser:  # noqa: A002
+    """A sub-command whose `--help` starts with what it does (the list's one-liner, as a sentence);
+    costly: it takes the cost limits (commands that only read or print do not show them)."""
     p = sub.add_parser(name, help=help, description=f"{help[0].upper()}{help[1:]}.", **kwargs)
-    _limit_options(p, default=argparse.SUPPRESS)      # keeps a value given before the command
+    if costly:
+        _limit_options(p, default=argparse.SUPPRESS)      # keeps a value given before the command
     return p
 
 
@@ -566,7 +569,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=("text", "json"), default="text", help="report format (default text)")
     p.set_defaults(func=cmd_check)
 
-    p = _command(sub, "schema", help="print the spec's JSON Schema (for editor completion)")
+    p = _command(sub, "schema", help="print the spec's JSON Schema (for editor completion)", costly=False)
     p.set_defaults(func=cmd_schema)
 
     p = _command(sub, "ir", help="print the IR after all passes: summary or exact JSON")
@@ -694,10 +697,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "auto, or RINGC_STUDY_CODEGEN: cython where it compiles here, else numpy; the same results)")
     p.set_defaults(func=cmd_experiment)
 
-    p = _command(sub, "specs", help="list the bundled specs (usable by name wherever a spec path goes)")
+    p = _command(sub, "specs", help="list the bundled specs (usable by name wherever a spec path goes)", costly=False)
     p.set_defaults(func=cmd_specs)
 
-    p = _command(sub, "init", help="write a commented starter spec NAME.yaml, copied from a bundled spec")
+    p = _command(sub, "init", help="write a commented starter spec NAME.yaml, copied from a bundled spec", costly=False)
     p.add_argument("name", help="the new spec's name (an identifier; names generated files)")
     p.add_argument("--from", dest="source", type=Path, default=Path("paper_ring120"),
                    help="spec to start from: a bundled name (`ringc specs`) or a file (default paper_ring120)")
@@ -717,7 +720,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="generator: MuJoCo model of the neck or the NumPy one (default auto)")
     p.set_defaults(func=cmd_trajectory)
 
-    p = _command(sub, "report", help="assemble experiment results into report.md and report.html")
+    p = _command(sub, "report", help="assemble experiment results into report.md and report.html", costly=False)
     p.add_argument("directory", type=Path)
     p.set_defaults(func=cmd_report)
     return parser

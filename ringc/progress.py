@@ -4,7 +4,9 @@ few seconds, so a long command never looks hung and never floods a log."""
 from __future__ import annotations
 
 import sys
+import threading
 import time
+from contextlib import contextmanager
 
 LINE_EVERY_S = 5.0
 
@@ -31,6 +33,8 @@ class Progress:
                 text += f" ({self.done}/{self.total})"
             if 0 < fraction < 1:
                 text += f", {elapsed:.0f} s elapsed, about {elapsed * (1 - fraction) / fraction:.0f} s left"
+            elif fraction == 0:
+                text += f", {elapsed:.0f} s elapsed"
         else:
             text = f"{self.label}: {self.done} steps, {elapsed:.0f} s elapsed"
         text += detail
@@ -43,6 +47,30 @@ class Progress:
             self.stream.write(f"  {text}\n")
             self.last_line = now
         self.stream.flush()
+
+    @contextmanager
+    def heartbeat(self, detail: str = "", every_s: float = LINE_EVERY_S):
+        """While the body waits on work it cannot see into (worker processes, one long network),
+        show the state again every every_s, so the elapsed time keeps moving."""
+        stop = threading.Event()
+        lock = threading.Lock()
+
+        def beat():
+            while not stop.wait(every_s):
+                with lock:
+                    self.show(self.done / self.total if self.total else None, detail)
+
+        def step(steps: int = 1) -> None:
+            with lock:
+                self(steps)
+
+        thread = threading.Thread(target=beat, name="progress-heartbeat", daemon=True)
+        thread.start()
+        try:
+            yield step
+        finally:
+            stop.set()
+            thread.join()
 
     def close(self) -> None:
         if self.tty and not (self.total and self.done >= self.total):

@@ -18,7 +18,9 @@ from .results import public
 from .tracking import Truth, read_truth, run_tracking
 
 
-def compare(spec_path, target: str, placement_path, velocity_path, truth_path, duration_s, seed, out_dir) -> dict:
+def compare(spec_path, target: str, placement_path, velocity_path, truth_path, duration_s, seed, out_dir,
+            say=None) -> dict:
+    """say(line): progress lines (the CLI prints them on stderr)."""
     from ..spec import load_spec
     from ..trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
 
@@ -31,13 +33,22 @@ def compare(spec_path, target: str, placement_path, velocity_path, truth_path, d
     else:   # the angle the velocity integrates to from the cue
         t = np.arange(len(velocity.values)) * velocity.step_s
         truth = Truth(t, integrate_angle(spec.cue.angle, velocity, t))
-    brian = run_tracking(spec_path, velocity=velocity, truth=truth, duration_s=duration_s)
+    say = say or (lambda line: None)
+    say(f"Brian2: simulating {duration_s:g} s")
+    brian = run_tracking(spec_path, velocity=velocity, truth=truth, duration_s=duration_s, progress=True)
     loaded = load_chip(spec_path, target, placement_path)
     session = ChipSession(loaded.placement, mismatch_seed=spec.simulation.seed if seed is None else seed)
     calibrated_here = not loaded.placement.velocity.get("deg_per_s_per_connection")
     if calibrated_here:
-        placement, _ = calibrate(session, repetitions=1)
+        from ..backends.dynapse1.experiments.runs import calibration_runs
+        from ..progress import Progress
+
+        say("DYNAP-SE1 emulator: the placement has no velocity calibration; calibrating first (one repetition "
+            "per population and k; `ringc calibrate --placement` stores one)")
+        progress = Progress("calibrating on the emulator", total=calibration_runs(session, 1))
+        placement, _ = calibrate(session, repetitions=1, progress=progress)
         session = ChipSession(placement, mismatch_seed=session.mismatch_seed)
+    say(f"DYNAP-SE1 emulator: tracking {duration_s:g} s")
     chip = track(session, velocity, duration_s, spec.cue.angle, truth)
     result = {
         "spec": spec.name, "duration_s": duration_s, "mismatch_seed": session.mismatch_seed,

@@ -13,6 +13,7 @@ import functools
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import nullcontext
 from contextvars import ContextVar
 from dataclasses import dataclass
 from multiprocessing import get_context
@@ -231,17 +232,31 @@ def run_trials(trials: list[Trial], workers: int | None = None, label: str = "",
     run = functools.partial(run_batch, codegen=resolved_codegen(STUDY_CODEGEN.get()))
     results = pool_map(run, [[trials[i] for i in g] for g in groups], workers)
     shown = Progress(f"{label} trials".strip(), total=len(trials)) if progress else None
+    detail = f" ({len(groups)} network(s) of up to {max(map(len, groups))} rings, run whole)"
     try:
-        for group, batch in zip(groups, results):
-            for i, result in zip(group, batch):
-                out[i] = result
-            if shown:
-                shown(len(group))
+        with shown.heartbeat(detail) if shown else nullcontext(lambda steps: None) as done:
+            for group, batch in zip(groups, results):
+                for i, result in zip(group, batch):
+                    out[i] = result
+                done(len(group))
     finally:
         results.close()
         if shown:
             shown.close()
     return out
+
+
+def moving(trajectories: list[NeckTrajectory], duration_s: float) -> list[NeckTrajectory]:
+    """The trajectories, unless one never moves (too short for a movement after the first hold):
+    its MAE would be 0.00 +- 0.00 and say nothing."""
+    still = sum(1 for tr in trajectories if not np.any(tr.command_rad_s))
+    if still:
+        from ..errors import InputError
+
+        raise InputError(f"--duration {duration_s:g} s: {still} of {len(trajectories)} trajectories never move (each "
+                         "starts with a 0.5 s hold and only plans movements that end inside it); give --duration 4 "
+                         "or more")
+    return trajectories
 
 
 def unbounded(spec: Spec) -> Spec:
@@ -281,7 +296,7 @@ def neck(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec |
     out = {"experiment": "neck", "spec": bounded.name, "trials": trials, "duration_s": duration_s,
            "seeds": [seed + t for t in range(trials)], "paper": PAPER["neck"], "regimes": {}, "_results": {}}
     for regime in ("limited", "wide"):
-        trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
+        trajs = moving([neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)], duration_s)
         jobs = [Trial(m, tr) for tr in trajs for m in (bounded, unbounded(bounded))]
         results = run_trials(jobs, workers, f"neck {regime}")
         b, u = results[0::2], results[1::2]
@@ -378,6 +393,7 @@ def neck3(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec 
            "_results": {}}
     for regime in ("limited", "wide"):
         trajs = [neck3_trajectories(regime, duration_s, seed + t, limits, source) for t in range(trials)]
+        moving([tr[name] for tr in trajs for name in tr], duration_s)
         jobs = [Trial(m, tr[j.name]) for tr in trajs for j in joints for m in (j, unbounded(j))]
         results = run_trials(jobs, workers, f"neck3 {regime}")
         per_joint, raw = {}, {}
@@ -415,7 +431,7 @@ def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, 
         trials, trajs = 1, [paper_trajectory(base, regime, source)]
         duration_s = trajs[0].duration_s
     else:
-        trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
+        trajs = moving([neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)], duration_s)
     specs = {n: base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": n})}) for n in sizes}
     calibration = {}
     if calibrate_each:
@@ -441,7 +457,7 @@ def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, 
 def rate(drives=(1.1, 1.3, 1.6, 2.0, 2.5, 3.2, 4.0, 5.0), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
          regime: str = "wide", spec: Spec | None = None, source: str = "auto", workers: int | None = None) -> dict:
     base = spec or bundled_spec(NECK_SPEC)
-    trajs = [neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)]
+    trajs = moving([neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)], duration_s)
     neuron = base.ring.neuron
     jobs = [Trial(base.model_copy(update={"ring": base.ring.model_copy(update={
         "neuron": neuron.model_copy(update={"drive": d})})}), tr) for d in drives for tr in trajs]

@@ -9,6 +9,9 @@ from .network import IR
 from .serialize import graph_form
 
 MATRICES = ("W_sym", "W_asym_pos", "W_asym_neg", "count_exc", "count_inh")
+THRESHOLD_UNITS = ("amplitude", "current")
+"""Fields in threshold units (1 = the spike threshold above reset): the IR's currents, on every
+target (DYNAP-SE1 lowers them to bias currents and FPGA rates later, see the placement)."""
 
 
 def _fmt(value) -> str:
@@ -19,6 +22,10 @@ def _fmt(value) -> str:
     if isinstance(value, float):
         return f"{value:.6g}"
     return str(value)
+
+
+def _unit(key: str) -> str:
+    return " (threshold units)" if key in THRESHOLD_UNITS else ""
 
 
 def _matrix_stats(w: np.ndarray) -> str:
@@ -41,7 +48,7 @@ def summary_lines(ir: IR) -> list[str]:
                 value = f"{value:.6g} ({math.degrees(value):.4g} deg)"
             elif key.endswith("_rad") and isinstance(value, list) and all(isinstance(v, float) for v in value):
                 value = f"{[round(v, 6) for v in value]} ({', '.join(f'{math.degrees(v):.4g}' for v in value)} deg)"
-            lines.append(f"      {key}: {_fmt(value)}")
+            lines.append(f"      {key}: {_fmt(value)}{_unit(key)}")
     lines.append(f"edges ({len(form['edges'])}):")
     for data in form["edges"]:
         lines.append(f"  {data['source']} -> {data['target']} [{data['kind']}]")
@@ -60,6 +67,6 @@ def summary_lines(ir: IR) -> list[str]:
                         f"{100 * value['relative_rms_error']:.1f}%, counts exc {value['exc_counts']} "
                         f"inh {value['inh_counts']}")
             else:
-                text = _fmt(value)
+                text = _fmt(value) + _unit(key)
             lines.append(f"      {key}: {text}")
     return lines

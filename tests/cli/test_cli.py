@@ -41,6 +41,29 @@ def test_compile_writes_importable_module(tmp_path, capsys):
     assert "import ringc" not in module and "from ringc" not in module
     assert (tmp_path / "paper_ring120_weights.npz").is_file()
     compile(module, "paper_ring120.py", "exec")
+    assert "numpy>=1.26,<2.4" in (tmp_path / "requirements.txt").read_text()
+
+
+def test_the_generated_module_says_what_to_install_where_brian2_cannot_import(tmp_path, capsys):
+    """With numpy 2.4 brian2 2.9 fails inside its own import (ndarray.ptp); the module checks the
+    pair first. numpy 2.4 is not installable beside brian2 here, so its version is what the
+    module reads from the package metadata, patched in a fresh interpreter."""
+    import subprocess
+    import sys
+
+    assert main(["compile", str(PAPER_SPEC), "--target", "brian2", "-o", str(tmp_path)]) == 0
+    probe = ("import importlib.metadata as m, sys\n"
+             "real = m.version\n"
+             "m.version = lambda p: '2.4.1' if p == 'numpy' else real(p)\n"
+             f"sys.path.insert(0, {str(tmp_path)!r})\n"
+             "import paper_ring120\n")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith("ImportError: brian2 2.9") and "pip install 'numpy<2.4'" in last, done.stderr
+    fine = subprocess.run([sys.executable, "-c", f"import sys; sys.path.insert(0, {str(tmp_path)!r}); "
+                           "import paper_ring120"], capture_output=True, text=True, timeout=120)
+    assert fine.returncode == 0, fine.stderr
 
 
 def test_unknown_target_exits_2(tmp_path, capsys):

@@ -148,8 +148,13 @@ def test_cli_protocol_calibrate_and_track(tmp_path, capsys):
     result = json.loads((out / "translation.json").read_text())
     assert result["phases"]["translation"]["speed_deg_s"] > 100 and (out / "translation.png").stat().st_size > 0
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 0
+    capsys.readouterr()
     assert main(["calibrate", "--placement", str(out / "placement.json"), "--repetitions", "1", "--mismatch-seed", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert "emulated chip: mismatch seed 1 (--mismatch-seed)" in printed
     calibrated = json.loads((out / "placement.json").read_text())
+    k_max = max(int(k) for k in calibrated["velocity"]["speed_table_deg_s"])
+    assert f"  {-k_max}: " in printed and f"  {k_max}: " in printed      # the table's -K..K, as stored
     assert calibrated["velocity"]["deg_per_s_per_connection"] > 0
     assert main(["check", str(out / "placement.json")]) == 0       # still passes the DRC
     velocity = tmp_path / "v.csv"
@@ -182,8 +187,11 @@ def test_compare_prints_brian2_and_the_chip_side_by_side(placement, tmp_path, ca
     capsys.readouterr()
     assert main(["run", str(RING40_SPEC), "--compare", "--placement", str(path), "--velocity", str(velocity),
                  "--duration", "3", "-o", str(tmp_path / "cmp")]) == 0
-    out = capsys.readouterr().out
+    captured = capsys.readouterr()
+    out = captured.out
     assert "Brian2" in out and "DYNAP-SE1 emu" in out and "MAE (deg)" in out and "calibrated now" not in out
+    assert "Brian2: simulating 3 s" in captured.err and "simulating 3 s 100.0%" in captured.err     # not silent
+    assert "DYNAP-SE1 emulator: tracking 3 s" in captured.err
     result = json.loads((tmp_path / "cmp" / "compare.json").read_text())
     assert result["brian2"]["neurons"] == result["dynapse1"]["neurons"] == 40
 
