@@ -1,12 +1,9 @@
 """Figures of the hardware protocols, like the paper's Fig. 3."""
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
-
-from ..fileio import write_bytes
 
 
 def _figure(*shape, **kw):
@@ -19,11 +16,9 @@ def _figure(*shape, **kw):
 
 
 def _save(plt, fig, path) -> Path:
-    fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    plt.close(fig)
-    return write_bytes(path, buffer.getvalue())
+    from .plot import save_figure
+
+    return save_figure(plt, fig, path)
 
 
 def plot_drift(path, result: dict) -> Path:

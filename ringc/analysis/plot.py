@@ -39,7 +39,7 @@ def plot_run(path: str | Path, result, trace, truth_time_s=None, truth_rad=None,
     ax_v.set_title(title)
     _angle_panel(ax_r, result, trace, truth_time_s, truth_rad, reference_label)
     ax_r.set_xlabel("time (s)")
-    return _save(plt, fig, path)
+    return save_figure(plt, fig, path)
 
 
 def plot_joints(path: str | Path, panels: list[tuple]) -> Path:
@@ -54,12 +54,13 @@ def plot_joints(path: str | Path, panels: list[tuple]) -> Path:
         _angle_panel(ax, result, trace, trace.time_s, reference_rad, label)
         ax.set_title(name, fontsize=9)
     axes[-1, 0].set_xlabel("time (s)")
-    return _save(plt, fig, path)
+    return save_figure(plt, fig, path)
 
 
-def _save(plt, fig, path) -> Path:
+def save_figure(plt, fig, path, dpi: int = 110) -> Path:
+    """The figure as PNG through fileio (all or nothing, like every output), then closed."""
     fig.tight_layout()
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
+    fig.savefig(buffer, format="png", dpi=dpi)
     plt.close(fig)
     return write_bytes(path, buffer.getvalue())

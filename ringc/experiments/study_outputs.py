@@ -2,13 +2,12 @@
 from __future__ import annotations
 
 import html
-import io
 import json
 from pathlib import Path
 
 import numpy as np
 
-from ..fileio import make_dir, write_bytes, write_json, write_text
+from ..fileio import make_dir, write_json, write_text
 from .results import public
 
 
@@ -22,11 +21,9 @@ def _plt():
 
 
 def _save(plt, fig, path: Path) -> Path:
-    fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=100)
-    plt.close(fig)
-    return write_bytes(path, buffer.getvalue())
+    from ..analysis.plot import save_figure
+
+    return save_figure(plt, fig, path, dpi=100)
 
 
 def figures(result: dict, out: Path) -> list[Path]:
@@ -126,24 +123,17 @@ def summary_lines(result: dict) -> list[str]:
     if name == "ring360":
         m = result["mae_deg"]
         return [f"ring360: MAE {m['mean']:.2f} +- {m['sd']:.2f} deg over {m['n']} trials (paper: < 5 deg)"]
-    if name == "neck":
+    if name in ("neck", "neck_paper"):
         lines = []
         for regime, r in result["regimes"].items():
             b, u, p = r["bounded"], r["unbounded"], r["paired"]
             paper = result["paper"][regime]
-            lines.append(f"neck {regime} ({r['source']}, {b['n']} trials): bounded {b['mean']:.2f} +- {b['sd']:.2f} deg, "
-                         f"unbounded {u['mean']:.2f} +- {u['sd']:.2f} deg, paired t p = {p['t_test_p']:.3g} "
-                         f"(paper: {paper['bounded']} vs {paper['unbounded']}, p = {paper['p']})")
-        return lines
-    if name == "neck_paper":
-        lines = []
-        for regime, r in result["regimes"].items():
-            b, u, p = r["bounded"], r["unbounded"], r["paired"]
-            paper = result["paper"][regime]
-            lines.append(f"neck {regime}, paper protocol ({r['source']}, one trajectory, {b['n']} samples of 50 ms): "
-                         f"bounded {b['mean']:.2f} +- {b['sd']:.2f} deg, unbounded {u['mean']:.2f} +- {u['sd']:.2f} "
-                         f"deg, paired t p = {p['t_test_p']:.3g}, Wilcoxon p = {p['wilcoxon_p']:.3g} (paper: "
-                         f"{paper['bounded']} vs {paper['unbounded']}, p = {paper['p']})")
+            how = (f", paper protocol ({r['source']}, one trajectory, {b['n']} samples of 50 ms)"
+                   if name == "neck_paper" else f" ({r['source']}, {b['n']} trials)")
+            lines.append(f"neck {regime}{how}: bounded {b['mean']:.2f} +- {b['sd']:.2f} deg, unbounded "
+                         f"{u['mean']:.2f} +- {u['sd']:.2f} deg, paired t p = {p['t_test_p']:.3g}"
+                         + (f", Wilcoxon p = {p['wilcoxon_p']:.3g}" if name == "neck_paper" else "")
+                         + f" (paper: {paper['bounded']} vs {paper['unbounded']}, p = {paper['p']})")
         return lines
     if name == "neck3":
         lines = []

@@ -147,7 +147,7 @@ def test_neck3_reports_every_joint_bounded_and_unbounded(tmp_path):
     from ringc.experiments.study import neck3
     from ringc.experiments.study_outputs import summary_lines, write_experiment
 
-    result = neck3(trials=2, duration_s=2.0, workers=1, source="numpy")
+    result = neck3(trials=2, duration_s=3.0, workers=1, source="numpy")   # 2 s: a wide joint never moves
     for regime in ("limited", "wide"):
         joints = result["regimes"][regime]["joints"]
         assert list(joints) == ["neck_pitch", "neck_roll", "neck_yaw"]
@@ -156,6 +156,13 @@ def test_neck3_reports_every_joint_bounded_and_unbounded(tmp_path):
     assert len(summary_lines(result)) == 6
     names = {p.name for p in write_experiment(result, tmp_path)}
     assert names == {"neck3.json", "neck3.png"}
+    from ringc.cli import main
+
+    assert main(["report", str(tmp_path)]) == 0          # refused before: "no ring360/neck/size/rate.json"
+    md = (tmp_path / "report.md").read_text()
+    assert all(f"neck3 {regime}, {joint}: bounded / unbounded" in md for regime in ("limited", "wide")
+               for joint in ("neck_pitch", "neck_roll", "neck_yaw"))
+    assert "![neck3](neck3.png)" in md and "Short form" in md
 
 
 def test_one_worker_runs_the_full_neck_study_as_one_network_within_the_memory_limit(neck_spec):

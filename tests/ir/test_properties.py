@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import yaml
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -47,6 +48,7 @@ def test_ir_json_round_trip_is_exact(spec):
     assert ir.ring("prop_ring").product(Kernel).W_sym.shape == (spec.ring.neurons, spec.ring.neurons)
 
 
+@pytest.mark.filterwarnings("ignore::ringc.errors.SpecWarning")     # random specs: tiny rings, zero gains
 @settings(max_examples=40, deadline=None)
 @given(specs())
 def test_spec_yaml_round_trip(spec):
