@@ -22,7 +22,8 @@ from ringc.trajectories.signals import velocity_signal
 out_dir = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp(prefix="ringc-example-"))
 
 spec = load_spec("paper_ring120")          # a bundled spec, by name
-module_path, _weights, _requirements = emit_module(ringc.build_ir(spec), velocity_signal(spec), out_dir, spec_origin="paper_ring120.yaml")
+module_path, _weights, _requirements = emit_module(ringc.build_ir(spec), velocity_signal(spec), out_dir,
+                                                   spec_origin="paper_ring120.yaml")
 
 loader = importlib.util.spec_from_file_location("paper_ring120", module_path)
 paper_ring120 = importlib.util.module_from_spec(loader)

@@ -4,8 +4,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import yaml
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -29,7 +29,7 @@ def specs(draw) -> Spec:
     }
     if draw(st.booleans()):
         half = draw(st.floats(20.0, 170.0, **finite))
-        centre = draw(st.floats(-90.0, 90.0, **finite))
+        centre = draw(st.floats(half - 180.0 + 1e-6, 180.0 - half, **finite))   # limits within (-180, 180]
         data["joint_limits"] = {
             "lower": f"{centre - half!r} deg", "upper": f"{centre + half!r} deg",
             "attenuation": {"ramp_width": f"{draw(st.floats(1.0, half / 2, **finite))!r} deg",
