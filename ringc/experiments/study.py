@@ -246,15 +246,14 @@ def run_trials(trials: list[Trial], workers: int | None = None, label: str = "",
     return out
 
 
-def moving(trajectories: list[NeckTrajectory], duration_s: float, each: bool = True) -> list[NeckTrajectory]:
-    """The trajectories, unless one never moves (too short for a movement after the first hold):
-    its MAE would be 0.00 +- 0.00 and say nothing. each=False: unless none moves (one joint of
-    neck3 over its trials, whose random plans may leave a short trial still)."""
-    still = sum(1 for tr in trajectories if not np.any(tr.command_rad_s))
-    if still == len(trajectories) or (each and still):
+def moving(trajectories: list[NeckTrajectory], duration_s: float) -> list[NeckTrajectory]:
+    """The trajectories, unless none moves (too short for a movement after the first hold): their
+    MAE would be 0.00 +- 0.00 and say nothing. (A short run may leave some trials still; the
+    report marks such a run as a short form.)"""
+    if not any(np.any(tr.command_rad_s) for tr in trajectories):
         from ..errors import InputError
 
-        raise InputError(f"--duration {duration_s:g} s: {still} of {len(trajectories)} trajectories never move (each "
+        raise InputError(f"--duration {duration_s:g} s: none of the {len(trajectories)} trajectories moves (each "
                          "starts with a 0.5 s hold and only plans movements that end inside it); give --duration 4 "
                          "or more")
     return trajectories
@@ -395,7 +394,7 @@ def neck3(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec 
     for regime in ("limited", "wide"):
         trajs = [neck3_trajectories(regime, duration_s, seed + t, limits, source) for t in range(trials)]
         for name in limits:
-            moving([tr[name] for tr in trajs], duration_s, each=False)
+            moving([tr[name] for tr in trajs], duration_s)
         jobs = [Trial(m, tr[j.name]) for tr in trajs for j in joints for m in (j, unbounded(j))]
         results = run_trials(jobs, workers, f"neck3 {regime}")
         per_joint, raw = {}, {}

@@ -72,6 +72,11 @@ def plan_movements(regime: str, duration_s: float, rng: np.random.Generator,
         previous = out[-1].target_rad if out else 0.0
         distance = abs(math.radians(target) - float(np.clip(previous, math.radians(lo), math.radians(hi))))
         duration = max(0.3, math.degrees(distance) / speed)
+        if t + duration > duration_s - 0.2 and not out and duration_s - 0.2 - t >= 0.3:
+            # a short trajectory still moves once: as far as the speed goes in the time left
+            duration = duration_s - 0.2 - t
+            start = float(np.clip(previous, math.radians(lo), math.radians(hi)))
+            target = math.degrees(start) + math.copysign(speed * duration, math.radians(target) - start)
         if t + duration > duration_s:
             break   # every movement ends inside the trajectory
         out.append(Movement(t, duration, math.radians(target)))

@@ -25,9 +25,15 @@ def test_a_chip_command_says_which_chip_and_why(tmp_path, capsys):
 
 
 def test_a_study_too_short_to_move_is_refused_not_scored_zero(tmp_path, capsys):
-    assert main(["experiment", "neck", "--trials", "2", "--duration", "1", "--source", "numpy", "-o",
+    """`--duration 1` printed `MAE 0.00 +- 0.00`: no movement fitted after the 0.5 s hold. Now a
+    short trajectory moves once as far as its speed goes, and one with no time to move is refused."""
+    from ringc.trajectories.neck import numpy_neck
+
+    assert all(numpy_neck(regime, 1.0, seed).command_rad_s.any() for regime in ("limited", "wide")
+               for seed in range(5))
+    assert main(["experiment", "neck", "--trials", "2", "--duration", "0.9", "--source", "numpy", "-o",
                  str(tmp_path / "s")]) == 2
-    assert "trajectories never move" in capsys.readouterr().err and not (tmp_path / "s").exists()
+    assert "none of the 2 trajectories moves" in capsys.readouterr().err and not (tmp_path / "s").exists()
 
 
 def test_commands_that_only_read_take_no_cost_options(capsys):

@@ -147,7 +147,7 @@ def test_neck3_reports_every_joint_bounded_and_unbounded(tmp_path):
     from ringc.experiments.study import neck3
     from ringc.experiments.study_outputs import summary_lines, write_experiment
 
-    result = neck3(trials=2, duration_s=3.0, workers=1, source="numpy")   # 2 s: a wide joint never moves
+    result = neck3(trials=2, duration_s=2.0, workers=1, source="numpy")
     for regime in ("limited", "wide"):
         joints = result["regimes"][regime]["joints"]
         assert list(joints) == ["neck_pitch", "neck_roll", "neck_yaw"]
