@@ -322,6 +322,28 @@ def cmd_probe(args) -> int:
     return EXIT_OK
 
 
+def cmd_decode(args) -> int:
+    """A board's (or the emulator's) recorded events -> each ring's trace, rates, bump, speeds."""
+    from .backends.dynapse1.experiments import board_decode
+    from .backends.dynapse1.hardware.placement_file import load_placement
+
+    placement = load_placement(args.placement)
+    events = board_decode.read_events(args.events)
+    result = board_decode.decode(placement, events, args.duration)
+    emulated = None
+    if args.compare:
+        seed, origin = _mismatch_seed(args.mismatch_seed, None)
+        print(f"emulated chip: mismatch seed {seed} ({origin})")
+        print("emulating the same placement under load_on_board.py's translation protocol (cue, k = 0, +K, 0)",
+              file=sys.stderr)
+        recording = board_decode.emulated_recording(placement, seed, max(result["duration_s"], 12.0))
+        emulated = board_decode.decode(placement, recording, result["duration_s"])
+    print("\n".join(board_decode.decode_lines(result, emulated)))
+    for path in board_decode.write_decoded(result, args.output, emulated, plot=not args.no_plot):
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
 def cmd_calibrate(args) -> int:
     from .backends import get_target
     from .backends.dynapse1.experiments import runs as chip_runs
@@ -719,6 +741,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--source", choices=("auto", "mujoco", "numpy"), default="auto",
                    help="generator: MuJoCo model of the neck or the NumPy one (default auto)")
     p.set_defaults(func=cmd_trajectory)
+
+    p = _command(sub, "decode", help="decode a board's recording (samna events: chip_id, core_id, neuron_id, "
+                 "timestamp [us]) with its placement: each ring's PVA trace, rates, bump and speeds")
+    p.add_argument("--placement", type=Path, required=True, help="the placement.json the board was programmed with")
+    p.add_argument("--events", type=Path, required=True, help="recording.csv (load_on_board.py) or an .npz of events")
+    p.add_argument("-o", "--output", type=Path, default=Path("ringc-decode"), help="output folder (default "
+                   "ringc-decode)")
+    p.add_argument("--duration", type=SECONDS, help="seconds to decode (default: to the last event)")
+    p.add_argument("--compare", action="store_true", help="also emulate the placement under load_on_board.py's "
+                   "protocol and print both")
+    p.add_argument("--mismatch-seed", type=SEED, help="--compare: which emulated chip (default 0)")
+    p.add_argument("--no-plot", action="store_true", help="skip decoded.png")
+    p.set_defaults(func=cmd_decode)
 
     p = _command(sub, "report", help="assemble experiment results into report.md and report.html", costly=False)
     p.add_argument("directory", type=Path)

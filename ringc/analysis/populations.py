@@ -26,10 +26,26 @@ class PopulationTrace:
 
 def population_trace(spike_time_s, spike_population, population_angle_rad, duration_s: float,
                      window_s: float = 0.05) -> PopulationTrace:
+    return _trace(np.floor(np.asarray(spike_time_s) / window_s).astype(np.int64), spike_population,
+                  population_angle_rad, duration_s, window_s)
+
+
+def events_trace(timestamp_us, spike_population, population_angle_rad, duration_s: float,
+                 window_s: float = 0.05) -> PopulationTrace:
+    """population_trace of samna-like events (integer us timestamps, as a board records them):
+    windows counted in whole microseconds, so the emulator's events and a board's recording of
+    the same spikes decode alike (no float rounding at a window's edge)."""
+    window_us = int(round(window_s * 1e6))
+    return _trace(np.asarray(timestamp_us, dtype=np.int64) // window_us, spike_population, population_angle_rad,
+                  duration_s, window_s)
+
+
+def _trace(w: np.ndarray, spike_population, population_angle_rad, duration_s: float,
+           window_s: float) -> PopulationTrace:
+    """Spike counts per window index w and population, and their PVA."""
     n_windows = int(round(duration_s / window_s))
     angles = np.asarray(population_angle_rad)
     counts = np.zeros((n_windows, len(angles)), dtype=np.int64)
-    w = np.floor(np.asarray(spike_time_s) / window_s).astype(np.int64)
     keep = (w >= 0) & (w < n_windows)
     np.add.at(counts, (w[keep], np.asarray(spike_population)[keep]), 1)
     vector = counts @ np.exp(1j * angles)

@@ -1,7 +1,8 @@
 """`ringc compile --target dynapse1 -o DIR`: every file of a placement.
 
-placement.json (DESIGN.md), report.txt / report.json, and the same network as
-cAER netparser files (network.txt, biases.txt). Each file is written
+placement.json (DESIGN.md), report.txt / report.json, the same network as cAER netparser
+files (network.txt, biases.txt), and samna/ (biases in dynapse1utils' formats and a loader that
+programs a board from placement.json, samna_bundle.py). Each file is written
 atomically, and all of them are written even when the placement does not fit,
 so the report can be read; network.txt is not written (and an old one removed)
 when netparser cannot express the placement (DRC204)."""
@@ -13,6 +14,7 @@ from ...fileio import make_dir, remove_output, write_text
 from .caer import biases_text, connections_text, netparser_problem
 from .compile import Compiled
 from .report import build_report, report_json, report_text
+from .samna_bundle import emit_samna_bundle
 
 
 def emit_placement(compiled: Compiled, out_dir: str | Path, report: dict | None = None) -> list[Path]:
@@ -30,4 +32,4 @@ def emit_placement(compiled: Compiled, out_dir: str | Path, report: dict | None 
         remove_output(out / "network.txt")
     else:
         paths.insert(3, write_text(out / "network.txt", connections_text(compiled.placement)))
-    return paths
+    return paths + emit_samna_bundle(compiled.placement, out / "samna")

@@ -82,7 +82,8 @@ def test_compile_writes_every_file_and_the_caer_formats(tmp_path, capsys):
     out = tmp_path / "d1"
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["biases.txt", "network.txt", "placement.json", "report.json", "report.txt"]
+    assert names == ["biases.txt", "network.txt", "placement.json", "report.json", "report.txt", "samna"]
+    assert sorted(p.name for p in (out / "samna").iterdir()) == ["biases.json", "biases.txt", "load_on_board.py"]
     net = (out / "network.txt").read_text().splitlines()
     assert all(line.count("->") == 1 for line in net)
     assert "U04-" in " ".join(net)            # the cue enters from the FPGA as chip U04

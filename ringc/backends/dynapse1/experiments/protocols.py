@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ....analysis.populations import angular_speed, mean_ci, population_distance, population_trace, weighted_fit
+from ....analysis.populations import angular_speed, events_trace, mean_ci, population_distance, weighted_fit
 from ....emulator import Chip, HostSchedule, cue_trains
 from ..hardware.board import Board, Mismatch
 from ..hardware.placement import Placement
@@ -75,8 +75,8 @@ class ChipSession:
 
     def trace(self, run, duration_s: float):
         mine = self.population[run.neuron_index] >= 0
-        return population_trace(run.time_s[mine], self.population[run.neuron_index[mine]], self.angles,
-                                duration_s, WINDOW_S)
+        return events_trace(run.events["t_us"][mine], self.population[run.neuron_index[mine]], self.angles,
+                            duration_s, WINDOW_S)
 
     def run(self, duration_s: float, cue_population: int, k_steps=(), cue_s: float = 1.0, seed: int = 0,
             cue_kind: str = "relay", later_cues=(), resets=()):

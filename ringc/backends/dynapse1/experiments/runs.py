@@ -190,6 +190,10 @@ def run_protocol(name: str, session: ChipSession, repetitions: int | None = None
 def write_protocol(name: str, result: dict, session: ChipSession, out_dir: Path, plot: bool) -> list[Path]:
     make_dir(out_dir)
     paths = [write_json(out_dir / f"{name}.json", {**public(result), "mismatch_seed": session.mismatch_seed})]
+    if "_run" in result:            # the board's recording format: `ringc decode` reads it back
+        from .board_decode import write_events_csv
+
+        paths.append(write_events_csv(out_dir / f"{name}.events.csv", result["_run"].events))
     if plot:
         paths.append(protocol(name).plot(out_dir / f"{name}.png", result, session))
     return paths
@@ -370,6 +374,7 @@ def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool
     and with plot, tracking.png (raster, decoded vs truth)."""
     from ....fileio import write_npz
     from ....spec.csvfile import write_columns
+    from .board_decode import write_events_csv
 
     make_dir(out_dir)
     run, trace = result["_run"], result["_trace"]
@@ -380,7 +385,8 @@ def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool
                        k_steps=np.array(result["_steps"], dtype=float).reshape(-1, 2)),
              write_columns(out_dir / "decoded.csv", {
                  "time": ("s", trace.time_s), "decoded": ("deg", np.degrees(trace.angle_rad)),
-                 "truth": ("deg", np.degrees(np.interp(trace.time_s, t_true, true)))})]
+                 "truth": ("deg", np.degrees(np.interp(trace.time_s, t_true, true)))}),
+             write_events_csv(out_dir / "events.csv", run.events)]
     if plot:
         from ....analysis import chip_plots
 
