@@ -72,3 +72,34 @@ def test_the_report_says_how_each_result_was_made_and_flags_a_short_form(tmp_pat
     for text in (page, md):
         assert "2 trial(s)" in text and "seeds [0, 1]" in text and "4.0 s per trial" in text
         assert "NumPy" in text and "Short form" in text and "not comparable to the paper" in text
+
+
+def test_a_wait_on_workers_keeps_printing_progress(monkeypatch):
+    """`experiment` printed only at 50 %: two worker networks, nothing in between. (A log gets a
+    line every LINE_EVERY_S, 5 s; shortened here.)"""
+    import io
+    import time
+
+    from ringc import progress as progress_module
+    from ringc.progress import Progress
+
+    monkeypatch.setattr(progress_module, "LINE_EVERY_S", 0.04)
+    stream = io.StringIO()
+    progress = Progress("neck limited trials", total=4, stream=stream)
+    with progress.heartbeat(" (2 networks)", every_s=0.05) as done:
+        time.sleep(0.3)
+        done(4)
+    lines = stream.getvalue().splitlines()
+    assert len(lines) >= 3 and lines[0].strip().startswith("neck limited trials   0.0% (0/4)")
+    assert "s elapsed (2 networks)" in lines[0] and lines[-1].strip().startswith("neck limited trials 100.0%")
+
+
+def test_the_readme_names_only_files_the_repository_has():
+    import re
+
+    from helpers import ROOT
+
+    readme = (ROOT / "README.md").read_text()
+    assert "../shared" not in readme and "shared/reference" not in readme
+    for name in set(re.findall(r"`(docs/[A-Za-z0-9_.-]+)`", readme)):
+        assert (ROOT / name).is_file(), name

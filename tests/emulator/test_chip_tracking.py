@@ -62,6 +62,7 @@ def test_tune_with_a_tiny_budget_writes_a_spec_that_compiles(tmp_path, capsys, m
     out = capsys.readouterr().out
     assert "[1/" in out and "MAE" in out and "budget" in out
     tuned = tmp_path / "dynapse1_ring40.tuned.yaml"
+    assert load_spec(tuned).name == "dynapse1_ring40_tuned" and "0.02 s" not in tuned.read_text()   # not SI floats
     header = tuned.read_text().splitlines()[0]
     assert header.startswith("# Tuned by `ringc tune")
     assert load_spec(tuned).targets.dynapse1.populations == 10
