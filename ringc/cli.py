@@ -329,6 +329,7 @@ def cmd_decode(args) -> int:
 
     placement = load_placement(args.placement)
     events = board_decode.read_events(args.events)
+    board_decode.check_placed(args.events, placement, events)
     result = board_decode.decode(placement, events, args.duration)
     emulated = None
     if args.compare:
@@ -341,6 +342,35 @@ def cmd_decode(args) -> int:
     print("\n".join(board_decode.decode_lines(result, emulated)))
     for path in board_decode.write_decoded(result, args.output, emulated, plot=not args.no_plot):
         print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_import_biases(args) -> int:
+    """A dynapse1utils / CortexControl bias file -> the spec's targets.dynapse1.biases section."""
+    from .backends.dynapse1.bias_import import ROLES, parse_core, read_bias_file, spec_section
+    from .fileio import write_text
+
+    cores = read_bias_file(args.file, coarse=args.coarse)
+    roles = {}
+    for given in args.role or []:
+        role, _, core = given.partition("=")
+        if role not in ROLES:
+            raise_input(f"--role {given}: expected ROLE=C{{chip}}c{{core}} with ROLE one of {', '.join(ROLES)}")
+        try:
+            roles[role] = parse_core(core)
+        except ValueError as exc:
+            raise_input(f"--role {given}: {exc}")
+    if not roles:
+        if len(cores) != 1:
+            found = ", ".join(f"C{c}c{k}" for c, k in sorted(cores))
+            raise_input(f"{args.file} sets {len(cores)} cores ({found}): say which is which, e.g. --role ring=C0c1 "
+                        "--role inhibitory=C0c2")
+        roles = {"ring": next(iter(cores))}
+    text = spec_section(cores, roles, str(args.file))
+    if args.output:
+        print(f"wrote {write_text(args.output, text)}")
+    else:
+        print(text, end="")
     return EXIT_OK
 
 
@@ -754,6 +784,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mismatch-seed", type=SEED, help="--compare: which emulated chip (default 0)")
     p.add_argument("--no-plot", action="store_true", help="skip decoded.png")
     p.set_defaults(func=cmd_decode)
+
+    p = _command(sub, "import-biases", help="turn a dynapse1utils (JSON, text) or CortexControl bias file into the "
+                 "targets.dynapse1.biases section of a spec", costly=False)
+    p.add_argument("file", type=Path, help="the bias file (.json, C0c1:(NAME,coarse,fine) lines, or CortexControl's "
+                   "set_bias lines)")
+    p.add_argument("--role", action="append", metavar="ROLE=CORE", help="which core is which: ring=C0c1, "
+                   "inhibitory=C0c2, unstable=... (default: the file's only core is the ring)")
+    p.add_argument("--coarse", choices=("samna", "caer"), default="samna", help="the file's coarse numbering: samna "
+                   "(7 = largest current; dynapse1utils reads CortexControl files so) or caer (0 = largest)")
+    p.add_argument("-o", "--output", type=Path, help="write the YAML here (default: print it)")
+    p.set_defaults(func=cmd_import_biases)
 
     p = _command(sub, "report", help="assemble experiment results into report.md and report.html", costly=False)
     p.add_argument("directory", type=Path)

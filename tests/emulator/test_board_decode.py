@@ -47,6 +47,8 @@ def test_decode_prints_and_writes_each_ring_and_compares_with_the_emulator(place
     ("chip,core,neuron,t\n0,0,1,5\n", "rec.csv:1:", "expected the header chip_id,core_id,neuron_id,timestamp"),
     ("chip_id,core_id,neuron_id,timestamp [us]\n0,0,1,5\n0,9,1,7\n", "rec.csv:3:", "expected chip 0-15, core 0-3"),
     ("chip_id,core_id,neuron_id,timestamp\n0,0,1,x\n", "rec.csv", "expected four integers per row"),
+    ("chip_id,core_id,neuron_id,timestamp\n0,0,1,500\n0,0,2,400\n", "rec.csv:3:", "expected events in time order"),
+    ("chip_id,core_id,neuron_id,timestamp\n0,0,1,5\n2,1,7,9\n", "rec.csv:3:", "a recording of another placement?"),
 ])
 def test_a_bad_recording_is_a_located_error(placement, tmp_path, capsys, text, where, words):
     path = placement.write(tmp_path / "placement.json")

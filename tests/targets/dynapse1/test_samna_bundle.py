@@ -106,10 +106,12 @@ def spread_board_specs():
             dynapse1_spec("b", populations=60, neurons_per_population=10, chips=[0, 2])]
 
 
-@pytest.mark.parametrize("case", ["ring40", "neck_tuned", "paper_chip", "spread 3 rings"])
+BUNDLED_CHIP_SPECS = sorted(p.stem for p in SPECS.glob("dynapse1_*.yaml"))
+
+
+@pytest.mark.parametrize("case", [*BUNDLED_CHIP_SPECS, "spread 3 rings"])
 def test_the_loader_writes_exactly_the_placement_and_routes_its_connections(case, samna, tmp_path):
-    specs = {"ring40": [load_spec(RING40_SPEC)], "neck_tuned": [load_spec(SPECS / "dynapse1_neck_tuned.yaml")],
-             "paper_chip": [load_spec(SPECS / "dynapse1_paper_chip.yaml")], "spread 3 rings": spread_board_specs()}[case]
+    specs = spread_board_specs() if case == "spread 3 rings" else [load_spec(SPECS / f"{case}.yaml")]
     loader, placement = bundle(specs, tmp_path)
     model = loader.open_board()
     state = loader.configure(model)

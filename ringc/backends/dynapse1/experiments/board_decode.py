@@ -69,20 +69,42 @@ def _as_events(chip, core, neuron, timestamp_us) -> np.ndarray:
 
 
 def read_events(path: str | Path) -> np.ndarray:
-    """Events of a recording, in time order (a board's sink delivers them in order; sorting is stable)."""
+    """Events of a recording, checked: in range and in time order (as a board's sink delivers them)."""
     path = Path(path)
     if not path.is_file():
         raise _fail(path, None, "expected an events file (.csv or .npz): no such file")
     if path.stat().st_size > MAX_EVENTS_BYTES:
         raise _fail(path, None, f"expected at most {MAX_EVENTS_BYTES // 2**30} GiB of events")
     events = _npz_events(path) if path.suffix == ".npz" else _csv_events(path)
+    line = (lambda i: int(i) + 2) if path.suffix != ".npz" else (lambda i: None)
+    where = "" if path.suffix != ".npz" else " (event {})"
     bad = np.flatnonzero((events["chip"] < 0) | (events["chip"] > 15) | (events["core"] < 0) | (events["core"] > 3)
                          | (events["neuron"] < 0) | (events["neuron"] > 255) | (events["t_us"] < 0))
     if bad.size:
         e = events[bad[0]]
-        raise _fail(path, int(bad[0]) + 2 if path.suffix != ".npz" else None,
-                    f"expected chip 0-15, core 0-3, neuron 0-255, timestamp >= 0 (got {tuple(int(x) for x in e)})")
-    return events[np.argsort(events["t_us"], kind="stable")]
+        raise _fail(path, line(bad[0]), f"expected chip 0-15, core 0-3, neuron 0-255, timestamp >= 0 (got "
+                                        f"{tuple(int(x) for x in e)}){where.format(bad[0])}")
+    back = np.flatnonzero(np.diff(events["t_us"]) < 0)
+    if back.size:
+        i = back[0] + 1
+        raise _fail(path, line(i), f"expected events in time order (timestamp {int(events['t_us'][i])} us after "
+                                   f"{int(events['t_us'][i - 1])} us){where.format(i)}: a board's sink delivers "
+                                   "them in order; sort the file by timestamp if it was merged")
+    return events
+
+
+def check_placed(path, placement, events: np.ndarray) -> None:
+    """Every event from a neuron the placement uses: otherwise the recording is of another placement
+    (or another board's numbering), and decoding it would mean nothing."""
+    placed = np.zeros(16 * 1024, dtype=bool)
+    placed[[_address(r["chip"], r["core"], r["neuron"]) for r in placement.neurons]] = True
+    stray = np.flatnonzero(~placed[_address(events["chip"], events["core"], events["neuron"])])
+    if stray.size:
+        e = events[stray[0]]
+        line = int(stray[0]) + 2 if Path(path).suffix != ".npz" else None
+        raise _fail(path, line, f"expected events of the placement's {len(placement.neurons)} neurons: {stray.size} of "
+                                f"{len(events)} come from neurons it does not use (the first: chip {int(e['chip'])}, "
+                                f"core {int(e['core'])}, neuron {int(e['neuron'])}); a recording of another placement?")
 
 
 def _address(chip, core, neuron):
@@ -128,11 +150,8 @@ def decode(placement, events: np.ndarray, duration_s: float | None = None) -> di
     """Every ring of the placement; duration: the recording's last event, to a whole window."""
     last_s = float(events["t_us"].max()) * 1e-6 if len(events) else 0.0
     duration_s = duration_s or max(WINDOW_S, math.ceil(last_s / WINDOW_S + 1e-9) * WINDOW_S)
-    placed = np.zeros(16 * 1024, dtype=bool)
-    placed[[_address(r["chip"], r["core"], r["neuron"]) for r in placement.neurons]] = True
-    unplaced = int((~placed[_address(events["chip"], events["core"], events["neuron"])]).sum())
     rings = {r["name"]: decode_ring(placement, events, r["name"], duration_s) for r in placement.rings}
-    return {"duration_s": duration_s, "events": int(len(events)), "unplaced_events": unplaced, "rings": rings}
+    return {"duration_s": duration_s, "events": int(len(events)), "rings": rings}
 
 
 def placement_trains(placement):
@@ -164,9 +183,7 @@ def emulated_recording(placement, mismatch_seed: int = 0, duration_s: float = 12
 
 
 def decode_lines(result: dict, emulated: dict | None = None) -> list[str]:
-    lines = [f"{result['events']} events over {result['duration_s']:g} s"
-             + (f" ({result['unplaced_events']} from neurons the placement does not use)"
-                if result["unplaced_events"] else "")]
+    lines = [f"{result['events']} events over {result['duration_s']:g} s"]
     for name, r in result["rings"].items():
         speeds = ", ".join(f"{k} {v:.1f}" for k, v in r["translation_speed_deg_s"].items())
         final = "no spikes" if r["final_angle_deg"] is None else f"{r['final_angle_deg']:.1f} deg"
