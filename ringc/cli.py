@@ -204,7 +204,8 @@ def raise_input(message: str):
     raise InputError(message)
 
 
-def _chip_session(args):
+def _chip_session(args, say=print):
+    """say: where the mismatch-seed line goes (stderr where stdout is a data stream)."""
     from .backends import EMULATED_TARGET
     from .backends.dynapse1.experiments.protocols import ChipSession
     from .backends.dynapse1.experiments.runs import load_chip
@@ -216,7 +217,7 @@ def _chip_session(args):
         raise_input("--seed is a Brian2 run's simulation seed; for the emulated chip give --mismatch-seed N "
                     "(which chip)")
     seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
-    print(f"emulated chip: mismatch seed {seed} ({origin})")
+    say(f"emulated chip: mismatch seed {seed} ({origin})")
     joint = getattr(args, "joint", None)
     if joint is not None and joint not in [r["name"] for r in loaded.placement.rings]:
         raise_input(f"no ring {joint!r} in this placement (rings: {', '.join(r['name'] for r in loaded.placement.rings)})")
@@ -371,6 +372,60 @@ def cmd_import_biases(args) -> int:
         print(f"wrote {write_text(args.output, text)}")
     else:
         print(text, end="")
+    return EXIT_OK
+
+
+def cmd_live(args) -> int:
+    """The host loop in real time: velocities in, k(t) to the chip, decoded angles out."""
+    from .backends.dynapse1.experiments import live
+
+    loaded, session = _chip_session(args, say=lambda line: print(line, file=sys.stderr))
+    board = None
+    if args.board == "samna":
+        if args.placement is None:
+            raise_input("--board samna programs a board from a placement's samna bundle: give --placement DIR/"
+                        "placement.json (`ringc compile ... --target dynapse1 -o DIR`)")
+        board = live.SamnaBoard(session, args.placement)
+    if args.velocity_in == "-":
+        if sys.stdin is None or sys.stdin.closed:
+            raise_input("--velocity-in -: stdin is closed; pipe 'time [s],velocity [deg/s]' lines into ringc live")
+        lines, origin = sys.stdin, "<stdin>"
+    elif args.velocity_in.startswith("udp://"):
+        lines, origin = live.udp_lines(args.velocity_in[len("udp://"):]), args.velocity_in
+    else:
+        raise_input(f"--velocity-in: expected - (stdin) or udp://HOST:PORT (got {args.velocity_in!r})")
+    collected = []
+    if args.angle_out == "-":
+        def write(line):
+            print(line, flush=True)
+    elif args.angle_out.startswith("udp://"):
+        import socket
+
+        host, _, port = args.angle_out[len("udp://"):].rpartition(":")
+        out_socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+
+        def write(line):
+            out_socket.sendto((line + "\n").encode(), (host or "127.0.0.1", int(port)))
+    else:
+        write = collected.append                 # a file: written whole at the end (all or nothing)
+    try:
+        stats = live.run_live(session, lines, origin, write, board=board)
+    finally:
+        if board is not None:
+            board.close()
+    if args.angle_out not in ("-",) and not args.angle_out.startswith("udp://"):
+        from .fileio import write_text
+
+        print(f"wrote {write_text(Path(args.angle_out), chr(10).join(collected) + chr(10))}", file=sys.stderr)
+    summary = stats.summary()
+    lat, lag = summary["latency_ms"], summary["lag_ms"]
+    print(f"{summary['samples']} samples answered; latency p50 {lat['p50']:.2f} ms, p90 {lat['p90']:.2f} ms, p99 "
+          f"{lat['p99']:.2f} ms, max {lat['max']:.2f} ms; loop lag first {lag['first']:.2f} ms, last "
+          f"{lag['last']:.2f} ms, max {lag['max']:.2f} ms", file=sys.stderr)
+    if args.stats:
+        from .fileio import write_json
+
+        write_json(args.stats, summary)
     return EXIT_OK
 
 
@@ -784,6 +839,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mismatch-seed", type=SEED, help="--compare: which emulated chip (default 0)")
     p.add_argument("--no-plot", action="store_true", help="skip decoded.png")
     p.set_defaults(func=cmd_decode)
+
+    p = _command(sub, "live", help="run a calibrated placement in real time: joint velocities in (stdin or UDP), "
+                 "k(t) to the emulator (or a board), decoded angles out as they come")
+    p.add_argument("spec", type=Path, nargs="?", help="spec YAML (or give --placement)")
+    p.add_argument("--placement", type=Path, help="a calibrated placement.json (`ringc calibrate --placement`)")
+    p.add_argument("--target", help=argparse.SUPPRESS)
+    p.add_argument("--unchecked", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--board", choices=("emulator", "samna"), default="emulator", help="emulator (default) or a "
+                   "DYNAP-SE1 through DIR/samna/load_on_board.py (needs samna)")
+    p.add_argument("--velocity-in", default="-", help="- (stdin, default) or udp://HOST:PORT: lines "
+                   "'time [s],velocity [deg/s]'")
+    p.add_argument("--angle-out", default="-", help="- (stdout, default), udp://HOST:PORT, or a FILE written at the "
+                   "end: lines 'time [s],angle [deg]'")
+    p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip (default: the spec's simulation.seed, "
+                   "0 for a placement file)")
+    p.add_argument("--joint", help="the ring to run, of a placement with several")
+    p.add_argument("--stats", type=Path, help="write the latency and lag summary (JSON) here")
+    p.set_defaults(func=cmd_live)
 
     p = _command(sub, "import-biases", help="turn a dynapse1utils (JSON, text) or CortexControl bias file into the "
                  "targets.dynapse1.biases section of a spec", costly=False)

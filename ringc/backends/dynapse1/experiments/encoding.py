@@ -63,17 +63,29 @@ def k_schedule_round(velocity_rad_s: np.ndarray, step_s: float, deg_per_s_per_co
                         for t, v, _ in _period_means(velocity_rad_s, step_s, start_s, host_period_s))
 
 
+class DitherEncoder:
+    """The sigma-delta of k_schedule_dither one host period at a time (the live host loop's):
+    decide(v) picks, of the two calibrated levels around v, the one that brings the commanded
+    angle closest to the integral of v, and carries the remainder to the next period."""
+
+    def __init__(self, table_deg_s: dict[int, float], host_period_s: float = HOST_PERIOD_S):
+        self.ks, self.speeds = monotone_table(table_deg_s)
+        self.period_s = host_period_s
+        self.error_deg = 0.0          # integral of v minus the angle commanded so far
+
+    def decide(self, v_deg_s: float, period_s: float | None = None) -> int:
+        period = self.period_s if period_s is None else period_s
+        want = self.error_deg + v_deg_s * period
+        upper = int(np.clip(np.searchsorted(self.speeds, v_deg_s), 0, len(self.ks) - 1))
+        lower = max(upper - 1, 0)
+        choice = min({lower, upper}, key=lambda j: (abs(want - self.speeds[j] * period), abs(self.ks[j])))
+        self.error_deg = want - self.speeds[choice] * period
+        return int(self.ks[choice])
+
+
 def k_schedule_dither(velocity_rad_s: np.ndarray, step_s: float, table_deg_s: dict[int, float], start_s: float,
                       host_period_s: float = HOST_PERIOD_S) -> list[tuple[float, int]]:
     """Sigma-delta over the calibrated levels (module docstring), as (time, k) changes."""
-    ks, speeds = monotone_table(table_deg_s)
-    error_deg = 0.0          # integral of v minus the angle commanded so far
-    decisions = []
-    for t, v, period in _period_means(velocity_rad_s, step_s, start_s, host_period_s):
-        want = error_deg + v * period
-        upper = int(np.clip(np.searchsorted(speeds, v), 0, len(ks) - 1))
-        lower = max(upper - 1, 0)
-        choice = min({lower, upper}, key=lambda j: (abs(want - speeds[j] * period), abs(ks[j])))
-        error_deg = want - speeds[choice] * period
-        decisions.append((t, int(ks[choice])))
-    return changes_only(decisions)
+    encoder = DitherEncoder(table_deg_s, host_period_s)
+    return changes_only((t, encoder.decide(v, period))
+                        for t, v, period in _period_means(velocity_rad_s, step_s, start_s, host_period_s))
