@@ -156,24 +156,17 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
     if "ring360" in results:
         m = results["ring360"]["mae_deg"]
         rows.append(("ring360 MAE", "< 5 deg", f"{m['mean']:.2f} +- {m['sd']:.2f} deg (n={m['n']})"))
-    if "neck" in results:
-        for regime, r in results["neck"]["regimes"].items():
-            paper = results["neck"]["paper"][regime]
+    for name, protocol, n_label, over in (("neck", "", "n={}", ""),
+                                          ("neck_paper", ", paper protocol", "one trajectory, {} samples",
+                                           ", over samples")):
+        for regime, r in results.get(name, {}).get("regimes", {}).items():
+            paper = results[name]["paper"][regime]
             for model in ("bounded", "unbounded"):
                 m = r[model]
-                rows.append((f"neck {regime}, {model}", f"{paper[model]} deg",
-                             f"{m['mean']:.2f} +- {m['sd']:.2f} deg (n={m['n']})"))
-            rows.append((f"neck {regime}, paired p", f"{paper['p']}", f"{r['paired']['t_test_p']:.3g} (t), "
-                         f"{r['paired']['wilcoxon_p']:.3g} (Wilcoxon)"))
-    if "neck_paper" in results:
-        for regime, r in results["neck_paper"]["regimes"].items():
-            paper = results["neck_paper"]["paper"][regime]
-            for model in ("bounded", "unbounded"):
-                m = r[model]
-                rows.append((f"neck {regime}, {model}, paper protocol", f"{paper[model]} deg",
-                             f"{m['mean']:.2f} +- {m['sd']:.2f} deg (one trajectory, {m['n']} samples)"))
-            rows.append((f"neck {regime}, paired p, paper protocol", f"{paper['p']}",
-                         f"{r['paired']['t_test_p']:.3g} (t), {r['paired']['wilcoxon_p']:.3g} (Wilcoxon), over samples"))
+                rows.append((f"neck {regime}, {model}{protocol}", f"{paper[model]} deg",
+                             f"{m['mean']:.2f} +- {m['sd']:.2f} deg ({n_label.format(m['n'])})"))
+            rows.append((f"neck {regime}, paired p{protocol}", f"{paper['p']}", f"{r['paired']['t_test_p']:.3g} (t), "
+                         f"{r['paired']['wilcoxon_p']:.3g} (Wilcoxon){over}"))
     if "neck3" in results:
         for regime, r in results["neck3"]["regimes"].items():
             for joint, x in r["joints"].items():
@@ -209,10 +202,14 @@ def _sources(result: dict) -> str:
     return ", ".join(names.get(f, str(f)) for f in found)
 
 
+def _seconds(value) -> str:
+    return f"{value:g}" if isinstance(value, (int, float)) else str(value)
+
+
 def run_settings(name: str, result: dict) -> str:
     """One line: spec, trials, seeds, duration, trajectory source, and a caveat for a short form."""
     parts = [f"spec `{result.get('spec')}`", f"{result.get('trials')} trial(s)", f"seeds {result.get('seeds')}",
-             f"{result.get('duration_s')} s per trial"]
+             f"{_seconds(result.get('duration_s'))} s per trial"]
     if _sources(result):
         parts.append(f"trajectories: {_sources(result)}")
     line = ", ".join(parts)

@@ -70,7 +70,7 @@ def test_the_report_says_how_each_result_was_made_and_flags_a_short_form(tmp_pat
     page = (study / "report.html").read_text()
     md = (study / "report.md").read_text()
     for text in (page, md):
-        assert "2 trial(s)" in text and "seeds [0, 1]" in text and "4.0 s per trial" in text
+        assert "2 trial(s)" in text and "seeds [0, 1]" in text and "4 s per trial" in text
         assert "NumPy" in text and "Short form" in text and "not comparable to the paper" in text
 
 
