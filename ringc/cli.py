@@ -376,44 +376,49 @@ def cmd_import_biases(args) -> int:
 
 
 def cmd_live(args) -> int:
-    """The host loop in real time: velocities in, k(t) to the chip, decoded angles out."""
+    """The host loop in real time: velocities in, k(t) to the chip, decoded angles out. Every
+    argument and the calibration are checked before a board is opened."""
     from .backends.dynapse1.experiments import live
 
     loaded, session = _chip_session(args, say=lambda line: print(line, file=sys.stderr))
-    board = None
-    if args.board == "samna":
-        if args.placement is None:
-            raise_input("--board samna programs a board from a placement's samna bundle: give --placement DIR/"
-                        "placement.json (`ringc compile ... --target dynapse1 -o DIR`)")
-        board = live.SamnaBoard(session, args.placement)
-    if args.velocity_in == "-":
-        if sys.stdin is None or sys.stdin.closed:
-            raise_input("--velocity-in -: stdin is closed; pipe 'time [s],velocity [deg/s]' lines into ringc live")
-        lines, origin = sys.stdin, "<stdin>"
-    elif args.velocity_in.startswith("udp://"):
-        lines, origin = live.udp_lines(args.velocity_in[len("udp://"):]), args.velocity_in
-    else:
-        raise_input(f"--velocity-in: expected - (stdin) or udp://HOST:PORT (got {args.velocity_in!r})")
-    collected = []
+    live.speed_table(session)
+    if args.board == "samna" and args.placement is None:
+        raise_input("--board samna programs a board from a placement's samna bundle: give --placement DIR/"
+                    "placement.json (`ringc compile ... --target dynapse1 -o DIR`)")
+    collected, out_socket = [], None
     if args.angle_out == "-":
         def write(line):
             print(line, flush=True)
     elif args.angle_out.startswith("udp://"):
         import socket
 
-        host, _, port = args.angle_out[len("udp://"):].rpartition(":")
+        destination = live.udp_address(args.angle_out, "--angle-out")
         out_socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
 
         def write(line):
-            out_socket.sendto((line + "\n").encode(), (host or "127.0.0.1", int(port)))
+            out_socket.sendto((line + "\n").encode(), destination)
     else:
+        from .fileio import check_output_file
+
+        check_output_file(Path(args.angle_out))
         write = collected.append                 # a file: written whole at the end (all or nothing)
+    if args.velocity_in == "-":
+        if sys.stdin is None or sys.stdin.closed:
+            raise_input("--velocity-in -: stdin is closed; pipe 'time [s],velocity [deg/s]' lines into ringc live")
+        lines, origin = sys.stdin, "<stdin>"
+    elif args.velocity_in.startswith("udp://"):
+        lines, origin = live.udp_lines(live.udp_socket(args.velocity_in)), args.velocity_in
+    else:
+        raise_input(f"--velocity-in: expected - (stdin) or udp://HOST:PORT (got {args.velocity_in!r})")
+    board = live.SamnaBoard(session, args.placement) if args.board == "samna" else None
     try:
         stats = live.run_live(session, lines, origin, write, board=board)
     finally:
         if board is not None:
             board.close()
-    if args.angle_out not in ("-",) and not args.angle_out.startswith("udp://"):
+        if out_socket is not None:
+            out_socket.close()
+    if collected:
         from .fileio import write_text
 
         print(f"wrote {write_text(Path(args.angle_out), chr(10).join(collected) + chr(10))}", file=sys.stderr)

@@ -48,6 +48,19 @@ class LiveChip:
                             self.queued, self.counters, self.neuron, self.synapse, self.constants,
                             (d.indptr, d.post, d.syn, d.count), (self.in_step[lo:hi], self.in_source[lo:hi]),
                             (out_step, out_neuron), 0)
+        if n_out > capacity:
+            from ..errors import InputError
+
+            raise InputError(f"more than {self.max_rate_hz:g} Hz per neuron on average; raise max_rate_hz")
         self.step = stop
-        n_out = min(n_out, capacity)
         return out_step[:n_out].copy(), out_neuron[:n_out].copy()
+
+    def warm(self, ks) -> None:
+        """Load the compiled step loop and build the delivery tables of ks now, not on the clock."""
+        for k in ks:
+            self.chip.table(k)
+        d = self.chip.table(0)
+        run_segment(0, self.step, self.dt_s, (self.stream, self.state), self.noise_A, self.soma, self.isyn,
+                    self.queued, self.counters, self.neuron, self.synapse, self.constants,
+                    (d.indptr, d.post, d.syn, d.count), (self.in_step[:0], self.in_source[:0]),
+                    (np.zeros(1, np.int64), np.zeros(1, np.int64)), 0)

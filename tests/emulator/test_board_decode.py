@@ -46,7 +46,8 @@ def test_decode_prints_and_writes_each_ring_and_compares_with_the_emulator(place
 @pytest.mark.parametrize("text, where, words", [
     ("chip,core,neuron,t\n0,0,1,5\n", "rec.csv:1:", "expected the header chip_id,core_id,neuron_id,timestamp"),
     ("chip_id,core_id,neuron_id,timestamp [us]\n0,0,1,5\n0,9,1,7\n", "rec.csv:3:", "expected chip 0-15, core 0-3"),
-    ("chip_id,core_id,neuron_id,timestamp\n0,0,1,x\n", "rec.csv", "expected four integers per row"),
+    ("chip_id,core_id,neuron_id,timestamp\n0,0,1,5\n0,0,1,x\n", "rec.csv:3:", "expected four integers per row"),
+    ("chip_id,core_id,neuron_id,timestamp\n0,0,1,5\n0,0,1\n", "rec.csv:3:", "expected four integers per row"),
     ("chip_id,core_id,neuron_id,timestamp\n0,0,1,500\n0,0,2,400\n", "rec.csv:3:", "expected events in time order"),
     ("chip_id,core_id,neuron_id,timestamp\n0,0,1,5\n2,1,7,9\n", "rec.csv:3:", "a recording of another placement?"),
 ])
@@ -57,4 +58,20 @@ def test_a_bad_recording_is_a_located_error(placement, tmp_path, capsys, text, w
                  str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert where in err and words in err and "Traceback" not in err, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_broken_or_out_of_range_npz_and_an_empty_csv_are_located_errors(placement, tmp_path, capsys):
+    path = placement.write(tmp_path / "placement.json")
+    (tmp_path / "corrupt.npz").write_bytes(b"PK\x03\x04 not a zip")
+    np.savez(tmp_path / "wide.npz", chip_id=np.zeros(2, int), core_id=np.zeros(2, int),
+             neuron_id=np.array([1, 65537]), timestamp=np.array([5, 9]))             # 65537 is not neuron 1
+    (tmp_path / "empty.csv").write_text("chip_id,core_id,neuron_id,timestamp [us]\n")
+    for name, words in (("corrupt.npz", "expected an .npz archive of events"),
+                        ("wide.npz", "expected chip 0-15, core 0-3, neuron 0-255"),
+                        ("empty.csv", "empty.csv:2: expected at least one event")):
+        assert main(["decode", "--placement", str(path), "--events", str(tmp_path / name), "-o",
+                     str(tmp_path / "out")]) == 2
+        err = capsys.readouterr().err
+        assert words in err and "Traceback" not in err, (name, err)
     assert not (tmp_path / "out").exists()

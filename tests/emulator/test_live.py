@@ -60,14 +60,18 @@ def test_live_refuses_an_empty_or_bad_input_and_writes_nothing(placement, tmp_pa
     assert "stdin is closed" in capsys.readouterr().err
 
 
-def test_live_without_a_speed_table_or_samna_says_what_to_do(tmp_path, capsys, monkeypatch):
+def test_live_without_a_speed_table_or_samna_says_what_to_do(placement, tmp_path, capsys, monkeypatch):
     uncalibrated = compile_placement(load_spec(RING40_SPEC), load_board()).placement.write(tmp_path / "p.json")
     monkeypatch.setattr(sys, "stdin", __import__("io").StringIO("0,1\n"))
     assert main(["live", "--placement", str(uncalibrated)]) == 2
     assert "run `ringc calibrate --placement P` first" in capsys.readouterr().err
     monkeypatch.setitem(sys.modules, "samna", None)              # not importable
-    assert main(["live", "--placement", str(uncalibrated), "--board", "samna"]) == 2
+    calibrated = placement.write(tmp_path / "calibrated.json")
+    assert main(["live", "--placement", str(calibrated), "--board", "samna"]) == 2
     assert "samna is not importable here" in capsys.readouterr().err
+    for address in ("udp://localhost", "udp://:abc", "udp://[::1]:9000", "udp://127.0.0.1:99999"):
+        assert main(["live", "--placement", str(calibrated), "--velocity-in", address]) == 2
+        assert "expected udp://HOST:PORT with a port 1-65535" in capsys.readouterr().err, address
 
 
 def test_the_samna_board_rewrites_the_velocity_slots_as_k_changes(placement, tmp_path, monkeypatch):

@@ -8,7 +8,6 @@
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 from ...fileio import make_dir, write_text
@@ -32,9 +31,6 @@ def biases_json(placement: Placement) -> str:
 
 def biases_txt(placement: Placement) -> str:
     return "".join(f"C{chip}c{core}:({name},{coarse},{fine})\n" for chip, core, name, coarse, fine in bias_rows(placement))
-
-
-TXT_LINE = re.compile(r"^\s*C(\d+)c(\d+):\(\s*([A-Z0-9_]+)\s*,\s*(\d+)\s*,\s*(\d+)\s*\)\s*$")
 
 
 def emit_samna_bundle(placement: Placement, out_dir: str | Path) -> list[Path]:

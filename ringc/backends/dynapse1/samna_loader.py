@@ -29,10 +29,14 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PLACEMENT = os.path.join(HERE, os.pardir, "placement.json")
-TICK_S = 1e-5                     # FPGA ISI unit at isi_base 900 (90 MHz clock): 10 us
-ISI_BASE = 900
-MAX_ISI_TICKS = 2 ** 16 - 2       # dynapse1constants: ISI < 2^16 - 1
-MAX_STIMULUS_EVENTS = 2 ** 15 - 2
+
+
+def fpga(placement):
+    """The board's FPGA figures the placement was made for (its target section): the ISI unit is
+    isi_base clock cycles (900 at 90 MHz: 10 us); ISIs below 2^16 - 1, fewer than 2^15 - 1 events."""
+    f = placement["target"]["fpga"]
+    return {"isi_base": int(f["isi_base"]), "tick_s": f["isi_base"] / f["clock_hz"],
+            "max_isi_ticks": int(f["isi_max_ticks"]), "max_events": int(f["max_stimulus_events"])}
 
 
 def load_placement(path=PLACEMENT):
@@ -60,6 +64,9 @@ def write_cam(config, placement):
     source (or of the FPGA spike generator), so listen_core_id = tag // 256, listen_neuron_id = tag % 256."""
     syn = _syn_types()
     for record in placement["neurons"]:
+        if len(record["cam"]) > placement["target"]["cam_per_neuron"]:
+            raise ValueError(f"C{record['chip']}c{record['core']}n{record['neuron']}: {len(record['cam'])} CAM entries, "
+                             f"{placement['target']['cam_per_neuron']} on the chip (the design-rule check refuses this)")
         neuron = config.chips[record["chip"]].cores[record["core"]].neurons[record["neuron"]]
         for slot, entry in enumerate(record["cam"]):
             cam = neuron.synapses[slot]
@@ -72,6 +79,9 @@ def write_sram(config, placement):
     """Every placed neuron's destinations, in the slots sram_slots() names, marked in use."""
     slots = sram_slots(placement)
     for record in placement["neurons"]:
+        if len(record["sram"]) > len(slots):
+            raise ValueError(f"C{record['chip']}c{record['core']}n{record['neuron']}: {len(record['sram'])} SRAM entries, "
+                             f"{len(slots)} free slots (the design-rule check refuses this)")
         neuron = config.chips[record["chip"]].cores[record["core"]].neurons[record["neuron"]]
         for slot, entry in zip(slots, record["sram"]):
             destination = neuron.destinations[slot]
@@ -99,6 +109,7 @@ def send_biases(model, placement):
 def stimulus(placement, start_s=0.0):
     """The FPGA spike generators' regular trains (placement spike_generators' schedules) as
     (time_s, generator) pairs in time order; isi_ticks 0 is a silent generator."""
+    tick_s, limit = fpga(placement)["tick_s"], fpga(placement)["max_events"]
     events = []
     for generator in placement["spike_generators"]:
         schedule = generator.get("schedule") or {}
@@ -106,12 +117,18 @@ def stimulus(placement, start_s=0.0):
         if schedule.get("kind") != "regular" or ticks <= 0:
             continue
         start, stop = start_s + schedule["start_s"], start_s + schedule["stop_s"]
-        count = int(np.ceil((stop - start) / (ticks * TICK_S) - 1e-9))
-        events += [(start + i * ticks * TICK_S, generator) for i in range(count)]
+        count = int(np.ceil((stop - start) / (ticks * tick_s) - 1e-9))
+        events += [(start + i * ticks * tick_s, generator) for i in range(count)]
     events.sort(key=lambda event: (event[0], event[1]["id"]))
-    if len(events) > MAX_STIMULUS_EVENTS:
-        raise ValueError(f"{len(events)} FPGA events: the spike generator holds at most {MAX_STIMULUS_EVENTS}")
+    if len(events) > limit:
+        raise ValueError(f"{len(events)} FPGA events: the spike generator holds at most {limit}")
     return events
+
+
+def cue_end_s(placement):
+    """When the last FPGA train ends: the generator is stopped then (a stimulus played without
+    repeat runs twice otherwise, INI's notes)."""
+    return max((g["schedule"]["stop_s"] for g in placement["spike_generators"] if g.get("schedule")), default=0.0)
 
 
 def fpga_events(placement, start_s=0.0):
@@ -119,12 +136,14 @@ def fpga_events(placement, start_s=0.0):
     event (the first: since start), the generator's target chip and core mask."""
     import samna.dynapse1 as se1
 
+    figures = fpga(placement)
     out, previous = [], 0
     for time_s, generator in stimulus(placement, start_s):
-        tick = int(round(time_s / TICK_S))
+        tick = int(round(time_s / figures["tick_s"]))
         isi = tick - previous
-        if isi > MAX_ISI_TICKS:
-            raise ValueError(f"an ISI of {isi} ticks ({isi * TICK_S:g} s) exceeds the FPGA's {MAX_ISI_TICKS}")
+        if isi > figures["max_isi_ticks"]:
+            raise ValueError(f"an ISI of {isi} ticks ({isi * figures['tick_s']:g} s) exceeds the FPGA's "
+                             f"{figures['max_isi_ticks']}: start the cue earlier")
         event = se1.FpgaSpikeEvent()
         event.core_mask = generator["core_mask"]
         event.target_chip = generator["target_chip"]
@@ -140,7 +159,7 @@ def load_cue(model, placement):
     generator = model.get_fpga_spike_gen()
     generator.set_variable_isi_mode(True)
     generator.preload_stimulus(fpga_events(placement))
-    generator.set_isi_multiplier(ISI_BASE)
+    generator.set_isi_multiplier(fpga(placement)["isi_base"])
     generator.set_repeat_mode(False)
     return generator
 
@@ -187,44 +206,60 @@ def set_velocity(model, state, k):
     state["k"] = k
 
 
-def _spike_sink(model, placement):
+def spikes(events):
+    """(chip_id, core_id, neuron_id, timestamp_us) of the Spike events (other event types dropped)."""
+    return [(e.chip_id, e.core_id, e.neuron_id, e.timestamp) for e in events if hasattr(e, "neuron_id")]
+
+
+def start_run(model, state):
+    """A neuron-select graph on the placed neurons, the board's clock reset, what it buffered
+    dropped, the cue started; returns (graph, sink, wall start)."""
     import samna
     import samna.graph
 
     graph = samna.graph.EventFilterGraph()
     sink = samna.BasicSinkNode_dynapse1_dynapse1_event()
     _, selector, _ = graph.sequential([model.get_source_node(), "Dynapse1NeuronSelect", sink])
-    selector.set_neurons([(r["chip"], r["core"], r["neuron"]) for r in placement["neurons"]])
-    return graph, sink
+    selector.set_neurons([(r["chip"], r["core"], r["neuron"]) for r in state["placement"]["neurons"]])
+    graph.start()
+    model.get_dynapse1_api().reset_timestamp()
+    sink.get_events()                                   # drop what came before the reset
+    state["generator"].start()
+    state["cue_running"] = True
+    return graph, sink, time.monotonic()
 
 
-def _spikes(events):
-    return [(e.chip_id, e.core_id, e.neuron_id, e.timestamp) for e in events if hasattr(e, "neuron_id")]
+def poll(state, sink, elapsed_s):
+    """The spikes since the last poll; stops the cue once its trains have ended."""
+    if state.get("cue_running") and elapsed_s >= cue_end_s(state["placement"]):
+        state["generator"].stop()
+        state["cue_running"] = False
+    return spikes(sink.get_events())
+
+
+def stop_run(state, graph):
+    state["generator"].stop()
+    state["cue_running"] = False
+    graph.stop()
 
 
 def record(model, state, seconds, k_steps=(), poll_s=0.01):
     """Start the cue and record the placed neurons for `seconds`; k_steps: [(t_s, k)] velocity
     changes during the run. Returns [(chip_id, core_id, neuron_id, timestamp_us)], timestamps from
-    the start of the run."""
-    graph, sink = _spike_sink(model, state["placement"])
-    graph.start()
-    sink.get_events()                                   # drop what came before
-    model.get_dynapse1_api().reset_timestamp()
+    the start of the run, in time order."""
+    graph, sink, start = start_run(model, state)
     steps = sorted(k_steps)
     events = []
-    start = time.monotonic()
-    state["generator"].start()
     try:
         while (now := time.monotonic() - start) < seconds:
             while steps and steps[0][0] <= now:
                 set_velocity(model, state, steps.pop(0)[1])
-            events += _spikes(sink.get_events())
+            events += poll(state, sink, now)
             time.sleep(poll_s)
-        events += _spikes(sink.get_events())
+        events += poll(state, sink, seconds)
     finally:
-        state["generator"].stop()
-        graph.stop()
-    return [e for e in events if e[3] <= seconds * 1e6]
+        stop_run(state, graph)
+    return sorted((e for e in events if e[3] <= seconds * 1e6), key=lambda e: e[3])
 
 
 def write_events(path, events):

@@ -12,9 +12,10 @@ class DeviceInfo:
 
 
 class Dynapse1FpgaSpikeGen:
-    def __init__(self):
+    def __init__(self, model=None):
         self.stimulus, self.running, self.repeat_mode, self.variable_isi = [], False, None, None
         self.isi_multiplier = None
+        self.model = model
 
     def preload_stimulus(self, events):
         if not all(isinstance(e, dynapse1.FpgaSpikeEvent) for e in events):
@@ -33,7 +34,11 @@ class Dynapse1FpgaSpikeGen:
         self.repeat_mode = bool(on)
 
     def start(self):
+        """The cue starts the chip firing: the spikes a test scripted (model.scripted) arrive."""
         self.running = True
+        if self.model is not None:
+            self.model.buffer += self.model.scripted
+            self.model.scripted = []
 
     def stop(self):
         self.running = False
@@ -51,14 +56,16 @@ class Dynapse1Interface:
 
 
 class Dynapse1Model:
-    """Records every call a loader makes; `spikes` is what the sink will return (set by a test)."""
+    """Records every call a loader makes. `buffer`: events the board has sent and the sink not yet
+    delivered (spikes from before a run are there: the first drain drops them); `scripted`: spikes
+    a test sets, sent once the FPGA cue starts."""
 
     def __init__(self):
         self.applied = []            # tables() of each applied configuration
         self.groups = {}             # (chip, core) -> {name: (coarse, fine)}, the last sent
         self.group_updates = 0
-        self.spikes = []
-        self._fpga = Dynapse1FpgaSpikeGen()
+        self.buffer, self.scripted = [], []
+        self._fpga = Dynapse1FpgaSpikeGen(self)
         self._api = Dynapse1Interface()
 
     def apply_configuration(self, config):

@@ -14,16 +14,14 @@ class _NeuronSelect:
 
 class BasicSinkNode_dynapse1_dynapse1_event:  # noqa: N801  (samna's name)
     def __init__(self):
-        self.source, self.selector, self.graph, self.drained = None, None, None, False
+        self.source, self.selector, self.graph = None, None, None
 
     def get_events(self):
+        """What the board sent since the last call (the selected neurons' only), as samna's sink does."""
         if self.source is None or not self.running():
             return []
-        if not self.drained:           # the first call drops what came before the run
-            self.drained = True
-            return []
-        events = [s for s in self.source.spikes if (s.chip_id, s.core_id, s.neuron_id) in self.selector.neurons]
-        self.source.spikes = []
+        events = [s for s in self.source.buffer if (s.chip_id, s.core_id, s.neuron_id) in self.selector.neurons]
+        self.source.buffer = []
         return events
 
     def running(self):

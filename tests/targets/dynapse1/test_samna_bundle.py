@@ -9,6 +9,7 @@ import re
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from helpers import RING40_SPEC, SPECS, dynapse1_spec
 
@@ -127,6 +128,17 @@ def test_the_loader_writes_exactly_the_placement_and_routes_its_connections(case
     stimulus = loader.stimulus(placement)
     assert len(generator.stimulus) == len(stimulus) > 0
     assert [e.neuron_id for e in generator.stimulus] == [g["id"] for _, g in stimulus]
+    tick_s = placement["target"]["fpga"]["isi_base"] / placement["target"]["fpga"]["clock_hz"]
+    played_s = np.cumsum([e.isi for e in generator.stimulus]) * tick_s          # when the FPGA sends each
+    want_s = []                                                                 # the schedules, from the placement
+    for g in placement["spike_generators"]:
+        s = g["schedule"]
+        if s["kind"] == "regular" and s["isi_ticks"] > 0:
+            n = int(np.ceil((s["stop_s"] - s["start_s"]) / (s["isi_ticks"] * tick_s) - 1e-9))
+            want_s += [s["start_s"] + i * s["isi_ticks"] * tick_s for i in range(n)]
+    assert np.allclose(played_s, np.sort(want_s), atol=tick_s / 2)
+    assert all(e.target_chip == next(g["target_chip"] for g in placement["spike_generators"] if g["id"] == e.neuron_id)
+               for e in generator.stimulus)
 
 
 def test_set_velocity_rewrites_only_the_velocity_slots_and_sends_the_biases_again(samna, tmp_path):
@@ -155,10 +167,12 @@ def test_record_returns_the_selected_neurons_spikes_as_events(samna, tmp_path):
     model = loader.open_board()
     state = loader.configure(model)
     first = placement["neurons"][0]
-    model.spikes = [samna.dynapse1.Spike(first["chip"], first["core"], first["neuron"], 1500),
-                    samna.dynapse1.Spike(3, 3, 255, 1600)]                       # not placed: filtered out
+    model.buffer = [samna.dynapse1.Spike(first["chip"], first["core"], first["neuron"], 99)]   # before the run
+    model.scripted = [samna.dynapse1.Spike(first["chip"], first["core"], first["neuron"], 1500),
+                      samna.dynapse1.Spike(3, 3, 255, 1600)]                     # not placed: filtered out
     events = loader.record(model, state, 0.05, poll_s=0.001)
     assert events == [(first["chip"], first["core"], first["neuron"], 1500)]
+    assert state["generator"].running is False and model.get_dynapse1_api().timestamp_resets == 1
     path = loader.write_events(tmp_path / "rec.csv", events)
     assert path.read_text().splitlines() == ["chip_id [index],core_id [index],neuron_id [index],timestamp [us]",
                                              f"{first['chip']},{first['core']},{first['neuron']},1500"]

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +24,8 @@ from .protocols import WINDOW_S
 
 COLUMNS = ("chip_id", "core_id", "neuron_id", "timestamp")
 TRANSLATION_PHASES_S = {"baseline": (1.0, 2.0), "translation": (2.5, 9.0), "recovery": (9.5, 12.0)}
+TRANSLATION_K_STEPS = ((2.0, "K"), (9.0, 0))      # as load_on_board.py's translation(): k = +K from 2 s to 9 s
+TRANSLATION_S = 12.0
 MAX_EVENTS_BYTES = 2 * 2**30
 
 
@@ -30,41 +34,68 @@ def _fail(path, line, message) -> DataFileError:
 
 
 def _csv_events(path: Path) -> np.ndarray:
-    with open(path, encoding="utf-8", errors="strict") as handle:
-        header = handle.readline()
+    try:
+        with open(path, encoding="utf-8", errors="strict") as handle:
+            header = handle.readline()
+    except UnicodeDecodeError:
+        raise _fail(path, 1, "expected UTF-8 text (a CSV of events)") from None
     names = [re.sub(r"\s*\[.*\]\s*$", "", cell).strip() for cell in header.strip().split(",")]
     if names != list(COLUMNS):
         raise _fail(path, 1, f"expected the header {','.join(COLUMNS)} (units in brackets optional, e.g. "
                              f"'timestamp [us]'; got {header.strip()!r})")
     try:
-        table = np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.int64, ndmin=2)
-    except ValueError as exc:
-        row = re.search(r"row (\d+)|line (\d+)", str(exc))
-        line = int(next(g for g in row.groups() if g)) + (1 if "row" in row.group(0) else 0) if row else None
-        raise _fail(path, line, f"expected four integers per row ({exc})") from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")          # numpy warns on a file with no data rows: refused below
+            table = np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.int64, ndmin=2, encoding="utf-8")
+    except (ValueError, UnicodeDecodeError) as exc:
+        text = str(exc)
+        cell = re.search(r"at row (\d+), column", text)          # numpy: data rows from 0
+        columns = re.search(r"changed from \d+ to \d+ at row (\d+)", text)   # numpy: data rows from 1
+        line = int(cell.group(1)) + 2 if cell else int(columns.group(1)) + 1 if columns else None
+        raise _fail(path, line, f"expected four integers per row ({text.split(';')[0]})") from None
     if table.size == 0:
-        return np.zeros(0, SPIKE_DTYPE)
+        raise _fail(path, 2, "expected at least one event (the file holds only the header)")
     if table.shape[1] != 4:
         raise _fail(path, 2, f"expected 4 columns per row (got {table.shape[1]})")
-    return _as_events(table[:, 0], table[:, 1], table[:, 2], table[:, 3])
+    return _as_events(path, table[:, 0], table[:, 1], table[:, 2], table[:, 3])
 
 
 def _npz_events(path: Path) -> np.ndarray:
-    with np.load(path, allow_pickle=False) as data:
-        if "events" in data.files:
-            e = data["events"]
-            if e.dtype.names is None or not {"chip", "core", "neuron", "t_us"} <= set(e.dtype.names):
-                raise _fail(path, None, "expected `events` with fields chip, core, neuron, t_us")
-            return _as_events(e["chip"], e["core"], e["neuron"], e["t_us"])
-        if set(COLUMNS) <= set(data.files):
-            return _as_events(*(data[c] for c in COLUMNS))
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if "events" in data.files:
+                e = data["events"]
+                if e.dtype.names is None or not {"chip", "core", "neuron", "t_us"} <= set(e.dtype.names):
+                    raise _fail(path, None, "expected `events` with fields chip, core, neuron, t_us")
+                return _as_events(path, e["chip"], e["core"], e["neuron"], e["t_us"])
+            if set(COLUMNS) <= set(data.files):
+                return _as_events(path, *(data[c] for c in COLUMNS))
+    except DataFileError:
+        raise
+    except (OSError, ValueError, TypeError, EOFError, AttributeError, zipfile.BadZipFile) as exc:
+        raise _fail(path, None, f"expected an .npz archive of events ({type(exc).__name__}: {exc})") from None
     raise _fail(path, None, f"expected an array `events` (fields chip, core, neuron, t_us) or arrays "
                             f"{', '.join(COLUMNS)}")
 
 
-def _as_events(chip, core, neuron, timestamp_us) -> np.ndarray:
+def _as_events(path, chip, core, neuron, timestamp_us) -> np.ndarray:
+    """The columns as SPIKE_DTYPE, after checking they are integers of one length within range
+    (before the narrowing cast, so 65537 is not taken for neuron 1)."""
+    columns = [np.asarray(c) for c in (chip, core, neuron, timestamp_us)]
+    if len({len(c) for c in columns}) != 1 or any(c.ndim != 1 for c in columns):
+        raise _fail(path, None, "expected chip, core, neuron and timestamp columns of one length")
+    if not all(np.issubdtype(c.dtype, np.integer) for c in columns):
+        raise _fail(path, None, "expected integer chip, core, neuron and timestamp (us) values")
+    chip, core, neuron, t_us = (c.astype(np.int64) for c in columns)
+    bad = np.flatnonzero((chip < 0) | (chip > 15) | (core < 0) | (core > 3) | (neuron < 0) | (neuron > 255)
+                         | (t_us < 0))
+    if bad.size:
+        i = int(bad[0])
+        where = (i + 2, "") if path.suffix != ".npz" else (None, f" (event {i})")
+        raise _fail(path, where[0], f"expected chip 0-15, core 0-3, neuron 0-255, timestamp >= 0 (got "
+                                    f"{(int(chip[i]), int(core[i]), int(neuron[i]), int(t_us[i]))}){where[1]}")
     out = np.zeros(len(chip), SPIKE_DTYPE)
-    out["chip"], out["core"], out["neuron"], out["t_us"] = chip, core, neuron, timestamp_us
+    out["chip"], out["core"], out["neuron"], out["t_us"] = chip, core, neuron, t_us
     return out
 
 
@@ -78,12 +109,6 @@ def read_events(path: str | Path) -> np.ndarray:
     events = _npz_events(path) if path.suffix == ".npz" else _csv_events(path)
     line = (lambda i: int(i) + 2) if path.suffix != ".npz" else (lambda i: None)
     where = "" if path.suffix != ".npz" else " (event {})"
-    bad = np.flatnonzero((events["chip"] < 0) | (events["chip"] > 15) | (events["core"] < 0) | (events["core"] > 3)
-                         | (events["neuron"] < 0) | (events["neuron"] > 255) | (events["t_us"] < 0))
-    if bad.size:
-        e = events[bad[0]]
-        raise _fail(path, line(bad[0]), f"expected chip 0-15, core 0-3, neuron 0-255, timestamp >= 0 (got "
-                                        f"{tuple(int(x) for x in e)}){where.format(bad[0])}")
     back = np.flatnonzero(np.diff(events["t_us"]) < 0)
     if back.size:
         i = back[0] + 1
@@ -172,13 +197,15 @@ def placement_trains(placement):
     return out
 
 
-def emulated_recording(placement, mismatch_seed: int = 0, duration_s: float = 12.0, seed: int = 0) -> np.ndarray:
+def emulated_recording(placement, mismatch_seed: int = 0, duration_s: float = TRANSLATION_S,
+                       seed: int = 0) -> np.ndarray:
     """The events of the emulated chip under load_on_board.py's translation protocol: the
     placement's FPGA cue, k = 0 until 2 s, +K until 9 s, 0 after."""
     from ....emulator import Chip, HostSchedule
 
     k_max = max((c["rank"] for c in placement.velocity.get("connections", [])), default=0)
-    schedule = HostSchedule([(2.0, k_max), (9.0, 0)], placement_trains(placement))
+    steps = [(t, k_max if k == "K" else k) for t, k in TRANSLATION_K_STEPS]
+    schedule = HostSchedule(steps, placement_trains(placement))
     return Chip(placement, mismatch_seed).run(duration_s, schedule, init_seed=seed, noise_seed=seed).events
 
 

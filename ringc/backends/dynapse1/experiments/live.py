@@ -70,7 +70,8 @@ def parse_line(text: str, number: int, origin: str) -> tuple[float, float] | Non
 
 
 def read_stream(lines, origin: str, out: queue.Queue) -> None:
-    """Reader thread: parsed samples into out, then END (or the InputError)."""
+    """Reader thread: parsed samples into out, then END, or the error that ended the input (as an
+    InputError: the main loop raises it, so the loop never waits on a reader that died)."""
     try:
         for number, text in enumerate(lines, start=1):
             parsed = parse_line(text, number, origin)
@@ -79,13 +80,34 @@ def read_stream(lines, origin: str, out: queue.Queue) -> None:
         out.put(END)
     except InputError as exc:
         out.put(exc)
+    except UnicodeDecodeError:
+        out.put(InputError(f"{origin}: expected UTF-8 text lines 'time [s],velocity [deg/s]'"))
+    except Exception as exc:       # noqa: BLE001 (any failure of the input ends the run with its words)
+        out.put(InputError(f"{origin}: reading the input failed: {type(exc).__name__}: {exc}"))
 
 
-def udp_lines(address: str, idle_s: float = 5.0):
-    """Lines from UDP datagrams on HOST:PORT (one or more lines each); ends after idle_s silence."""
-    host, _, port = address.rpartition(":")
+def udp_address(text: str, option: str) -> tuple[str, int]:
+    """(host, port) of udp://HOST:PORT (IPv4 or a name), checked before any work."""
+    host, sep, port = text.removeprefix("udp://").rpartition(":")
+    if not sep or not port.isdigit() or not 1 <= int(port) <= 65535 or "[" in host:
+        raise InputError(f"{option}: expected udp://HOST:PORT with a port 1-65535, IPv4 (got {text!r})")
+    return host or "127.0.0.1", int(port)
+
+
+def udp_socket(text: str) -> socket.socket:
+    """A UDP socket bound to --velocity-in's address (refused with the reason if it cannot be)."""
+    host, port = udp_address(text, "--velocity-in")
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    sock.bind((host or "127.0.0.1", int(port)))
+    try:
+        sock.bind((host, port))
+    except OSError as exc:
+        sock.close()
+        raise InputError(f"--velocity-in {text}: cannot listen there ({exc.strerror or exc})") from None
+    return sock
+
+
+def udp_lines(sock: socket.socket, idle_s: float = 5.0):
+    """Lines from UDP datagrams on a bound socket (one or more lines each); ends after idle_s silence."""
     sock.settimeout(idle_s)
     try:
         while True:
@@ -105,11 +127,10 @@ class EmulatedBoard:
 
         self.session = session
         trains = placement_trains(session.placement)
-        self.chip = LiveChip(session.placement, trains, session.mismatch_seed, seed)
+        cue_end = max((float(t.times_s[-1]) for t in trains if len(t.times_s)), default=0.0)
+        self.chip = LiveChip(session.placement, trains, session.mismatch_seed, seed, inputs_s=cue_end + 1.0)
         self.population = session.population
-        for k in range(-session.max_k, session.max_k + 1):      # every delivery table built before the clock starts
-            self.chip.chip.table(k)
-        LiveChip(session.placement, trains, session.mismatch_seed, seed).advance(1, 0)   # the step loop loaded
+        self.chip.warm(range(-session.max_k, session.max_k + 1))     # before the clock starts
 
     def advance_to(self, time_s: float, k: int):
         steps = int(math.floor((time_s - self.chip.time_s) / self.chip.dt_s + 1e-9))
@@ -120,6 +141,9 @@ class EmulatedBoard:
     def time_s(self) -> float:
         return self.chip.time_s
 
+    def close(self) -> None:
+        pass
+
 
 class SamnaBoard:
     """A board through DIR/samna/load_on_board.py (imported from the placement's folder)."""
@@ -127,6 +151,8 @@ class SamnaBoard:
     def __init__(self, session, placement_path):
         import importlib.util
         from pathlib import Path
+
+        from ....errors import BackendError
 
         try:
             import samna  # noqa: F401
@@ -139,17 +165,17 @@ class SamnaBoard:
         spec = importlib.util.spec_from_file_location("load_on_board", loader_path)
         self.loader = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(self.loader)
-        self.model = self.loader.open_board()
-        self.state = self.loader.configure(self.model, session.placement.document_copy())
-        self.graph, self.sink = self.loader._spike_sink(self.model, self.state["placement"])
-        self.graph.start()
-        self.sink.get_events()
-        self.model.get_dynapse1_api().reset_timestamp()
-        self.state["generator"].start()
-        self.start = time.monotonic()
+        self.graph = None
+        try:
+            self.model = self.loader.open_board()
+            self.state = self.loader.configure(self.model, session.placement.document_copy())
+            self.graph, self.sink, self.start = self.loader.start_run(self.model, self.state)
+        except (RuntimeError, ValueError, IndexError, OSError) as exc:
+            self.close()
+            raise BackendError(f"--board samna: {exc}") from None
         self.k = 0
-        lookup = {(r["chip"], r["core"], r["neuron"]): p for r, p in zip(session.placement.neurons, session.population)}
-        self.lookup = lookup
+        self.lookup = {(r["chip"], r["core"], r["neuron"]): p for r, p in zip(session.placement.neurons,
+                                                                                session.population)}
 
     @property
     def time_s(self) -> float:
@@ -159,14 +185,14 @@ class SamnaBoard:
         if k != self.k:
             self.loader.set_velocity(self.model, self.state, k)
             self.k = k
-        spikes = self.loader._spikes(self.sink.get_events())
-        times = np.array([s[3] * 1e-6 for s in spikes])
-        pops = np.array([self.lookup.get(s[:3], -1) for s in spikes], dtype=np.int64)
-        return times, pops
+        events = self.loader.poll(self.state, self.sink, self.time_s)
+        return (np.array([e[3] * 1e-6 for e in events]),
+                np.array([self.lookup.get(e[:3], -1) for e in events], dtype=np.int64))
 
     def close(self):
-        self.state["generator"].stop()
-        self.graph.stop()
+        if self.graph is not None:
+            self.loader.stop_run(self.state, self.graph)
+            self.graph = None
 
 
 class Decoder:
@@ -190,15 +216,20 @@ class Decoder:
         return math.degrees(float(np.angle(self.vectors[self.pops].sum())))
 
 
+def speed_table(session) -> dict[int, float]:
+    """The placement's calibrated speed(k), which the dithering host needs."""
+    table = session.placement.velocity.get("speed_table_deg_s")
+    if not table:
+        raise InputError("the placement has no speed(k) table: run `ringc calibrate --placement P` first")
+    return {int(k): v for k, v in table.items()}
+
+
 def run_live(session, lines, origin: str, write, board=None, cue_s: float | None = None,
              chunk_s: float = CHUNK_S, clock=time.monotonic, sleep=time.sleep) -> LiveStats:
     """The loop (module docstring). lines: an iterable of input lines (read on a thread);
     write(text): one output line. Ends when the input ends; an InputError from the input ends it
     with that error (what was answered so far stays written: it is a stream)."""
-    table = session.placement.velocity.get("speed_table_deg_s")
-    if not table:
-        raise InputError("the placement has no speed(k) table: run `ringc calibrate --placement P` first")
-    encoder = DitherEncoder({int(k): v for k, v in table.items()})
+    encoder = DitherEncoder(speed_table(session))
     cue_s = max((g["schedule"]["stop_s"] for g in session.placement.spike_generators
                  if g.get("ring") == session.ring and g.get("role") == "cue"), default=1.0) if cue_s is None else cue_s
     board = board or EmulatedBoard(session)
@@ -206,12 +237,12 @@ def run_live(session, lines, origin: str, write, board=None, cue_s: float | None
     inbox: queue.Queue = queue.Queue()
     threading.Thread(target=read_stream, args=(lines, origin, inbox), name="live-input", daemon=True).start()
     stats = LiveStats()
-    pending: list[Sample] = []
+    waiting: list[Sample] = []           # arrived, not yet due
     velocity, k, next_decision = 0.0, 0, cue_s
-    answered = 0
+    answered, first_time_s = 0, None
     start = clock()
     ended = False
-    while not ended or pending:
+    while not ended or waiting:
         try:
             while True:
                 item = inbox.get_nowait()
@@ -220,34 +251,38 @@ def run_live(session, lines, origin: str, write, board=None, cue_s: float | None
                     break
                 if isinstance(item, InputError):
                     raise item
-                pending.append(item)
+                first_time_s = item.time_s if first_time_s is None else first_time_s
+                waiting.append(item)
         except queue.Empty:
             pass
-        if pending:
-            velocity = pending[-1].velocity_deg_s
-        target = max(board.time_s, clock() - start)          # emulated time follows the wall clock
+        if ended and not answered and not waiting:
+            raise InputError(f"{origin}: expected velocity samples 'time [s],velocity [deg/s]' (the input closed "
+                             "before the first)")
+        now_s = clock() - start
+        # a sample is due when it has arrived and its own time has come (a file piped in plays at its pace)
+        due = [x for x in waiting if x.time_s - first_time_s <= now_s]
+        waiting = [x for x in waiting if x.time_s - first_time_s > now_s]
+        if due:
+            velocity = due[-1].velocity_deg_s
+        target = max(board.time_s, now_s)                    # emulated time follows the wall clock
         while next_decision <= target:
-            k = encoder.decide(velocity) if next_decision >= cue_s else 0
-            times, pops = board.advance_to(next_decision, k)
+            times, pops = board.advance_to(next_decision, k)     # the old k up to the decision
             decoder.add(times, pops, next_decision)
+            k = encoder.decide(velocity)
             next_decision += HOST_PERIOD_S
         times, pops = board.advance_to(target, k)
         decoder.add(times, pops, board.time_s)
         angle = decoder.angle_deg()
         now = clock()
-        for sample in pending:
+        for sample in due:
             if not answered:
                 write("time [s],angle [deg]")        # with the first answer: a refused input writes nothing
             write(f"{sample.time_s:g},{angle:.2f}")
-            stats.latencies_ms.append((now - sample.arrived) * 1e3)
+            stats.latencies_ms.append((now - max(sample.arrived, start + sample.time_s - first_time_s)) * 1e3)
             answered += 1
-        if pending:
+        if due and isinstance(board, EmulatedBoard):
             stats.lags_ms.append((now - start - board.time_s) * 1e3)
-        pending = []
-        if ended and not answered:
-            raise InputError(f"{origin}: expected velocity samples 'time [s],velocity [deg/s]' (the input closed "
-                             "before the first)")
         wait = start + board.time_s + chunk_s - clock()
-        if wait > 0 and not ended:
+        if wait > 0 and (not ended or waiting):
             sleep(wait)
     return stats
