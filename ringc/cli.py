@@ -219,8 +219,12 @@ def _chip_session(args, say=print):
     seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
     say(f"emulated chip: mismatch seed {seed} ({origin})")
     joint = getattr(args, "joint", None)
-    if joint is not None and joint not in [r["name"] for r in loaded.placement.rings]:
-        raise_input(f"no ring {joint!r} in this placement (rings: {', '.join(r['name'] for r in loaded.placement.rings)})")
+    names = [r["name"] for r in loaded.placement.rings]
+    if joint is not None and joint not in names:
+        raise_input(f"no ring {joint!r} in this placement (rings: {', '.join(names)})")
+    if joint is None and len(names) > 1:
+        raise_input(f"this placement has {len(names)} rings ({', '.join(names)}) and `ringc {args.command}` works "
+                    f"on one: give --joint NAME (each ring is calibrated and run on its own)")
     return loaded, ChipSession(loaded.placement, mismatch_seed=seed, ring=joint)
 
 
@@ -449,7 +453,7 @@ def cmd_calibrate(args) -> int:
     loaded, session = _chip_session(args)
     progress = Progress("calibrating on the emulator", total=chip_runs.calibration_runs(session, args.repetitions))
     placement, sweep = chip_runs.calibrate(session, args.repetitions, progress=progress)
-    velocity = placement.velocity
+    velocity = placement.ring_calibration(session.ring)
     cal = velocity["calibration"]
     print(f"{session.ring}: {velocity['deg_per_s_per_connection']:.1f} deg/s per velocity connection "
           f"(k {cal['ks'][0]}..{cal['ks'][-1]}, weighted R^2 {cal['r_squared']:.3f}, mismatch seed {session.mismatch_seed})")
@@ -468,6 +472,13 @@ def _calibrate_brian2(args) -> int:
     from .spec import load_spec
 
     spec = load_spec(args.spec)
+    if spec.joints:
+        from .experiments.tracking import one_joint
+
+        if args.joint is None:
+            raise_input(f"{args.spec} has {len(spec.joints)} joints ({', '.join(j.name for j in spec.joints)}) and a "
+                        "Brian2 calibration fits one ring: give --joint NAME")
+        spec = one_joint(spec, args.joint, str(args.spec))
     from .experiments import study
     from .progress import Progress
 
@@ -509,6 +520,10 @@ def cmd_tune(args) -> int:
     from .backends.dynapse1 import load_board
 
     spec = load_spec(args.spec)
+    if spec.joints:
+        raise_input(f"{args.spec} has {len(spec.joints)} joints ({', '.join(j.name for j in spec.joints)}); `ringc "
+                    "tune` searches one ring's mapping: tune a spec of one joint (its tuned section then goes into "
+                    "each joint)")
     board = load_board(args.target)
     from .experiments.distributed import scheduler
 
@@ -537,6 +552,12 @@ def cmd_experiment(args) -> int:
         from .spec import load_spec
 
         spec = load_spec(args.spec)
+        if spec.joints and args.name != "neck3":
+            raise_input(f"{args.spec} has {len(spec.joints)} joints ({', '.join(j.name for j in spec.joints)}); "
+                        f"`experiment {args.name}` studies one ring: give one joint's spec, or run `experiment neck3` "
+                        "for every joint")
+        if args.name == "neck3" and not spec.joints:
+            raise_input(f"{args.spec} has one ring: `experiment neck3` studies a spec with joints (icub_neck3)")
     paper_options = {key: value for key, value in (
         ("speed_deg_s", args.speed), ("amplitude_deg", {regime: amplitude for regime, amplitude in (
             ("limited", args.amplitude_limited), ("wide", args.amplitude_wide)) if amplitude is not None} or None))
@@ -764,6 +785,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "curve and write its inverse as kernel.velocity_map (precompensation)")
     p.add_argument("-o", "--output", type=Path, help="folder for the calibrated placement.json (default ringc-calibration)")
     p.add_argument("--repetitions", type=REPETITIONS, default=3, help="repetitions per population and k (default 3)")
+    p.add_argument("--joint", help="the ring to calibrate, of a spec or placement with several (each stores its own)")
     p.add_argument("--mismatch-seed", type=SEED, help="dynapse1: which emulated chip, the seed of its frozen "
                    "mismatch (default: the spec's simulation.seed, 0 for a placement file)")
     p.add_argument("--codegen", choices=("auto", "numpy", "cython"), help="brian2: runtime code generation "

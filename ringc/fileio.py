@@ -32,12 +32,24 @@ class _Transaction:
         with contextlib.ExitStack() as locks:
             for folder in folders:
                 locks.enter_context(_folder_lock(folder))
+            self._check_targets()
             for tmp, final in self.staged:
                 os.replace(tmp, final)
             for path in self.removals:
                 path.unlink(missing_ok=True)
         self.staged.clear()
         self.removals.clear()
+
+    def _check_targets(self) -> None:
+        """Every final name can take its file (none is a folder, every folder writable) before the
+        first rename, so a command fails whole, naming the user's path, not a temporary one."""
+        from .errors import OutputError
+
+        for _, final in self.staged:
+            if final.is_dir():
+                raise OutputError(f"{final}: cannot write this file: a folder has that name (nothing was written)")
+            if not os.access(final.parent, os.W_OK | os.X_OK):
+                raise OutputError(f"{final}: cannot write into {final.parent} (nothing was written)")
 
     def rollback(self) -> None:
         for tmp, _ in self.staged:

@@ -38,7 +38,7 @@ def compare(spec_path, target: str, placement_path, velocity_path, truth_path, d
     brian = run_tracking(spec_path, velocity=velocity, truth=truth, duration_s=duration_s, progress=True)
     loaded = load_chip(spec_path, target, placement_path)
     session = ChipSession(loaded.placement, mismatch_seed=spec.simulation.seed if seed is None else seed)
-    calibrated_here = not loaded.placement.velocity.get("deg_per_s_per_connection")
+    calibrated_here = not loaded.placement.ring_calibration(session.ring).get("deg_per_s_per_connection")
     if calibrated_here:
         from ..backends.dynapse1.experiments.runs import calibration_runs
         from ..progress import Progress
@@ -53,7 +53,7 @@ def compare(spec_path, target: str, placement_path, velocity_path, truth_path, d
     result = {
         "spec": spec.name, "duration_s": duration_s, "mismatch_seed": session.mismatch_seed,
         "calibrated_here": calibrated_here,
-        "deg_per_s_per_connection": session.placement.velocity["deg_per_s_per_connection"],
+        "deg_per_s_per_connection": session.placement.ring_calibration(session.ring)["deg_per_s_per_connection"],
         # keyed by target name (the registry's): the simulated ring and the emulated chip
         DEFAULT_TARGET: {"neurons": spec.ring.neurons, "spikes": brian.summary["spikes"], **brian.summary.get("errors", {})},
         EMULATED_TARGET: {"neurons": len(loaded.placement.neurons), "spikes": chip["spikes"], **chip["errors"]},

@@ -77,7 +77,7 @@ def _build(node: yaml.Node, path: PathKey, pos: _Positions, problems: list[Probl
     pos.value[path] = _mark(node)
     if isinstance(node, yaml.MappingNode):
         out: dict[Any, Any] = {}
-        for key_node, value_node in node.value:
+        for key_node, value_node in _merged(node, file):
             if not isinstance(key_node, yaml.ScalarNode):
                 line, col = _mark(key_node)
                 problems.append(Problem(file, line, col, _dotted(path), "expected a plain key (got a mapping or list)"))
@@ -94,6 +94,35 @@ def _build(node: yaml.Node, path: PathKey, pos: _Positions, problems: list[Probl
     if isinstance(node, yaml.SequenceNode):
         return [_build(item, path + (i,), pos, problems, file) for i, item in enumerate(node.value)]
     return _scalar(node)
+
+
+MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
+def _merged(node: yaml.MappingNode, file: str) -> list[tuple[yaml.Node, yaml.Node]]:
+    """The mapping's (key, value) pairs with YAML 1.1 merge keys (`<<: *defaults`, or a list of
+    aliases) expanded: the merged mappings' pairs first, the mapping's own keys after (and over
+    them), each value keeping its own place in the file for located errors."""
+    merged, own = [], []
+    for key_node, value_node in node.value:
+        if key_node.tag == MERGE_TAG:
+            sources = value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]
+            for source in sources:
+                if not isinstance(source, yaml.MappingNode):
+                    line, col = _mark(source)
+                    raise SpecError([Problem(file, line, col, "", "expected a mapping (or a list of mappings) "
+                                             "after the merge key <<")])
+                merged += _merged(source, file)
+        else:
+            own.append((key_node, value_node))
+    names = {_scalar(k) for k, _ in own if isinstance(k, yaml.ScalarNode)}
+    kept, seen = [], set()
+    for key_node, value_node in reversed(merged):       # a later merge source loses to an earlier one (YAML 1.1)
+        key = _scalar(key_node) if isinstance(key_node, yaml.ScalarNode) else id(key_node)
+        if key not in names and key not in seen:
+            seen.add(key)
+            kept.append((key_node, value_node))
+    return list(reversed(kept)) + own
 
 
 def _scalar(node: yaml.ScalarNode) -> Any:
@@ -277,6 +306,8 @@ def parse_model_text(text: str, file: str, model: type[BaseModel], error=SpecErr
     if not isinstance(data, dict):
         line, col = _mark(root)
         raise error([Problem(file, line, col, "", f"expected a YAML mapping at the top (got {type(data).__name__})")])
+    if model is Spec:       # top-level `x-...` keys hold YAML anchors for merge keys (as docker-compose's)
+        data = {key: value for key, value in data.items() if not (isinstance(key, str) and key.startswith("x-"))}
     try:
         value = model.model_validate(data)
     except ValidationError as exc:

@@ -218,9 +218,10 @@ class Decoder:
 
 def speed_table(session) -> dict[int, float]:
     """The placement's calibrated speed(k), which the dithering host needs."""
-    table = session.placement.velocity.get("speed_table_deg_s")
+    table = session.placement.ring_calibration(session.ring).get("speed_table_deg_s")
     if not table:
-        raise InputError("the placement has no speed(k) table: run `ringc calibrate --placement P` first")
+        raise InputError(f"the placement has no speed(k) table for ring {session.ring}: run `ringc calibrate "
+                         f"--placement P{' --joint ' + session.ring if len(session.placement.rings) > 1 else ''}` first")
     return {int(k): v for k, v in table.items()}
 
 

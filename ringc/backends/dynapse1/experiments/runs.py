@@ -227,8 +227,8 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
 
         raise BackendError("the calibration measured no finite bump speed (no bump held, or nothing ran); "
                            "the placement is left as it was")
-    placement = session.placement.with_velocity(
-        deg_per_s_per_connection=fit["slope_deg_s_per_connection"],
+    placement = session.placement.with_ring_calibration(
+        session.ring, deg_per_s_per_connection=fit["slope_deg_s_per_connection"],
         speed_table_deg_s={str(k): round(table[k], 4) for k in sorted(table)},
         calibration={
             "method": "velocity-sweep k = -K..K: mean speed per k (speed_table_deg_s) and the inverse-variance "
@@ -254,7 +254,7 @@ def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "
                origin: str = "PLACEMENT") -> tuple[list[tuple[float, int]], str]:
     """(the host's k(t) for a velocity Signal, the encoding used: dithering needs a table,
     without one the placement's gain is rounded; encoding.py)."""
-    record = session.placement.velocity
+    record = session.placement.ring_calibration(session.ring)
     table = record.get("speed_table_deg_s")
     if encoding == "dither" and table:
         return k_schedule_dither(velocity.values, velocity.step_s, {int(k): v for k, v in table.items()},
@@ -267,7 +267,7 @@ def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "
 
 def calibration_warning(session: ChipSession) -> str | None:
     """A note when the calibration was measured on another chip (mismatch seed) than this run's."""
-    measured = (session.placement.velocity.get("calibration") or {}).get("mismatch_seed")
+    measured = (session.placement.ring_calibration(session.ring).get("calibration") or {}).get("mismatch_seed")
     if measured is not None and measured != session.mismatch_seed:
         return (f"note: the velocity calibration was measured on mismatch seed {measured}, this run uses "
                 f"{session.mismatch_seed}: another chip; recalibrate with `ringc calibrate --placement P "

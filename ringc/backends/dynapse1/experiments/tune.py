@@ -165,7 +165,7 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
         for name, trajs in trajs_by_set.items():
             per_set[name].append({"mismatch_seed": mseed,
                                   "mae_deg": [track_trajectory(session, t, seed=i) for i, t in enumerate(trajs)],
-                                  "speed_table_deg_s": calibrated.velocity["speed_table_deg_s"],
+                                  "speed_table_deg_s": calibrated.ring_calibration(session.ring)["speed_table_deg_s"],
                                   "weighted_fit_all_k": sweep["weighted_fit"]})
         if progress:
             progress()

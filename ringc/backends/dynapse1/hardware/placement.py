@@ -248,6 +248,23 @@ class Placement:
         """The same placement with fields of its `velocity` section changed (calibration)."""
         return Placement({**self.document, "velocity": {**self.velocity, **changes}}, self.board)
 
+    CALIBRATION_FIELDS = ("deg_per_s_per_connection", "speed_table_deg_s", "calibration")
+
+    def ring_calibration(self, ring: str) -> dict:
+        """The velocity calibration of `ring`: its own record on a placement of several rings
+        (velocity.rings), the velocity section's fields on a one-ring placement; {} if none."""
+        velocity = self.velocity
+        if len(self.rings) == 1:
+            return {k: velocity.get(k) for k in self.CALIBRATION_FIELDS if velocity.get(k) is not None}
+        return dict((velocity.get("rings") or {}).get(ring) or {})
+
+    def with_ring_calibration(self, ring: str, **fields) -> "Placement":
+        """The placement with `ring`'s calibration stored where ring_calibration reads it."""
+        if len(self.rings) == 1:
+            return self.with_velocity(**fields)
+        rings = {**(self.velocity.get("rings") or {}), ring: fields}
+        return self.with_velocity(rings=rings)
+
     def with_neurons(self, neurons: list[dict]) -> "Placement":
         return Placement({**self.document, "neurons": neurons}, self.board)
 

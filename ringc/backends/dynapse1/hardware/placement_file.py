@@ -119,13 +119,24 @@ class RingRecord(_S):
         return self
 
 
+SpeedTable = dict[Annotated[str, Field(pattern=r"^-?[0-9]+$")], Annotated[float, Field(allow_inf_nan=False)]]
+
+
+class RingCalibration(_S):
+    """One ring's velocity calibration on a placement of several rings (`ringc calibrate --joint`)."""
+
+    deg_per_s_per_connection: float | None = None
+    calibration: dict | None = None
+    speed_table_deg_s: SpeedTable | None = None
+
+
 class Velocity(_S):
     connections: list[VelocityConnection]
     deg_per_s_per_connection: float | None = None
     calibration: dict | None = None     # how deg_per_s_per_connection was measured (ringc calibrate)
     # measured mean bump speed per k = -K..K (keys are k as text, JSON objects have string keys)
-    speed_table_deg_s: dict[Annotated[str, Field(pattern=r"^-?[0-9]+$")],
-                            Annotated[float, Field(allow_inf_nan=False)]] | None = None
+    speed_table_deg_s: SpeedTable | None = None
+    rings: dict[str, RingCalibration] | None = None     # several rings: each its own (the fields above unused)
 
 
 class Connection(_S):
