@@ -631,9 +631,11 @@ def cmd_trajectory(args) -> int:
 
     import numpy as np
 
+    from . import cost
     from .spec.csvfile import write_columns
     from .trajectories.neck import neck_trajectory
 
+    cost.check(cost.trajectory(args.duration, args.source or "mujoco"))
     traj = neck_trajectory(args.regime, args.duration, args.seed, args.source)
     out = args.output
     paths = [write_columns(out / "velocity.csv", {"time": ("s", traj.time_s),
@@ -938,10 +940,9 @@ def _checked_then_run(args) -> int:
     from . import cost
     from .fileio import check_output_dir, check_output_file
 
-    if args.max_memory_gb is not None:
-        cost.LIMITS.memory_gb = args.max_memory_gb
-    if args.max_hours is not None:
-        cost.LIMITS.hours = args.max_hours
+    cost.LIMITS.memory_gb = getattr(args, "max_memory_gb", None)     # this command's (None: the environment's)
+    cost.LIMITS.hours = getattr(args, "max_hours", None)
+    cost.LIMITS.resolved()              # RINGC_MAX_* checked like the options, before any work
     if isinstance(getattr(args, "spec", None), Path) and args.spec.suffix != ".json":
         from .spec.bundled import resolve_spec_path
 

@@ -25,10 +25,49 @@ EMULATOR_WALL_S_PER_SIM_S = 0.006
 EMULATOR_WALL_S_PER_NEURON_SIM_S = 5.5e-5  # full 4-chip board: 4.4 emulated s per wall s (benchmarks/emulator_speed.py)
 
 
+RANGES = {"memory_gb": (0.01, 1e6, "RINGC_MAX_MEMORY_GB", "GiB", 8.0), "hours": (1e-4, 1e5, "RINGC_MAX_HOURS", "hours", 4.0)}
+"""The limits' ranges: the same for the environment and the command line (--max-memory-gb, --max-hours)."""
+
+
+def limit_value(name: str, text: str, origin: str) -> float:
+    """A limit from text, refused (InputError, exit 2) outside its range or not a finite number."""
+    import math
+
+    from .errors import InputError
+
+    low, high, _, unit, _ = RANGES[name]
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and low <= value <= high):
+        raise InputError(f"{origin}: expected {unit}, a number from {low:g} to {high:g} (got {text!r})")
+    return value
+
+
+def _from_environment(name: str) -> float | None:
+    """The environment's limit, or None (its default) when unset; a bad value is kept for check() to
+    refuse with the variable's name (an import must not fail)."""
+    variable = RANGES[name][2]
+    return None if os.environ.get(variable) is None else os.environ[variable]
+
+
 @dataclass
 class Limits:
-    memory_gb: float = float(os.environ.get("RINGC_MAX_MEMORY_GB", 8))
-    hours: float = float(os.environ.get("RINGC_MAX_HOURS", 4))
+    memory_gb: float | str | None = None          # None: the environment's, else the default
+    hours: float | str | None = None
+
+    def resolved(self) -> "Limits":
+        """The limits to apply: given values, else RINGC_MAX_* (range-checked like the options), else defaults."""
+        out = {}
+        for name, (_, _, variable, _, default) in RANGES.items():
+            given = getattr(self, name)
+            if given is None:
+                given = _from_environment(name)
+                out[name] = default if given is None else limit_value(name, given, variable)
+            else:
+                out[name] = float(given)
+        return Limits(**out)
 
 
 LIMITS = Limits()
@@ -44,6 +83,14 @@ class Cost:
 def dense_ir(neurons: int) -> Cost:
     return Cost(f"the {neurons}-neuron ring's {neurons}x{neurons} weight matrices",
                 BYTES_PER_DENSE_WEIGHT * float(neurons) ** 2, 0.0)
+
+
+def dense_irs(sizes: list[int]) -> Cost:
+    """Every ring's weight matrices of a network (a robot's joints are held at once)."""
+    if len(sizes) == 1:
+        return dense_ir(sizes[0])
+    return Cost(f"the weight matrices of {len(sizes)} rings ({'+'.join(map(str, sizes))} neurons)",
+                sum(BYTES_PER_DENSE_WEIGHT * float(n) ** 2 for n in sizes), 0.0)
 
 
 def velocity_samples(duration_s: float, step_s: float = 1e-3) -> Cost:
@@ -71,6 +118,17 @@ def emulator_runs(neurons: int, duration_s: float, runs: int = 1) -> Cost:
                 memory, per_run * runs)
 
 
+TRAJECTORY_WALL_S_PER_SIM_S = {"mujoco": 0.0067 + 0.012, "numpy": 0.0004 + 0.012}   # generate + two CSVs (measured)
+TRAJECTORY_BYTES_PER_SIM_S = 1000 * (5 * 8 + 2 * 40)       # 1 ms rows: five arrays and the CSV text
+
+
+def trajectory(duration_s: float, source: str = "mujoco") -> Cost:
+    """`ringc trajectory`: a 1 ms trajectory generated, then written as two CSVs."""
+    per_s = TRAJECTORY_WALL_S_PER_SIM_S.get(source, TRAJECTORY_WALL_S_PER_SIM_S["mujoco"])
+    return Cost(f"a {duration_s:g} s trajectory (1 ms rows, two CSV files)", TRAJECTORY_BYTES_PER_SIM_S * duration_s,
+                per_s * duration_s)
+
+
 def in_parallel(what: str, runs: list[Cost], workers: int) -> Cost:
     """Runs spread over `workers` processes: each holds one run's memory, the wall time divides."""
     parallel = max(1, min(workers, len(runs)))
@@ -89,7 +147,7 @@ def _human_time(seconds: float) -> str:
 
 def check(cost: Cost, limits: Limits | None = None) -> Cost:
     """Raise ResourceError (exit 2) if `cost` is over a limit; say how to raise it."""
-    limits = limits or LIMITS
+    limits = (limits or LIMITS).resolved()
     problems = []
     if cost.memory_bytes > limits.memory_gb * 2**30:
         problems.append(f"about {cost.memory_bytes / 2**30:.3g} GiB of memory (limit {limits.memory_gb:g} GiB: "

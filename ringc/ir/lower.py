@@ -36,8 +36,7 @@ def lower(spec: Spec) -> IR:
     from .. import cost
 
     joints = spec.joint_specs()
-    for joint in joints:
-        cost.check(cost.dense_ir(joint.ring.neurons))
+    cost.check(cost.dense_irs([joint.ring.neurons for joint in joints]))
     return IR(name=spec.name, dt_s=spec.simulation.dt, duration_s=spec.simulation.duration,
               seed=spec.simulation.seed, rings=tuple(lower_ring(j) for j in joints))
 

@@ -25,8 +25,12 @@ class Brian2Target(Target):
         return Brian2Model(ir, joint_velocities(spec, spec_path), device=settings.device, codegen=settings.codegen)
 
     def emit(self, spec, spec_path, selector, out_dir):
-        from .emit import emit_module
+        from ...errors import Problem, SpecError
+        from .emit import emit_module, module_name_problem
 
+        problem = module_name_problem(spec.name)
+        if problem:
+            raise SpecError([Problem(str(spec_path), None, None, "name", problem)])
         options = self.options(spec)
         paths = emit_module(self.build_ir(spec, selector), joint_velocities(spec, spec_path), out_dir,
                             spec_origin=str(spec_path), device=options.device, codegen=options.codegen)

@@ -1,0 +1,102 @@
+"""The newer paths under hostile or careless input (issue 22): exit 2 with a located message, no
+partial output, no nonsense accepted; modules from hostile paths still import."""
+from __future__ import annotations
+
+import importlib.util
+import time
+
+import pytest
+from helpers import PAPER_SPEC, SPECS
+
+from ringc.cli import main
+
+NECK3 = SPECS / "icub_neck3.yaml"
+
+
+@pytest.mark.parametrize("stem", ["back\\N", "a\\x", "u\\u12", 'tri"""ple', "new\nline"])
+def test_a_module_compiled_from_a_hostile_path_imports(tmp_path, stem):
+    spec = tmp_path / f"{stem}.yaml"
+    spec.write_text(PAPER_SPEC.read_text())
+    out = tmp_path / "out"
+    assert main(["compile", str(spec), "-o", str(out)]) == 0
+    source = importlib.util.spec_from_file_location("generated", out / "paper_ring120.py")
+    module = importlib.util.module_from_spec(source)
+    source.loader.exec_module(module)                        # was a SyntaxError
+    assert str(spec) in module.__doc__
+
+
+@pytest.mark.parametrize("name", ["numpy", "brian2", "os", "json", "__main__", "requirements"])
+def test_a_spec_name_that_shadows_a_module_is_refused(tmp_path, capsys, name):
+    spec = tmp_path / "s.yaml"
+    spec.write_text(PAPER_SPEC.read_text().replace("name: paper_ring120", f"name: {name}"))
+    assert main(["compile", str(spec), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "name: expected a name that is not a Python module's" in err and not (tmp_path / "out").exists()
+
+
+def test_the_cost_check_counts_every_joint_of_a_robot(tmp_path, capsys):
+    spec = tmp_path / "big.yaml"
+    spec.write_text(NECK3.read_text().replace("neurons: 120            # paper: N = 120 per ring", "neurons: 4000"))
+    start = time.monotonic()
+    assert main(["--max-memory-gb", "2", "compile", str(spec), "-o", str(tmp_path / "out")]) == 2
+    assert time.monotonic() - start < 10 and "weight matrices of 3 rings (4000+4000+4000 neurons)" in \
+        capsys.readouterr().err
+
+
+@pytest.mark.parametrize("variable, value", [("RINGC_MAX_HOURS", "nan"), ("RINGC_MAX_HOURS", "-1"),
+                                             ("RINGC_MAX_MEMORY_GB", "abc"), ("RINGC_MAX_MEMORY_GB", "inf")])
+def test_environment_limits_are_checked_like_their_options(capsys, monkeypatch, variable, value):
+    monkeypatch.setenv(variable, value)
+    assert main(["check", str(PAPER_SPEC)]) == 2
+    assert f"{variable}: expected" in capsys.readouterr().err
+
+
+def test_a_long_trajectory_is_refused_by_the_cost_check(tmp_path, capsys):
+    start = time.monotonic()
+    assert main(["--max-hours", "0.0001", "trajectory", "limited", "--duration", "2000", "-o", str(tmp_path / "t")]) == 2
+    assert time.monotonic() - start < 5 and "2000 s trajectory" in capsys.readouterr().err
+
+
+def test_yaml_merge_keys_share_joint_settings_with_located_errors(tmp_path, capsys):
+    text = ("format: ringc.spec\nversion: 1\nname: merged\nx-limits: &limits\n"
+            "  attenuation: {ramp_width: 5 deg, zero_inside: 0 deg}\n"
+            "joints:\n  - name: a\n    joint_limits:\n      <<: *limits\n      lower: -40 deg\n      upper: 22 deg\n"
+            "  - name: b\n    joint_limits:\n      <<: *limits\n      lower: -20 deg\n      upper: 2000 deg\n")
+    (tmp_path / "m.yaml").write_text(text)
+    assert main(["check", str(tmp_path / "m.yaml")]) == 2
+    assert "m.yaml:16:14: joints[1].joint_limits.upper: expected at most 360 deg" in capsys.readouterr().err
+    (tmp_path / "m.yaml").write_text(text.replace("2000 deg", "20 deg"))
+    assert main(["check", str(tmp_path / "m.yaml")]) == 0
+    from ringc.spec import load_spec
+
+    a, b = load_spec(tmp_path / "m.yaml").joint_specs()
+    assert a.joint_limits.attenuation == b.joint_limits.attenuation and round(a.joint_limits.upper, 4) == 0.384
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["experiment", "neck", "--spec", str(NECK3)], "`experiment neck` studies one ring"),
+    (["experiment", "size", "--spec", str(NECK3)], "`experiment size` studies one ring"),
+    (["calibrate", str(NECK3)], "a Brian2 calibration fits one ring: give --joint NAME"),
+    (["tune", str(NECK3)], "`ringc tune` searches one ring's mapping"),
+    (["experiment", "neck3", "--spec", str(PAPER_SPEC)], "`experiment neck3` studies a spec with joints"),
+])
+def test_a_multi_joint_spec_where_one_ring_is_meant_is_refused_with_the_joints(capsys, argv, words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err, err
+
+
+def test_a_command_that_cannot_write_every_file_writes_none(tmp_path, capsys):
+    out = tmp_path / "t"
+    (out / "truth.csv").mkdir(parents=True)
+    assert main(["trajectory", "limited", "--duration", "2", "--source", "numpy", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"{out / 'truth.csv'}: cannot write this file: a folder has that name" in err and ".tmp" not in err
+    assert sorted(p.name for p in out.iterdir()) == ["truth.csv"]
+    build = tmp_path / "build"
+    assert main(["compile", str(PAPER_SPEC), "-o", str(build)]) == 0
+    weights = (build / "paper_ring120_weights.npz").read_bytes()
+    (build / "paper_ring120.py").unlink()
+    (build / "paper_ring120.py").mkdir()
+    assert main(["compile", str(PAPER_SPEC), "-o", str(build)]) == 2
+    assert (build / "paper_ring120_weights.npz").read_bytes() == weights
