@@ -9,7 +9,7 @@ from contextlib import contextmanager
 
 from ..errors import InputError
 
-CONNECT_TIMEOUT_S = 10.0      # how long to try reaching a scheduler before saying it cannot be reached
+CONNECT_TIMEOUT_S = 8.0       # how long to try reaching a scheduler before saying it cannot be reached
 SCHEDULER: contextvars.ContextVar[str | None] = contextvars.ContextVar("ringc_scheduler", default=None)
 
 
@@ -24,15 +24,27 @@ def bound(variable: contextvars.ContextVar, value):
 
 
 def scheduler(address: str | None):
-    """Run the study's tasks on `address` (None: forked processes) inside this block."""
+    """Run the study's tasks on `address` (None: forked processes) inside this block. A remote
+    scheduler is reached (and has a worker) before any work, or the block is refused."""
+    if address is not None and address != "local":
+        client, _ = _client(address, 1)
+        client.close()
     return bound(SCHEDULER, address)
 
 
 def check_address(address: str) -> str:
-    """`local` or tcp://HOST:PORT (argparse type)."""
-    if address == "local" or (address.startswith("tcp://") and address[6:].rpartition(":")[2].isdigit()):
+    """`local` or tcp://HOST:PORT, HOST a name or IPv4 address, PORT 1-65535 (argparse type)."""
+    import re
+
+    if address == "local":
         return address
-    raise ValueError(f"expected 'local' or tcp://HOST:PORT (got {address!r})")
+    match = re.fullmatch(r"tcp://([A-Za-z0-9.-]+):([0-9]{1,5})", address)     # ASCII digits only (not "²")
+    if match and 1 <= int(match.group(2)) <= 65535:
+        return address
+    raise ValueError(f"expected 'local' or tcp://HOST:PORT with a port 1-65535 (got {address!r})")
+
+
+WORKER_WAIT_S = 12.0          # how long to wait for a first worker, or for one to come back
 
 
 def _import_brian2(dask_worker=None) -> None:
@@ -51,12 +63,78 @@ def _client(address: str, workers: int):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
     else:
-        try:
-            client = Client(address, timeout=CONNECT_TIMEOUT_S)
-        except (OSError, TimeoutError) as exc:
-            raise InputError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+        client = _connect(Client, address)
+        _wait_for_workers(client, address)
     client.run(_import_brian2)
     return client, cluster
+
+
+def _connect(Client, address: str):  # noqa: N803 (the class)
+    """Client(address) within CONNECT_TIMEOUT_S whatever the peer does: a refused port, a socket
+    that accepts and stays silent, another service (a daemon thread holds the attempt, so a peer
+    that never answers cannot keep ringc from exiting)."""
+    import socket
+    import threading
+
+    host, _, port = address.removeprefix("tcp://").rpartition(":")
+    try:
+        socket.create_connection((host, int(port)), timeout=min(3.0, CONNECT_TIMEOUT_S)).close()
+    except OSError as exc:
+        raise InputError(f"cannot reach a Dask scheduler at {address}: {exc.strerror or exc} (is `dask scheduler` "
+                         "running there?)") from None
+    outcome: dict = {}
+
+    def attempt():
+        try:
+            outcome["client"] = Client(address, timeout=CONNECT_TIMEOUT_S)
+        except BaseException as exc:       # noqa: BLE001 (reported below, in the main thread)
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=attempt, name="dask-connect", daemon=True)
+    thread.start()
+    thread.join(CONNECT_TIMEOUT_S + 1.0)
+    if "client" in outcome:
+        return outcome["client"]
+    why = outcome.get("error")
+    raise InputError(f"cannot reach a Dask scheduler at {address} within {CONNECT_TIMEOUT_S:g} s"
+                     + (f" ({type(why).__name__}: {why})" if why is not None else
+                        " (something answers the port but not as a Dask scheduler)")) from None
+
+
+def _wait_for_workers(client, address: str) -> None:
+    import sys
+
+    if client.scheduler_info().get("workers"):
+        return
+    print(f"waiting up to {WORKER_WAIT_S:g} s for a Dask worker at {address} (start one: dask worker {address})",
+          file=sys.stderr, flush=True)
+    try:
+        client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+    except (TimeoutError, OSError):
+        client.close()
+        raise InputError(f"the Dask scheduler at {address} has no worker after {WORKER_WAIT_S:g} s: start one "
+                         f"(`dask worker {address}`) with ringc installed") from None
+
+
+def _result(client, future, address: str, unfinished: int):
+    """future.result(), unless every worker has left for WORKER_WAIT_S (Dask would wait for
+    one forever): then a BackendError saying what was lost."""
+    import time
+
+    from ..errors import BackendError
+
+    alone_since = None
+    while True:
+        try:
+            return future.result(timeout=2.0)
+        except TimeoutError:
+            if client.scheduler_info().get("workers"):
+                alone_since = None
+                continue
+            alone_since = alone_since or time.monotonic()
+            if time.monotonic() - alone_since > WORKER_WAIT_S:
+                raise BackendError(f"every Dask worker at {address} left; {unfinished} task(s) unfinished "
+                                   "(nothing was written): start a worker and run again") from None
 
 
 def dask_map(func, items: list, address: str, workers: int):
@@ -65,8 +143,8 @@ def dask_map(func, items: list, address: str, workers: int):
     futures = []
     try:
         futures = client.map(func, items, pure=False)
-        for future in futures:
-            yield future.result()
+        for index, future in enumerate(futures):
+            yield _result(client, future, address, len(futures) - index)
     finally:
         if futures:
             client.cancel(futures)

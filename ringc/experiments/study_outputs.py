@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -186,6 +187,52 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
     return rows
 
 
+MAX_RESULT_BYTES = 64 * 2**20
+
+
+def _check_statistics(node, path: str, file: Path) -> None:
+    """Every {mean, sd, n} record finite with n a count (a forged or broken file is refused, not
+    rendered as NaN or n = -5)."""
+    from ..errors import InputError
+
+    if isinstance(node, dict):
+        if {"mean", "n"} <= set(node):
+            mean, sd, n = node.get("mean"), node.get("sd", 0.0), node.get("n")
+            ok = (isinstance(n, int) and not isinstance(n, bool) and n >= 0
+                  and all(x is None or (isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x))
+                          for x in (mean, sd)))
+            if not ok:
+                raise InputError(f"{file}: {path}: expected a finite mean and sd and a count n >= 0 (got {node!r:.120})")
+        for key, value in node.items():
+            _check_statistics(value, f"{path}.{key}" if path else str(key), file)
+    elif isinstance(node, list):
+        for i, value in enumerate(node[:10000]):
+            _check_statistics(value, f"{path}[{i}]", file)
+
+
+def read_result(path: Path, name: str) -> dict:
+    """One result file, strictly: UTF-8 JSON without NaN/Infinity, not nested without bound, an
+    object naming its experiment, statistics finite (exit 2 with the file otherwise)."""
+    from ..errors import InputError
+    from ..fileio import read_input_text
+
+    text = read_input_text(path, MAX_RESULT_BYTES, "a result file")
+
+    def refuse(constant):
+        raise ValueError(f"{constant} is not a number JSON allows")
+
+    try:
+        data = json.loads(text, parse_constant=refuse)
+    except (ValueError, RecursionError) as exc:
+        raise InputError(f"{path}: expected a result written by `ringc experiment {name}` (invalid JSON: "
+                         f"{str(exc)[:200]})") from None
+    if not isinstance(data, dict) or data.get("experiment") != name:
+        raise InputError(f"{path}: expected a result of `ringc experiment {name}` (an object with "
+                         f"\"experiment\": \"{name}\")")
+    _check_statistics(data, "", path)
+    return data
+
+
 REPORTED = ("ring360", "neck", "neck_paper", "neck3", "size", "size_paper", "rate")
 """Every result file `ringc experiment NAME -o DIR` writes, in the report's order."""
 
@@ -208,7 +255,10 @@ def _seconds(value) -> str:
 
 def run_settings(name: str, result: dict) -> str:
     """One line: spec, trials, seeds, duration, trajectory source, and a caveat for a short form."""
-    parts = [f"spec `{result.get('spec')}`", f"{result.get('trials')} trial(s)", f"seeds {result.get('seeds')}",
+    seeds = result.get("seeds")
+    if isinstance(seeds, list) and len(seeds) > 12:
+        seeds = f"[{', '.join(map(str, seeds[:3]))}, ..., {', '.join(map(str, seeds[-3:]))}] ({len(seeds)} seeds)"
+    parts = [f"spec `{result.get('spec')}`", f"{result.get('trials')} trial(s)", f"seeds {seeds}",
              f"{_seconds(result.get('duration_s'))} s per trial"]
     if _sources(result):
         parts.append(f"trajectories: {_sources(result)}")
@@ -227,20 +277,26 @@ def report(directory: str | Path) -> list[Path]:
     for name in REPORTED:
         f = d / f"{name}.json"
         if f.is_file():
-            results[name] = json.loads(f.read_text())
+            results[name] = read_result(f, name)
     if not results:
         from ..errors import InputError
 
         raise InputError(f"{d}: expected results of `ringc experiment NAME -o {d}` (none of "
                          f"{', '.join(n + '.json' for n in REPORTED)})")
-    rows = _table_rows(results)
+    try:
+        rows = _table_rows(results)
+        settings = {name: run_settings(name, results[name]) for name in results}
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+        from ..errors import InputError
+
+        raise InputError(f"{d}: expected results written by `ringc experiment` (a field is missing or of the wrong "
+                         f"type: {type(exc).__name__}: {exc})") from None
     md = ["# ringc simulation study", "", "| quantity | paper | ringc |", "| --- | --- | --- |"]
     md += [f"| {a} | {b} | {c} |" for a, b, c in rows]
     body_html = []
     for name in results:
-        settings = run_settings(name, results[name])
-        md += ["", f"## {name}", "", settings]
-        body_html.append(f"<h2>{name}</h2><p>{html.escape(settings).replace('**', '')}</p>")
+        md += ["", f"## {name}", "", settings[name]]
+        body_html.append(f"<h2>{name}</h2><p>{html.escape(settings[name]).replace('**', '')}</p>")
         if (d / f"{name}.png").is_file():
             md.append(f"![{name}]({name}.png)")
             body_html.append(f'<img src="{name}.png" alt="{name}">')

@@ -3,6 +3,7 @@ partial output, no nonsense accepted; modules from hostile paths still import.""
 from __future__ import annotations
 
 import importlib.util
+import json
 import time
 
 import pytest
@@ -100,3 +101,34 @@ def test_a_command_that_cannot_write_every_file_writes_none(tmp_path, capsys):
     (build / "paper_ring120.py").mkdir()
     assert main(["compile", str(PAPER_SPEC), "-o", str(build)]) == 2
     assert (build / "paper_ring120_weights.npz").read_bytes() == weights
+
+
+@pytest.mark.parametrize("text, words", [
+    ('{"experiment": "ring360", "mae_deg": {"mean": NaN, "sd": 1, "n": 2}}', "NaN is not a number JSON allows"),
+    ('{"experiment": "ring360", "mae_deg": {"mean": 1.0, "sd": 1, "n": -5}}', "expected a finite mean and sd"),
+    ('{"experiment": "ring360", "mae_deg": {"mean": "x", "sd": 1, "n": 2}}', "expected a finite mean and sd"),
+    ('{"experiment": "ring360"}', "a field is missing or of the wrong type"),
+    ('{"experiment": "neck", "trials": 2}', 'an object with "experiment": "ring360"'),
+    ('{"experiment": "ring360", "mae_deg": {"mean": 1.0, "sd": 1, "n"', "invalid JSON"),
+    ("[" * 100000 + "]" * 100000, "invalid JSON"),
+    (b"\xff\xfe{}", "expected UTF-8"),
+])
+def test_report_refuses_forged_or_broken_results_with_the_file(tmp_path, capsys, text, words):
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "ring360.json").write_bytes(text if isinstance(text, bytes) else text.encode())
+    assert main(["report", str(study)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err, err
+    assert sorted(p.name for p in study.iterdir()) == ["ring360.json"]
+
+
+def test_report_writes_nothing_when_one_of_its_files_cannot_be_written(tmp_path, capsys):
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "ring360.json").write_text(json.dumps({"experiment": "ring360", "spec": "s", "trials": 2, "seeds": [0, 1],
+                                                     "duration_s": 1.0, "mae_deg": {"mean": 1.0, "sd": 0.5, "n": 2}}))
+    (study / "report.html").mkdir()
+    assert main(["report", str(study)]) == 2
+    assert "report.html: cannot write this file: a folder has that name" in capsys.readouterr().err
+    assert not (study / "report.md").exists()

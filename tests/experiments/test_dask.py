@@ -64,7 +64,7 @@ def test_an_unreachable_scheduler_is_a_clear_error(capsys, monkeypatch):
     port = _free_port()
     assert main(["experiment", "ring360", "--trials", "1", "--duration", "0.3", "--scheduler",
                  f"tcp://127.0.0.1:{port}"]) == 2
-    assert f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in capsys.readouterr().err
+    assert f"cannot reach a Dask scheduler at tcp://127.0.0.1:{port}: Connection refused" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exit_code:       # argparse: a usage error
         main(["experiment", "ring360", "--scheduler", "http://x"])
     assert exit_code.value.code == 2 and "expected 'local' or tcp://HOST:PORT" in capsys.readouterr().err
@@ -88,3 +88,48 @@ def test_the_tune_search_as_dask_tasks_scores_as_the_loop(monkeypatch):
     with scheduler("local"):
         tasks = chip_tune.search(spec, board, 0.0, log=lambda _: None, pool=pool, trajectory_s=2.0)
     assert [t["mean_mae_deg"] for t in tasks["tried"]] == [t["mean_mae_deg"] for t in loop["tried"]]
+
+
+SILENT_SERVER = """
+import socket, sys
+s = socket.socket(); s.bind(("127.0.0.1", 0)); s.listen(8)
+print(s.getsockname()[1], flush=True)
+held = []
+while True:
+    held.append(s.accept()[0])          # accepts, never answers
+"""
+HTTP_SERVER = """
+import http.server, sys
+server = http.server.HTTPServer(("127.0.0.1", 0), http.server.SimpleHTTPRequestHandler)
+print(server.server_address[1], flush=True)
+server.serve_forever()
+"""
+
+
+@pytest.mark.long
+@pytest.mark.parametrize("server", [SILENT_SERVER, HTTP_SERVER], ids=["silent socket", "http server"])
+def test_a_peer_that_is_not_a_dask_scheduler_is_refused_within_15_s(server, tmp_path, capsys):
+    """Issue 22: these waited 90-300 s without a word."""
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-c", server], stdout=subprocess.PIPE, text=True)
+    try:
+        port = int(proc.stdout.readline())
+        start = time.monotonic()
+        assert main(["experiment", "neck", "--trials", "2", "--duration", "2", "--source", "numpy", "--scheduler",
+                     f"tcp://127.0.0.1:{port}", "-o", str(tmp_path / "s")]) == 2
+        assert time.monotonic() - start < 15.0
+        assert f"cannot reach a Dask scheduler at tcp://127.0.0.1:{port}" in capsys.readouterr().err
+        assert not (tmp_path / "s").exists()
+    finally:
+        proc.kill()
+        proc.wait()
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:\u00b2", "tcp://127.0.0.1:1/x:2", "tcp://127.0.0.1:" + "9" * 40,
+                                     "tcp://127.0.0.1:0", "tcp://127.0.0.1:99999", "udp://127.0.0.1:80"])
+def test_a_malformed_scheduler_address_is_refused_before_any_work(capsys, address):
+    with pytest.raises(SystemExit) as exit_:
+        main(["experiment", "neck", "--scheduler", address])
+    assert exit_.value.code == 2
+    assert "expected 'local' or tcp://HOST:PORT with a port 1-65535" in capsys.readouterr().err
