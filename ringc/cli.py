@@ -472,6 +472,9 @@ def _calibrate_brian2(args) -> int:
     from .spec import load_spec
 
     spec = load_spec(args.spec)
+    if spec.kernel.g_sin == 0 and (not spec.joints or all(j.kernel.g_sin == 0 for j in spec.joint_specs())):
+        raise_input(f"{args.spec}: kernel.g_sin is 0: no velocity coupling, so there is no gain to calibrate (the "
+                    "calibrated spec would say -100 %); set g_sin (the paper's 0.13) first")
     if spec.joints:
         from .experiments.tracking import one_joint
 

@@ -82,7 +82,12 @@ def bump_velocity(time_s, angle_rad, t_start_s: float, t_stop_s: float) -> LineF
     t, a = np.asarray(time_s), np.asarray(angle_rad)
     keep = (t >= t_start_s) & (t <= t_stop_s) & np.isfinite(a)
     if keep.sum() < 3:
-        raise ValueError(f"fewer than 3 decoded samples in [{t_start_s}, {t_stop_s}] s: the bump died")
+        from ..errors import BackendError
+
+        raise BackendError(f"the bump died: fewer than 3 decoded samples in [{t_start_s:g}, {t_stop_s:g}] s of a cued "
+                           "run. The ring cannot hold a bump with these settings (every recurrent weight inhibits: "
+                           "the constant drive must reach threshold); raise ring.neuron.drive or weaken kernel.g_inh, "
+                           "and look at `ringc run SPEC --plot` first")
     return line_fit(t[keep], np.unwrap(a[keep]))
 
 

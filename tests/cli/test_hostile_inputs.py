@@ -132,3 +132,20 @@ def test_report_writes_nothing_when_one_of_its_files_cannot_be_written(tmp_path,
     assert main(["report", str(study)]) == 2
     assert "report.html: cannot write this file: a folder has that name" in capsys.readouterr().err
     assert not (study / "report.md").exists()
+
+
+def test_calibrating_a_ring_without_velocity_coupling_is_refused(tmp_path, capsys):
+    spec = tmp_path / "still.yaml"
+    spec.write_text(PAPER_SPEC.read_text().replace("g_sin: 0.13", "g_sin: 0"))
+    assert main(["calibrate", str(spec), "-o", str(tmp_path / "cal")]) == 2
+    assert "kernel.g_sin is 0: no velocity coupling" in capsys.readouterr().err and not (tmp_path / "cal").exists()
+
+
+@pytest.mark.long
+def test_calibrating_a_ring_whose_bump_dies_says_so_and_what_to_change(tmp_path, capsys):
+    spec = tmp_path / "dies.yaml"
+    spec.write_text(PAPER_SPEC.read_text().replace("drive: 2.5", "drive: 0.5"))
+    assert main(["calibrate", str(spec), "--no-grid", "-o", str(tmp_path / "cal")]) == 1
+    err = capsys.readouterr().err
+    assert "the bump died" in err and "raise ring.neuron.drive" in err and "bug" not in err
+    assert not (tmp_path / "cal").exists()
