@@ -446,7 +446,19 @@ def cmd_calibrate(args) -> int:
 
     if args.spec is None and args.placement is None:
         raise_input("give a spec or --placement FILE")
-    if args.placement is None and not get_target(args.target).emulated:
+    chip = args.placement is not None or get_target(args.target).emulated
+    given = {"--no-grid": args.no_grid, "--velocity-map": args.velocity_map, "--codegen": args.codegen is not None,
+             "--repetitions": args.repetitions is not None, "--mismatch-seed": args.mismatch_seed is not None,
+             "--unchecked": args.unchecked}
+    wrong = [flag for flag in (("--repetitions", "--mismatch-seed", "--unchecked") if not chip else
+                               ("--no-grid", "--velocity-map", "--codegen")) if given[flag]]
+    if wrong:
+        raise_input(f"{', '.join(wrong)}: options of the {'Brian2' if chip else 'DYNAP-SE1'} calibration; this one "
+                    f"calibrates {'a chip placement (k -> speed)' if chip else 'a spec on Brian2 (g_sin, the map)'}")
+    if args.placement is not None and args.spec is not None:
+        raise_input("give a spec or --placement FILE, not both: a placement is calibrated as it is")
+    args.repetitions = 3 if args.repetitions is None else args.repetitions
+    if not chip:
         return _calibrate_brian2(args)
     from .progress import Progress
 
@@ -621,9 +633,19 @@ def cmd_init(args) -> int:
     source = resolve_spec_path(args.source)
     load_spec(source)                                   # the template itself must be valid
     out = args.output
+    if out.suffix not in (".yaml", ".yml"):
+        raise_input(f"{out}: expected a .yaml file (a spec is YAML; got {out.suffix or 'no suffix'!r})")
     if out.exists() and not args.force:
         raise_input(f"{out}: exists; give --force to overwrite it, or -o another file")
     text = starter_text(args.name, source)
+    if parse_spec_text(text, str(out)).name != args.name:      # a flow-style source: its name is not on a line of its own
+        import yaml
+
+        from .spec.units import readable_document
+
+        document = readable_document(load_spec(source).model_dump(mode="json", exclude_defaults=True))
+        text = (f"# {args.name}: a ring attractor spec, started from {source.name} by `ringc init` (rewritten from "
+                "its flow-style YAML).\n" + yaml.safe_dump({**document, "name": args.name}, sort_keys=False))
     parse_spec_text(text, str(out))                     # and so must what we write
     print(f"wrote {write_text(out, text)} (from {source.name}); check it with `ringc check {out}`")
     return EXIT_OK
@@ -789,7 +811,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--velocity-map", action="store_true", help="brian2: also measure the bump's speed-vs-input "
                    "curve and write its inverse as kernel.velocity_map (precompensation)")
     p.add_argument("-o", "--output", type=Path, help="folder for the calibrated placement.json (default ringc-calibration)")
-    p.add_argument("--repetitions", type=REPETITIONS, default=3, help="repetitions per population and k (default 3)")
+    p.add_argument("--repetitions", type=REPETITIONS, help="dynapse1: repetitions per population and k (default 3)")
     p.add_argument("--joint", help="the ring to calibrate, of a spec or placement with several (each stores its own)")
     p.add_argument("--mismatch-seed", type=SEED, help="dynapse1: which emulated chip, the seed of its frozen "
                    "mismatch (default: the spec's simulation.seed, 0 for a placement file)")

@@ -121,11 +121,22 @@ def make_dir(path: str | Path) -> Path:
     return path
 
 
+def _refuse_control_characters(path: Path) -> None:
+    """A newline or other control character in a path is a typing accident (a pasted -o), never
+    a name anyone wants on disk."""
+    from .errors import OutputError
+
+    if any(ord(c) < 32 or ord(c) == 127 for c in str(path)):
+        raise OutputError(f"{str(path)!r}: expected a path without control characters (a newline or tab was typed "
+                          "into it?)")
+
+
 def check_output_dir(path: str | Path, what: str = "output folder") -> None:
     """Before any work: the folder exists and is writable, or can be created."""
     from .errors import OutputError
 
     path = Path(path)
+    _refuse_control_characters(path)
     if path.exists() and not path.is_dir():
         raise OutputError(f"{path}: expected an {what} (it is a file); give another -o")
     _, probe = _missing_parents(path)
@@ -139,6 +150,7 @@ def check_output_file(path: str | Path) -> None:
     from .errors import OutputError
 
     path = Path(path)
+    _refuse_control_characters(path)
     if path.is_dir():
         raise OutputError(f"{path}: expected a file to write (it is a folder)")
     check_output_dir(path.parent, "folder")

@@ -336,15 +336,19 @@ def load_spec(path: str | Path) -> Spec:
 
 
 def _check_velocity_file(spec: Spec, spec_path: Path, pos: _Positions) -> None:
-    """A CSV velocity input must exist and parse; report it at the spec's line."""
+    """Every CSV velocity input (the spec's, and each joint's own) must exist and parse; report it
+    at the spec's line."""
     from .csvfile import read_signal
 
-    v = spec.velocity
-    if getattr(v, "kind", None) != "csv":
-        return
-    csv_path = spec_path.parent / v.file
-    line, col = pos.value.get(("velocity", "file"), (None, None))
-    if not csv_path.is_file():
-        raise SpecError([Problem(str(spec_path), line, col, "velocity.file",
-                                 f"expected an existing CSV file (got {v.file!r}, looked for {csv_path})")])
-    read_signal(csv_path, v.time_column, v.velocity_column, "angular velocity")
+    inputs = [(("velocity",), spec.velocity)]
+    inputs += [(("joints", i, "velocity"), j.velocity) for i, j in enumerate(spec.joints or ())
+               if "velocity" in j.model_fields_set]
+    for where, v in inputs:
+        if getattr(v, "kind", None) != "csv":
+            continue
+        csv_path = spec_path.parent / v.file
+        line, col = pos.value.get(where + ("file",), (None, None))
+        if not csv_path.is_file():
+            raise SpecError([Problem(str(spec_path), line, col, _dotted(where + ("file",)),
+                                     f"expected an existing CSV file (got {v.file!r}, looked for {csv_path})")])
+        read_signal(csv_path, v.time_column, v.velocity_column, "angular velocity")

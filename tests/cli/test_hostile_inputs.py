@@ -149,3 +149,37 @@ def test_calibrating_a_ring_whose_bump_dies_says_so_and_what_to_change(tmp_path,
     err = capsys.readouterr().err
     assert "the bump died" in err and "raise ring.neuron.drive" in err and "bug" not in err
     assert not (tmp_path / "cal").exists()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["init", "mine", "-o", "{tmp}/mine.json"], "expected a .yaml file"),
+    (["compile", str(PAPER_SPEC), "-o", "{tmp}/out\n"], "expected a path without control characters"),
+    (["calibrate", "--placement", "{tmp}/p.json", "--velocity-map"], "--velocity-map: options of the Brian2"),
+    (["calibrate", str(PAPER_SPEC), "--repetitions", "2"], "--repetitions: options of the DYNAP-SE1"),
+    (["calibrate", str(PAPER_SPEC), "--placement", "{tmp}/p.json"], "not both"),
+])
+def test_an_option_of_another_form_or_a_typed_accident_is_refused(tmp_path, capsys, argv, words):
+    (tmp_path / "p.json").write_text("{}")
+    code = main([a.replace("{tmp}", str(tmp_path)) for a in argv])
+    assert code == 2 and words in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json"]
+
+
+def test_check_reads_every_joints_velocity_file(tmp_path, capsys):
+    (tmp_path / "bad.csv").write_text("time [s],velocity [deg/s]\n0,1\n0.5,nan\n")
+    (tmp_path / "j.yaml").write_text("format: ringc.spec\nversion: 1\nname: jj\njoints:\n  - name: a\n"
+                                     "    velocity: {kind: csv, file: missing.csv}\n  - name: b\n")
+    assert main(["check", str(tmp_path / "j.yaml")]) == 2
+    assert "j.yaml:6:33: joints[0].velocity.file: expected an existing CSV file" in capsys.readouterr().err
+    (tmp_path / "j.yaml").write_text((tmp_path / "j.yaml").read_text().replace("missing.csv", "bad.csv"))
+    assert main(["check", str(tmp_path / "j.yaml")]) == 2
+    assert "bad.csv:3: column 'velocity': expected a finite number" in capsys.readouterr().err
+
+
+def test_init_from_a_flow_style_spec_takes_the_new_name(tmp_path, capsys):
+    (tmp_path / "flow.yaml").write_text("{format: ringc.spec, version: 1, name: flow, ring: {neurons: 60}}\n")
+    assert main(["init", "mine", "--from", str(tmp_path / "flow.yaml"), "-o", str(tmp_path / "mine.yaml")]) == 0
+    from ringc.spec import load_spec
+
+    spec = load_spec(tmp_path / "mine.yaml")
+    assert spec.name == "mine" and spec.ring.neurons == 60
