@@ -283,14 +283,16 @@ def report(directory: str | Path) -> list[Path]:
 
         raise InputError(f"{d}: expected results of `ringc experiment NAME -o {d}` (none of "
                          f"{', '.join(n + '.json' for n in REPORTED)})")
-    try:
-        rows = _table_rows(results)
-        settings = {name: run_settings(name, results[name]) for name in results}
-    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
-        from ..errors import InputError
+    rows, settings = [], {}
+    for name, result in results.items():         # one file at a time, so an error names its file
+        try:
+            rows += _table_rows({name: result})
+            settings[name] = run_settings(name, result)
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+            from ..errors import InputError
 
-        raise InputError(f"{d}: expected results written by `ringc experiment` (a field is missing or of the wrong "
-                         f"type: {type(exc).__name__}: {exc})") from None
+            raise InputError(f"{d / (name + '.json')}: expected a result written by `ringc experiment {name}` (a "
+                             f"field is missing or of the wrong type: {type(exc).__name__}: {exc})") from None
     md = ["# ringc simulation study", "", "| quantity | paper | ringc |", "| --- | --- | --- |"]
     md += [f"| {a} | {b} | {c} |" for a, b, c in rows]
     body_html = []
