@@ -484,16 +484,16 @@ def _calibrate_brian2(args) -> int:
     from .spec import load_spec
 
     spec = load_spec(args.spec)
-    if spec.kernel.g_sin == 0 and (not spec.joints or all(j.kernel.g_sin == 0 for j in spec.joint_specs())):
-        raise_input(f"{args.spec}: kernel.g_sin is 0: no velocity coupling, so there is no gain to calibrate (the "
-                    "calibrated spec would say -100 %); set g_sin (the paper's 0.13) first")
-    if spec.joints:
-        from .experiments.tracking import one_joint
+    if spec.joints and args.joint is None:
+        raise_input(f"{args.spec} has {len(spec.joints)} joints ({', '.join(j.name for j in spec.joints)}) and a "
+                    "Brian2 calibration fits one ring: give --joint NAME")
+    from .experiments.tracking import one_joint
 
-        if args.joint is None:
-            raise_input(f"{args.spec} has {len(spec.joints)} joints ({', '.join(j.name for j in spec.joints)}) and a "
-                        "Brian2 calibration fits one ring: give --joint NAME")
-        spec = one_joint(spec, args.joint, str(args.spec))
+    spec = one_joint(spec, args.joint, str(args.spec))          # refuses --joint on a one-ring spec, too
+    if spec.kernel.g_sin == 0:
+        raise_input(f"{args.spec}: kernel.g_sin is 0{' for ' + args.joint if args.joint else ''}: no velocity "
+                    "coupling, so there is no gain to calibrate (the calibrated spec would say -100 %); set g_sin "
+                    "(the paper's 0.13) first")
     from .experiments import study
     from .progress import Progress
 
@@ -936,6 +936,7 @@ def _show_spec_warnings() -> None:
 
     from .errors import SpecWarning
 
+    warnings.simplefilter("default", SpecWarning)     # every command anew (a filter change resets the registries)
     shown = warnings.showwarning
     if getattr(shown, "ringc", False):
         return

@@ -39,7 +39,8 @@ def check_address(address: str) -> str:
     if address == "local":
         return address
     match = re.fullmatch(r"tcp://([A-Za-z0-9.-]+):([0-9]{1,5})", address)     # ASCII digits only (not "²")
-    if match and 1 <= int(match.group(2)) <= 65535:
+    labels_ok = match and all(1 <= len(label) <= 63 for label in match.group(1).split("."))
+    if match and labels_ok and 1 <= int(match.group(2)) <= 65535:
         return address
     raise ValueError(f"expected 'local' or tcp://HOST:PORT with a port 1-65535 (got {address!r})")
 
@@ -79,8 +80,9 @@ def _connect(Client, address: str):  # noqa: N803 (the class)
     host, _, port = address.removeprefix("tcp://").rpartition(":")
     try:
         socket.create_connection((host, int(port)), timeout=min(3.0, CONNECT_TIMEOUT_S)).close()
-    except OSError as exc:
-        raise InputError(f"cannot reach a Dask scheduler at {address}: {exc.strerror or exc} (is `dask scheduler` "
+    except (OSError, UnicodeError) as exc:
+        why = getattr(exc, "strerror", None) or exc
+        raise InputError(f"cannot reach a Dask scheduler at {address}: {why} (is `dask scheduler` "
                          "running there?)") from None
     outcome: dict = {}
 

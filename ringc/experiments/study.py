@@ -157,7 +157,7 @@ def paper_sample_errors(result, settle_s: float, traj: NeckTrajectory) -> tuple[
     """(time_s, |error| deg) on the paper's samples: the PVA of non-overlapping 50 ms windows that
     start after the cue, each against the truth at the window's middle (the group compared it with
     the angle at the window's start, half a window behind the bump: 1.5 deg at 60 deg/s). A
-    window without spikes is an error of NaN (left out, and counted in decoded_fraction)."""
+    window without spikes is an error of NaN (left out of the statistics, which count their n)."""
     from ..analysis.metrics import angular_error
     from ..analysis.pva import pva
 
@@ -254,8 +254,8 @@ def moving(trajectories: list[NeckTrajectory], duration_s: float) -> list[NeckTr
         from ..errors import InputError
 
         raise InputError(f"--duration {duration_s:g} s: none of the {len(trajectories)} trajectories moves (each "
-                         "starts with a 0.5 s hold and only plans movements that end inside it); give --duration 4 "
-                         "or more")
+                         "starts with a 0.5 s hold and plans a first movement of at least 0.3 s ending 0.2 s before "
+                         "the end); give --duration 1 or more")
     return trajectories
 
 
@@ -332,12 +332,15 @@ def sample_mean_sd(errors_deg: np.ndarray) -> dict:
 def paper_trajectory(spec: Spec, regime: str, source: str = "auto", amplitude_deg: float | None = None,
                      speed_deg_s: float = PAPER_SPEED_DEG_S, duration_s: float | None = None) -> NeckTrajectory:
     """The paper's sweeps within the spec's joint limits, starting when its cue ends."""
+    from ..errors import InputError
     from ..trajectories.neck import paper_sweeps
 
     if spec.joint_limits is None:
-        from ..errors import InputError
-
         raise InputError(f"the paper protocol sweeps between joint limits: {spec.name} needs joint_limits")
+    start_s = spec.cue.start + spec.cue.duration
+    if duration_s is not None and duration_s < start_s + 1.0:
+        raise InputError(f"--duration {duration_s:g} s: the paper protocol sweeps after the {start_s:g} s cue; give "
+                         f"at least {start_s + 1.0:g} s (the paper's: 8.45 s limited, 13.95 s wide)")
     limits_deg = (math.degrees(spec.joint_limits.lower), math.degrees(spec.joint_limits.upper))
     return paper_sweeps(regime, limits_deg, amplitude_deg, speed_deg_s, duration_s, spec.cue.start + spec.cue.duration,
                         source)

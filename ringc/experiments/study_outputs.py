@@ -156,7 +156,7 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
     rows = []
     if "ring360" in results:
         m = results["ring360"]["mae_deg"]
-        rows.append(("ring360 MAE", "< 5 deg", f"{m['mean']:.2f} +- {m['sd']:.2f} deg (n={m['n']})"))
+        rows.append(("ring360 MAE", "< 5 deg", f"{_stat(m)} deg (n={m['n']})"))
     for name, protocol, n_label, over in (("neck", "", "n={}", ""),
                                           ("neck_paper", ", paper protocol", "one trajectory, {} samples",
                                            ", over samples")):
@@ -165,22 +165,21 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
             for model in ("bounded", "unbounded"):
                 m = r[model]
                 rows.append((f"neck {regime}, {model}{protocol}", f"{paper[model]} deg",
-                             f"{m['mean']:.2f} +- {m['sd']:.2f} deg ({n_label.format(m['n'])})"))
+                             f"{_stat(m)} deg ({n_label.format(m['n'])})"))
             rows.append((f"neck {regime}, paired p{protocol}", f"{paper['p']}", f"{r['paired']['t_test_p']:.3g} (t), "
                          f"{r['paired']['wilcoxon_p']:.3g} (Wilcoxon){over}"))
     if "neck3" in results:
         for regime, r in results["neck3"]["regimes"].items():
             for joint, x in r["joints"].items():
                 rows.append((f"neck3 {regime}, {joint}: bounded / unbounded", "-",
-                             f"{x['bounded']['mean']:.2f} +- {x['bounded']['sd']:.2f} / {x['unbounded']['mean']:.2f} "
-                             f"+- {x['unbounded']['sd']:.2f} deg (n={x['bounded']['n']}), paired t p = "
+                             f"{_stat(x['bounded'])} / {_stat(x['unbounded'])} deg (n={x['bounded']['n']}), paired t p = "
                              f"{x['paired']['t_test_p']:.3g}"))
     if "size" in results:
         rows.append(("size: MAE vs N", results["size"]["paper"], ", ".join(
-            f"N={r['neurons']}: {r['mae_deg']['mean']:.1f}" for r in results["size"]["per_size"])))
+            f"N={r['neurons']}: {_stat(r['mae_deg']).split(' +-')[0]}" for r in results["size"]["per_size"])))
     if "size_paper" in results:
         rows.append(("size: MAE vs N, paper protocol", results["size_paper"]["paper"], ", ".join(
-            f"N={r['neurons']}: {r['mae_deg']['mean']:.1f}" for r in results["size_paper"]["per_size"])))
+            f"N={r['neurons']}: {_stat(r['mae_deg']).split(' +-')[0]}" for r in results["size_paper"]["per_size"])))
     if "rate" in results:
         rows.append(("rate: MAE vs peak rate", results["rate"]["paper"], ", ".join(
             f"{r['peak_rate_hz']['mean']:.0f} Hz: {r['mae_deg']['mean']:.1f}" for r in results["rate"]["per_drive"])))
@@ -247,6 +246,13 @@ def _sources(result: dict) -> str:
         found = [result["source"]]
     names = {"mujoco": "MuJoCo", "numpy": "NumPy (minimum-jerk, clipped)"}
     return ", ".join(names.get(f, str(f)) for f in found)
+
+
+def _stat(m: dict) -> str:
+    """mean +- sd of a statistics record; null (NaN when written: nothing decoded) says so."""
+    if m.get("mean") is None:
+        return "n/a (nothing decoded)"
+    return f"{m['mean']:.2f} +- {m.get('sd') or 0.0:.2f}"
 
 
 def _seconds(value) -> str:

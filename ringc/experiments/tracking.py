@@ -137,6 +137,15 @@ def _tracking(spec, result, truth: Truth | None, warning: str | None) -> Trackin
     return Tracking(spec.name, result, trace, truth, summary, warnings)
 
 
+def _refuse_cue_after_the_run(spec, duration_s: float) -> None:
+    """A --duration that ends before the cue starts (the spec alone is checked when it is read)."""
+    if duration_s <= spec.cue.start:
+        from ..errors import InputError
+
+        raise InputError(f"--duration {duration_s:g} s ends before the cue starts ({spec.cue.start:g} s): no bump "
+                         "would form")
+
+
 def run_tracking(spec_or_path, velocity: Signal | str | Path | None = None, truth: Truth | str | Path | None = None,
                  duration_s: float | None = None, progress: bool = False, seed: int | None = None,
                  cue_angle_rad: float | None = None, joint: str | None = None) -> Tracking:
@@ -146,6 +155,7 @@ def run_tracking(spec_or_path, velocity: Signal | str | Path | None = None, trut
     spec, spec_path = _as_spec(spec_or_path)
     spec = _with_overrides(one_joint(spec, joint, str(spec_path)), seed, cue_angle_rad)
     duration_s = spec.simulation.duration if duration_s is None else duration_s
+    _refuse_cue_after_the_run(spec, duration_s)
     from .. import cost
 
     cost.check(cost.brian2_run(spec.ring.neurons, duration_s, spec.simulation.dt))
@@ -161,8 +171,13 @@ def run_tracking(spec_or_path, velocity: Signal | str | Path | None = None, trut
 
 def _joint_columns(path, names: list[str], dimension: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """A CSV with a 'time' column and one column per joint (named as the joint)."""
+    from ..errors import InputError
     from ..spec.csvfile import check_time, read_columns
 
+    clash = [name for name in names if name in ("time", "_line")]
+    if clash:
+        raise InputError(f"{path}: a joint named {clash[0]!r} cannot have a column of its own beside 'time'; rename "
+                         "the joint")
     columns = read_columns(path, {"time": "time", **{name: dimension for name in names}})
     check_time(str(path), columns["time"], columns["_line"])
     return columns["time"], {name: columns[name] for name in names}
@@ -178,6 +193,8 @@ def run_joints(spec_or_path, velocity: str | Path | None = None, truth: str | Pa
     joints = spec.joint_specs()
     names = [j.name for j in joints]
     duration_s = spec.simulation.duration if duration_s is None else duration_s
+    for joint in joints:
+        _refuse_cue_after_the_run(joint, duration_s)
     from .. import cost
 
     cost.check(cost.brian2_run(sum(j.ring.neurons for j in joints), duration_s, spec.simulation.dt,

@@ -10,7 +10,7 @@ from .units import readable_document
 
 def derived_name(name: str, suffix: str, limit: int = 64) -> str:
     """origin_suffix, unless the origin already ends so (calibrating a calibrated spec again)."""
-    return name if name.endswith(f"_{suffix}") else f"{name}_{suffix}"[:limit]
+    return name if name.endswith(f"_{suffix}") else f"{name[:limit - len(suffix) - 1]}_{suffix}"
 
 
 def derived_spec_yaml(spec, suffix: str, header_lines: list[str]) -> str:

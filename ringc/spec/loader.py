@@ -117,12 +117,12 @@ def _merged(node: yaml.MappingNode, file: str) -> list[tuple[yaml.Node, yaml.Nod
             own.append((key_node, value_node))
     names = {_scalar(k) for k, _ in own if isinstance(k, yaml.ScalarNode)}
     kept, seen = [], set()
-    for key_node, value_node in reversed(merged):       # a later merge source loses to an earlier one (YAML 1.1)
+    for key_node, value_node in merged:          # an earlier merge source wins over a later one (YAML 1.1)
         key = _scalar(key_node) if isinstance(key_node, yaml.ScalarNode) else id(key_node)
         if key not in names and key not in seen:
             seen.add(key)
             kept.append((key_node, value_node))
-    return list(reversed(kept)) + own
+    return kept + own
 
 
 def _scalar(node: yaml.ScalarNode) -> Any:

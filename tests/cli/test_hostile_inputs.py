@@ -183,3 +183,46 @@ def test_init_from_a_flow_style_spec_takes_the_new_name(tmp_path, capsys):
 
     spec = load_spec(tmp_path / "mine.yaml")
     assert spec.name == "mine" and spec.ring.neurons == 60
+
+
+def test_merge_keys_follow_yaml_1_1_precedence(tmp_path):
+    """Explicit keys win over merged ones, an earlier merge source over a later one (PyYAML agrees)."""
+    import yaml as pyyaml
+
+    from ringc.spec import load_spec
+
+    text = ("format: ringc.spec\nversion: 1\nname: m\nx-a: &a {neurons: 60}\nx-b: &b {neurons: 90}\n"
+            "ring:\n  <<: [*a, *b]\n")
+    (tmp_path / "m.yaml").write_text(text)
+    assert load_spec(tmp_path / "m.yaml").ring.neurons == 60 == pyyaml.safe_load(text)["ring"]["neurons"]
+    (tmp_path / "m.yaml").write_text(text + "  neurons: 30\n")
+    assert load_spec(tmp_path / "m.yaml").ring.neurons == 30
+
+
+def test_a_spec_warning_shows_once_per_command_on_every_command(tmp_path, capsys):
+    spec = tmp_path / "small.yaml"
+    spec.write_text(PAPER_SPEC.read_text().replace("neurons: 120", "neurons: 10"))
+    for _ in range(2):
+        assert main(["check", str(spec)]) == 0
+        assert capsys.readouterr().err.count("a ring of 10 neurons") == 1
+
+
+def test_report_shows_a_statistic_of_nothing_decoded_as_such(tmp_path, capsys):
+    from ringc.fileio import write_json
+
+    study = tmp_path / "study"
+    study.mkdir()
+    write_json(study / "ring360.json", {"experiment": "ring360", "spec": "s", "trials": 2, "seeds": [0, 1],
+                                        "duration_s": 1.0, "mae_deg": {"mean": float("nan"), "sd": 0.0, "n": 0}})
+    assert main(["report", str(study)]) == 0
+    assert "n/a (nothing decoded)" in (study / "report.md").read_text()
+
+
+def test_calibrating_a_joint_whose_own_g_sin_is_0_is_refused(tmp_path, capsys):
+    text = NECK3.read_text().replace("  - name: neck_roll\n", "  - name: neck_roll\n    kernel: {g_inh: -16.46, "
+                                     "g_cos: 15.86, g_sin: 0}\n")
+    (tmp_path / "n.yaml").write_text(text)
+    assert main(["calibrate", str(tmp_path / "n.yaml"), "--joint", "neck_roll", "-o", str(tmp_path / "c")]) == 2
+    assert "kernel.g_sin is 0 for neck_roll" in capsys.readouterr().err
+    assert main(["calibrate", str(PAPER_SPEC), "--joint", "x", "-o", str(tmp_path / "c")]) == 2
+    assert "it has one ring and no joints" in capsys.readouterr().err
