@@ -166,9 +166,13 @@ def cmd_run(args) -> int:
         return EXIT_OK
     if target.emulated:
         return _run_chip(args)
-    if args.protocol or args.placement or args.reanchor or args.mismatch_seed is not None:
-        raise_input(f"--protocol, --placement, --reanchor and --mismatch-seed need an emulated target (--target "
-                    f"{EMULATED_TARGET}); a Brian2 run has no mismatch (its noise seed is --seed)")
+    chip_only = [flag for flag, given in (("--protocol", args.protocol), ("--placement", args.placement),
+                                          ("--reanchor", args.reanchor), ("--mismatch-seed", args.mismatch_seed),
+                                          ("--encoding", args.encoding), ("--repetitions", args.repetitions),
+                                          ("--unchecked", args.unchecked)) if given is not None and given is not False]
+    if chip_only:
+        raise_input(f"{', '.join(chip_only)} need an emulated target (--target {EMULATED_TARGET}); a Brian2 run has "
+                    "no mismatch (its noise seed is --seed)")
     import math
 
     from .experiments.tracking import run_joints, run_tracking, summary_lines, write_joint_outputs, write_outputs
@@ -288,7 +292,7 @@ def _run_chip(args) -> int:
         import math
 
         result = chip_runs.track_files(loaded, session, args.spec, args.velocity, args.truth, args.duration,
-                                       encoding=args.encoding, warn=lambda line: print(line, file=sys.stderr),
+                                       encoding=args.encoding or "dither", warn=lambda line: print(line, file=sys.stderr),
                                        cue_angle_rad=None if args.cue_angle is None else math.radians(args.cue_angle),
                                        reanchor_s=args.reanchor)
         print("\n".join(chip_runs.tracking_lines(session, result)))
@@ -773,7 +777,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mismatch-seed", type=SEED, help="dynapse1: which emulated chip, the seed of its frozen "
                    "mismatch (default: the spec's simulation.seed, 0 for a placement file)")
     p.add_argument("--repetitions", type=REPETITIONS, help="repetitions per population (drift 1, velocity-sweep 10)")
-    p.add_argument("--encoding", choices=("dither", "round"), default="dither", help="dynapse1 tracking: the "
+    p.add_argument("--encoding", choices=("dither", "round"), help="dynapse1 tracking (default dither): the "
                    "host's k(t), sigma-delta on the calibrated speed(k) table (default) or round(v / gain)")
     p.add_argument("--reanchor", type=REANCHOR_SECONDS, metavar="SECONDS", help="dynapse1 tracking: every SECONDS "
                    "the host silences the ring for 0.3 s and cues it from the true angle for 0.2 s (an absolute "

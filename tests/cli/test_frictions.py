@@ -12,6 +12,9 @@ def test_a_mismatch_seed_on_brian2_is_refused_and_says_what_it_is_for(capsys):
     assert main(["run", str(PAPER_SPEC), "--mismatch-seed", "3", "--duration", "0.2"]) == 2
     err = capsys.readouterr().err
     assert "--mismatch-seed need an emulated target" in err and "its noise seed is --seed" in err
+    for flag in (["--encoding", "round"], ["--repetitions", "2"], ["--unchecked"], ["--reanchor", "2"]):
+        assert main(["run", str(PAPER_SPEC), *flag, "--duration", "0.2"]) == 2
+        assert f"{flag[0]} need an emulated target" in capsys.readouterr().err, flag
 
 
 def test_a_chip_command_says_which_chip_and_why(tmp_path, capsys):

@@ -108,17 +108,21 @@ server.serve_forever()
 
 @pytest.mark.long
 @pytest.mark.parametrize("server", [SILENT_SERVER, HTTP_SERVER], ids=["silent socket", "http server"])
-def test_a_peer_that_is_not_a_dask_scheduler_is_refused_within_15_s(server, tmp_path, capsys):
-    """Issue 22: these waited 90-300 s without a word."""
+def test_a_peer_that_is_not_a_dask_scheduler_is_refused_within_15_s(server, tmp_path, capsys, monkeypatch):
+    """Issue 22: these waited 90-300 s without a word. The deadline (CONNECT_TIMEOUT_S, 8 s by
+    default: 12-14 s in all, measured) is shortened here to keep the suite short; it holds the same."""
     import time
 
+    from ringc.experiments import distributed
+
+    monkeypatch.setattr(distributed, "CONNECT_TIMEOUT_S", 2.0)
     proc = subprocess.Popen([sys.executable, "-c", server], stdout=subprocess.PIPE, text=True)
     try:
         port = int(proc.stdout.readline())
         start = time.monotonic()
         assert main(["experiment", "neck", "--trials", "2", "--duration", "2", "--source", "numpy", "--scheduler",
                      f"tcp://127.0.0.1:{port}", "-o", str(tmp_path / "s")]) == 2
-        assert time.monotonic() - start < 15.0
+        assert time.monotonic() - start < 2.0 + 1.0 + 4.0          # the deadline, its grace, start-up
         assert f"cannot reach a Dask scheduler at tcp://127.0.0.1:{port}" in capsys.readouterr().err
         assert not (tmp_path / "s").exists()
     finally:
