@@ -30,8 +30,14 @@ def report_url() -> str:
     return found[0] if found else "the ringc issue tracker"
 
 
+class TerminateRequest(BaseException):
+    """SIGTERM, raised in the main thread. A BaseException like KeyboardInterrupt, so a library's
+    `except Exception` around an import or a callback (matplotlib has one) cannot swallow it and
+    leave the run going; the guard turns it into Interrupted("SIGTERM"), exit 143."""
+
+
 def _raise_terminated(signum, frame):
-    raise Interrupted("SIGTERM")
+    raise TerminateRequest()
 
 
 def worker_init() -> None:
@@ -81,6 +87,8 @@ def _interruption_in(exc: BaseException) -> BaseException | None:
     into a BrianObjectException): find an interruption in the cause/context chain."""
     seen = set()
     while exc is not None and id(exc) not in seen:
+        if isinstance(exc, TerminateRequest):
+            return Interrupted("SIGTERM")
         if isinstance(exc, (Interrupted, KeyboardInterrupt)):
             return exc
         seen.add(id(exc))
@@ -102,6 +110,10 @@ def guarded(func, args, debug: bool = False) -> int:
     except Interrupted as exc:
         _say(f"ringc: {exc}")
         return exc.exit_code
+    except TerminateRequest:
+        terminated = Interrupted("SIGTERM")
+        _say(f"ringc: {terminated}")
+        return terminated.exit_code
     except KeyboardInterrupt:
         _say(f"ringc: {Interrupted('SIGINT')}")
         return 130

@@ -226,3 +226,21 @@ def test_signals_at_random_points_of_compile_leave_a_complete_old_set_or_a_compl
         assert len(spec_names) == 1 and (now == old or spec_names == {"icub_neck_yaw"})
         assert not _temporaries(out)
         old = now
+
+
+def test_a_sigterm_inside_a_librarys_except_exception_still_ends_the_command():
+    """CI saw a `run` ignore SIGTERM: it landed while matplotlib imported inside its own
+    `try: ... except Exception`, which swallowed the exception the handler raised."""
+    from ringc.guard import guarded
+
+    def command(args):
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.5)
+        except Exception:           # a library's blanket handler
+            pass
+        time.sleep(5)               # the run goes on: it must not get here
+        return 0
+
+    start = time.monotonic()
+    assert guarded(command, None) == 143 and time.monotonic() - start < 2
