@@ -297,21 +297,27 @@ def all_cases(placement) -> list[Case]:
     return spec_cases() + yaml_cases() + csv_cases() + placement_cases(placement) + board_cases() + cli_cases()
 
 
-def test_every_bad_input_is_a_clear_located_error_and_writes_nothing(placement, tmp_path, capsys):
-    cases = all_cases(placement)
-    (tmp_path / "p.json").write_text(json.dumps(placement))
+def run_corpus(label: str, cases: list[Case], tmp_path: Path, capsys) -> list[str]:
+    """Every case in its own folder; prints the counts per verdict; returns the failures."""
     counts, failures = {}, []
     for i, case in enumerate(cases):
-        folder = tmp_path / f"case{i}"
-        if "{tmp}/p.json" in case.argv and "p.json" not in case.files:
-            case.files["p.json"] = json.dumps(placement)
-        outcome = run_case(case, folder, capsys)
+        outcome = run_case(case, tmp_path / f"case{i}", capsys)
         result = verdict(case, outcome)
         counts[result] = counts.get(result, 0) + 1
         if result != "clear":
             failures.append(f"{case.name}: {result}: exit {outcome['code']}, new {sorted(outcome['new_files'])}, "
                             f"{outcome['err'].strip()[-300:]}")
-    print(f"\ncorpus: tried {len(cases)}, " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    print(f"\n{label}: tried {len(cases)}, " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    return failures
+
+
+def test_every_bad_input_is_a_clear_located_error_and_writes_nothing(placement, tmp_path, capsys):
+    cases = all_cases(placement)
+    (tmp_path / "p.json").write_text(json.dumps(placement))
+    for case in cases:
+        if "{tmp}/p.json" in case.argv and "p.json" not in case.files:
+            case.files["p.json"] = json.dumps(placement)
+    failures = run_corpus("corpus", cases, tmp_path, capsys)
     assert not failures, "\n".join(failures)
     assert len(cases) >= 250
 

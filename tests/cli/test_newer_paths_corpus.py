@@ -9,7 +9,7 @@ import json
 
 import pytest
 from helpers import PAPER_SPEC, RING40_SPEC, SPECS
-from test_bad_input_corpus import Case, run_case, verdict
+from test_bad_input_corpus import Case, run_corpus
 
 NECK3 = str(SPECS / "icub_neck3.yaml")
 PAPER = PAPER_SPEC.read_text()
@@ -106,14 +106,5 @@ def cases(neck3_placement: str, ring40_placement: str) -> list[Case]:
 
 
 def test_every_newer_path_refuses_hostile_input_clearly(neck3_placement, ring40_placement, tmp_path, capsys):
-    found = cases(neck3_placement, ring40_placement)
-    counts, failures = {}, []
-    for i, case in enumerate(found):
-        outcome = run_case(case, tmp_path / f"case{i}", capsys)
-        result = verdict(case, outcome)
-        counts[result] = counts.get(result, 0) + 1
-        if result != "clear":
-            failures.append(f"{case.name}: {result}: exit {outcome['code']}, new {sorted(outcome['new_files'])}, "
-                            f"{outcome['err'].strip()[-300:]}")
-    print(f"\nnewer-path corpus: tried {len(found)}, " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    failures = run_corpus("newer-path corpus", cases(neck3_placement, ring40_placement), tmp_path, capsys)
     assert not failures, "\n".join(failures)
