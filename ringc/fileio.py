@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .guard import raise_if_signalled
+
 
 class _Transaction:
     def __init__(self) -> None:
@@ -28,6 +30,7 @@ class _Transaction:
         self.created_dirs: list[Path] = []
 
     def commit(self) -> None:
+        raise_if_signalled()       # a Ctrl-C Python dropped (in a finalizer) still writes nothing
         folders = sorted({final.parent for _, final in self.staged} | {p.parent for p in self.removals})
         with contextlib.ExitStack() as locks:
             for folder in folders:

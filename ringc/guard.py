@@ -5,7 +5,11 @@ into one line on stderr and an exit code, never a traceback (unless --debug):
     0 ok, 1 does not fit / run failed, 2 bad input (or an output that cannot be
     written, or a limit exceeded), 3 a bug in ringc, 130 SIGINT, 143 SIGTERM.
 SIGTERM is turned into an exception in the main process so that the same
-`finally` blocks run as for Ctrl-C: workers are ended and temporary files removed."""
+`finally` blocks run as for Ctrl-C: workers are ended and temporary files removed.
+Both signals are also remembered: Python drops an exception raised while a finalizer
+(`__del__`, a weakref callback) runs ("Exception ignored in ..."), so a Ctrl-C that lands
+there would be lost and the command would run on and write. `raise_if_signalled()` at the
+checkpoints (every progress line, the start of a simulation, the final write) raises it again."""
 from __future__ import annotations
 
 import os
@@ -36,8 +40,28 @@ class TerminateRequest(BaseException):
     leave the run going; the guard turns it into Interrupted("SIGTERM"), exit 143."""
 
 
+_signalled: str | None = None     # "SIGINT" / "SIGTERM" once one arrived during this command
+
+
 def _raise_terminated(signum, frame):
+    global _signalled
+    _signalled = "SIGTERM"
     raise TerminateRequest()
+
+
+def _raise_interrupt(signum, frame):
+    global _signalled
+    _signalled = "SIGINT"
+    raise KeyboardInterrupt()
+
+
+def raise_if_signalled() -> None:
+    """Raise Interrupted if a SIGINT/SIGTERM arrived during this command, even one whose exception
+    Python dropped. Called in the main thread only (a thread's exception would not end the command)."""
+    import threading
+
+    if _signalled is not None and threading.current_thread() is threading.main_thread():
+        raise Interrupted(_signalled)
 
 
 def worker_init() -> None:
@@ -97,7 +121,10 @@ def _interruption_in(exc: BaseException) -> BaseException | None:
 
 
 def guarded(func, args, debug: bool = False) -> int:
+    global _signalled
+    _signalled = None
     previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    previous_int = signal.signal(signal.SIGINT, _raise_interrupt)   # before Brian2's import: it chains to this
     try:
         from .fileio import transaction  # inside the try: Ctrl-C during this import is an interruption too
 
@@ -150,3 +177,5 @@ def guarded(func, args, debug: bool = False) -> int:
         return EXIT_BUG
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
+        _signalled = None         # the command is over: library calls after it are not interrupted

@@ -8,6 +8,8 @@ import threading
 import time
 from contextlib import contextmanager
 
+from .guard import raise_if_signalled
+
 LINE_EVERY_S = 5.0
 
 
@@ -25,6 +27,7 @@ class Progress:
         self.show(self.done / self.total if self.total else None)
 
     def show(self, fraction: float | None, detail: str = "") -> None:
+        raise_if_signalled()       # every progress line is a checkpoint for a dropped Ctrl-C
         now = time.monotonic()
         elapsed = now - self.start
         if fraction is not None:

@@ -12,6 +12,7 @@ import numpy as np
 from ..backends.dynapse1.hardware.board import Mismatch
 from ..backends.dynapse1.hardware.placement import Placement
 from ..errors import InputError
+from ..guard import raise_if_signalled
 from .inputs import HostSchedule
 from .kernel import IMEM, QUEUE_ROWS, run_segment, seeded_noise
 from .params import neuron_params, pack, pulse_slots, tile
@@ -90,6 +91,7 @@ class Chip:
         own generator seeded as run() seeds it (noise_seeds[b], re-seeded at each of its own
         k changes). Copies never meet (the delivery table is block-diagonal), so each copy gives
         exactly the spikes of run() with the same arguments."""
+        raise_if_signalled()       # a Ctrl-C dropped in a finalizer: do not start an emulation
         copies = len(schedules)
         p = self.params
         n = self.router.n_neurons

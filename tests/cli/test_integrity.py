@@ -74,6 +74,40 @@ def test_a_signal_during_run_keeps_the_earlier_results(tmp_path, signum, code):
     assert _digest(out) == before and not _temporaries(tmp_path)
 
 
+class _SignalsWhenCollected:
+    """A finalizer that receives the signal: Python prints "Exception ignored in ..." and drops the
+    KeyboardInterrupt / TerminateRequest, as it does when Ctrl-C lands in any library's __del__."""
+
+    def __init__(self, signum):
+        self.signum = signum
+
+    def __del__(self):
+        os.kill(os.getpid(), self.signum)
+        time.sleep(0.05)          # the handler runs here, inside the finalizer
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")   # the dropped one, expected
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_python_drops_in_a_finalizer_still_writes_nothing(tmp_path, signum, code):
+    from ringc.fileio import write_text
+    from ringc.guard import guarded
+    from ringc.progress import Progress
+
+    steps = []
+
+    def command(args) -> int:
+        write_text(tmp_path / "result.txt", "a result")
+        _SignalsWhenCollected(signum)          # collected at once: the signal arrives in __del__
+        steps.append("ran on")                 # the command itself never saw the signal
+        return 0
+
+    previous = signal.getsignal(signum)
+    assert guarded(command, None) == code
+    assert steps == ["ran on"] and not (tmp_path / "result.txt").exists() and not _temporaries(tmp_path)
+    assert signal.getsignal(signum) is previous
+    Progress("after the command").show(0.5)    # the next library call is not interrupted by it
+
+
 def test_sigterm_ends_every_experiment_worker(tmp_path):
     proc = _start(["experiment", "neck", "--trials", "2", "--duration", "30", "--workers", "2", "--source", "numpy",
                    "-o", str(tmp_path / "study")], tmp_path)

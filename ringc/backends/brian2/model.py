@@ -150,7 +150,9 @@ class Brian2Model:
     def run_all(self, duration_s: float, velocity=None, progress: bool = False) -> dict[str, RunResult]:
         """Simulate duration_s more of every ring; per ring name, all its spikes so far."""
         from ... import cost
+        from ...guard import raise_if_signalled
 
+        raise_if_signalled()       # a Ctrl-C dropped while the network was built: do not start
         cost.check(cost.brian2_run(int(self.offsets[-1]), duration_s, self.ir.dt_s,
                                    synapses=sum(float(r.size) ** 2 for r in self.rings)))
         b2 = self._b2
