@@ -55,6 +55,18 @@ def _raise_interrupt(signum, frame):
     raise KeyboardInterrupt()
 
 
+def _quiet_about_dropped_signals(previous_hook):
+    """sys.unraisablehook for a command: the signal a finalizer dropped is raised again at the next
+    checkpoint with the guard's one line, so Python's "Exception ignored in ... Traceback" for it is
+    noise. Everything else Python cannot raise is shown as before."""
+
+    def hook(unraisable):
+        if unraisable.exc_type is not None and issubclass(unraisable.exc_type, (KeyboardInterrupt, TerminateRequest)):
+            return
+        previous_hook(unraisable)
+    return hook
+
+
 def raise_if_signalled() -> None:
     """Raise Interrupted if a SIGINT/SIGTERM arrived during this command, even one whose exception
     Python dropped. Called in the main thread only (a thread's exception would not end the command)."""
@@ -125,6 +137,9 @@ def guarded(func, args, debug: bool = False) -> int:
     _signalled = None
     previous = signal.signal(signal.SIGTERM, _raise_terminated)
     previous_int = signal.signal(signal.SIGINT, _raise_interrupt)   # before Brian2's import: it chains to this
+    previous_hook = sys.unraisablehook
+    if not debug:
+        sys.unraisablehook = _quiet_about_dropped_signals(previous_hook)
     try:
         from .fileio import transaction  # inside the try: Ctrl-C during this import is an interruption too
 
@@ -178,4 +193,5 @@ def guarded(func, args, debug: bool = False) -> int:
     finally:
         signal.signal(signal.SIGTERM, previous)
         signal.signal(signal.SIGINT, previous_int)
+        sys.unraisablehook = previous_hook
         _signalled = None         # the command is over: library calls after it are not interrupted

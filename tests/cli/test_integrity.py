@@ -86,7 +86,7 @@ class _SignalsWhenCollected:
         time.sleep(0.05)          # the handler runs here, inside the finalizer
 
 
-@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")   # the dropped one, expected
+@pytest.mark.filterwarnings("error::pytest.PytestUnraisableExceptionWarning")   # no "Exception ignored" traceback
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_python_drops_in_a_finalizer_still_writes_nothing(tmp_path, signum, code):
     from ringc.fileio import write_text
