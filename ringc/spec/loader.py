@@ -276,6 +276,27 @@ def _cross_check(spec: Spec, pos: _Positions, file: str) -> None:
         warnings.warn(SpecWarning(str(problem)), stacklevel=2)
 
 
+# ringc's other files, met where a spec was expected: what each is and where it goes instead
+OTHER_FORMATS = {
+    "ringc.dynapse1.placement": "a DYNAP-SE1 placement (`ringc compile --target dynapse1` writes it); "
+                                "`ringc run`, `calibrate` and `probe` take it as `--placement FILE`",
+    "ringc.target.dynapse1": "a DYNAP-SE1 board file; give it as `--target FILE`",
+    "ringc.dynapse1.probe": "a chip probe (`ringc probe`); give it to `ringc compile --profile FILE`",
+    "ringc.dynapse1.report": "a placement's resource report; the placement beside it is placement.json",
+    "ringc.ir": "the IR of a spec (`ringc ir --json`); give the spec it came from",
+}
+
+
+def _other_format(data: dict, pos: _Positions, file: str) -> Problem | None:
+    """A ringc file of another kind (a placement.json given as the spec, say): one error naming it,
+    not a schema error for each of its keys."""
+    kind = data.get("format")
+    if isinstance(kind, str) and kind in OTHER_FORMATS:
+        line, col = pos.value.get(("format",), (None, None))
+        return Problem(file, line, col, "format", f"expected a spec (format ringc.spec), got {OTHER_FORMATS[kind]}")
+    return None
+
+
 def parse_model_text(text: str, file: str, model: type[BaseModel], error=SpecError,
                      what: str = "at least 'name'") -> tuple[Any, _Positions]:
     """Validate YAML text against any strict pydantic model (specs, board files);
@@ -306,6 +327,8 @@ def parse_model_text(text: str, file: str, model: type[BaseModel], error=SpecErr
     if not isinstance(data, dict):
         line, col = _mark(root)
         raise error([Problem(file, line, col, "", f"expected a YAML mapping at the top (got {type(data).__name__})")])
+    if model is Spec and (other := _other_format(data, pos, file)) is not None:
+        raise error([other])
     if model is Spec:       # top-level `x-...` keys hold YAML anchors for merge keys (as docker-compose's)
         data = {key: value for key, value in data.items() if not (isinstance(key, str) and key.startswith("x-"))}
     try:

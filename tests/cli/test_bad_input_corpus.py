@@ -123,6 +123,11 @@ def yaml_cases() -> list[Case]:
              {"s.yaml": "name: v\nvelocity:\n  kind: csv\n  file: nope.csv\n"}, "s.yaml:4"),
         Case("spec limits swapped", ["check", "{tmp}/s.yaml"],
              {"s.yaml": "name: v\njoint_limits:\n  lower: 50 deg\n  upper: -50 deg\n"}, "swap"),
+        Case("spec is a placement (run)", ["run", "{tmp}/p.json", "-o", "{tmp}/out"], {}, "p.json:1:12: format: "
+             "expected a spec (format ringc.spec), got a DYNAP-SE1 placement"),
+        Case("spec is a placement (calibrate)", ["calibrate", "{tmp}/p.json", "-o", "{tmp}/out"], {}, "--placement FILE"),
+        Case("spec is a board file", ["compile", "{tmp}/board.yaml", "-o", "{tmp}/out"], {"board.yaml": BOARD_TEXT},
+             "give it as `--target FILE`"),
     ]
 
 
