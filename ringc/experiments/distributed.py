@@ -124,12 +124,14 @@ def _result(client, future, address: str, unfinished: int):
     import time
 
     from ..errors import BackendError
+    from ..guard import raise_if_signalled
 
     alone_since = None
     while True:
         try:
             return future.result(timeout=2.0)
         except TimeoutError:
+            raise_if_signalled()           # a Ctrl-C a finalizer dropped ends the wait too
             if client.scheduler_info().get("workers"):
                 alone_since = None
                 continue

@@ -13,6 +13,7 @@ import functools
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import TimeoutError as FutureTimeout
 from contextlib import nullcontext
 from contextvars import ContextVar
 from dataclasses import dataclass
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from ..guard import end_pool, worker_init
+from ..guard import end_pool, raise_if_signalled, worker_init
 from ..spec import Spec, load_spec
 from ..spec.models import VelocityMap
 from ..trajectories.neck import PAPER_SPEED_DEG_S, PHASES, NeckTrajectory, neck_trajectory, numpy_neck
@@ -204,12 +205,23 @@ def pool_map(func, items: list, workers: int | None = None):
     pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=get_context("fork"),
                                initializer=worker_init)
     try:
-        yield from pool.map(func, items)
+        for future in [pool.submit(func, item) for item in items]:
+            yield _result_unless_signalled(future)
     except BaseException:
         end_pool(pool)
         raise
     finally:
         pool.shutdown()
+
+
+def _result_unless_signalled(future, poll_s: float = 0.5):
+    """future.result(), looking every poll_s for a signal whose exception a finalizer dropped:
+    a wait on a worker is where a run of minutes would otherwise carry on after Ctrl-C."""
+    while True:
+        try:
+            return future.result(timeout=poll_s)
+        except FutureTimeout:
+            raise_if_signalled()
 
 
 def trials_cost(trials: list[Trial], workers: int | None = None, label: str = ""):

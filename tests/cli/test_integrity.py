@@ -27,14 +27,17 @@ def _temporaries(folder: Path) -> list[str]:
 
 
 def _children(pid: int) -> set[int]:
+    """The forked ringc workers of pid (their command line is the parent's), not a compiler the
+    parent runs while it builds Cython on a cold cache."""
     out = set()
     for entry in Path("/proc").iterdir():
         if entry.name.isdigit():
             try:
                 fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+                command = (entry / "cmdline").read_bytes()
             except OSError:
                 continue
-            if int(fields[1]) == pid:
+            if int(fields[1]) == pid and b"ringc.cli" in command:
                 out.add(int(entry.name))
     return out
 
@@ -106,6 +109,27 @@ def test_a_signal_python_drops_in_a_finalizer_still_writes_nothing(tmp_path, sig
     assert steps == ["ran on"] and not (tmp_path / "result.txt").exists() and not _temporaries(tmp_path)
     assert signal.getsignal(signum) is previous
     Progress("after the command").show(0.5)    # the next library call is not interrupted by it
+
+
+def _sleep_then_return(seconds: float) -> float:
+    time.sleep(seconds)
+    return seconds
+
+
+@pytest.mark.filterwarnings("error::pytest.PytestUnraisableExceptionWarning")
+def test_a_dropped_signal_ends_the_wait_on_workers_at_once(tmp_path):
+    """The wait on a worker is where a dropped Ctrl-C would let a study run for minutes more."""
+    from ringc.experiments.study import pool_map
+    from ringc.guard import guarded
+
+    def command(args) -> int:
+        _SignalsWhenCollected(signal.SIGINT)
+        list(pool_map(_sleep_then_return, [20.0, 20.0], workers=2))
+        return 0
+
+    start = time.monotonic()
+    assert guarded(command, None) == 130
+    assert time.monotonic() - start < 10.0
 
 
 def test_sigterm_ends_every_experiment_worker(tmp_path):
