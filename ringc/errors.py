@@ -82,6 +82,13 @@ class BackendError(RingcError):
     code = "RINGC-E300"
 
 
+class WorkerLost(BackendError):
+    """A worker process died under a command (killed from outside: the out-of-memory killer, a
+    user's kill). Not a bug in ringc and not a bad input: the CLI exits 1 and names the worker."""
+
+    code = "RINGC-E302"
+
+
 class DesignRuleError(BackendError):
     """A placement that breaks the chip's design rules was given to run. The CLI exits 1."""
 

@@ -14,6 +14,7 @@ import math
 import os
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures import TimeoutError as FutureTimeout
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import nullcontext
 from contextvars import ContextVar
 from dataclasses import dataclass
@@ -205,13 +206,39 @@ def pool_map(func, items: list, workers: int | None = None):
     pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=get_context("fork"),
                                initializer=worker_init)
     try:
-        for future in [pool.submit(func, item) for item in items]:
-            yield _result_unless_signalled(future)
+        futures = [pool.submit(func, item) for item in items]
+        processes = list(getattr(pool, "_processes", {}).values())       # forked at the first submit
+        for done, future in enumerate(futures):
+            try:
+                yield _result_unless_signalled(future)
+            except BrokenProcessPool:
+                raise _lost_worker(processes, done, len(futures)) from None
     except BaseException:
         end_pool(pool)
         raise
     finally:
         pool.shutdown()
+
+
+def _lost_worker(processes, done: int, total: int):
+    """What a dead worker means for the user: which one, how it died, that nothing was written."""
+    import signal
+
+    from ..errors import WorkerLost
+
+    for process in processes:
+        process.join(timeout=1.0)
+    dead = [(process.pid, process.exitcode) for process in processes if process.exitcode not in (None, 0)]
+    if not dead:
+        how = "a worker process ended abruptly"
+    else:
+        pid, code = dead[0]
+        name = signal.Signals(-code).name if code < 0 and -code in signal.valid_signals() else f"exit code {code}"
+        how = f"worker process {pid} died ({name}" + (
+            ": killed from outside ringc, often by the system's out-of-memory killer)" if code == -signal.SIGKILL else ")")
+    return WorkerLost(f"{how} after {done} of {total} jobs had finished; nothing was written. Run the same command "
+                      "again (every trial is seeded, so the results are the same); if memory ran out, give "
+                      "`ringc experiment` fewer --workers or a shorter --duration")
 
 
 def _result_unless_signalled(future, poll_s: float = 0.5):

@@ -151,6 +151,29 @@ def test_sigterm_ends_every_experiment_worker(tmp_path):
     assert not (tmp_path / "study").exists() and "Traceback" not in err
 
 
+def test_a_worker_killed_mid_run_is_named_and_nothing_is_written(tmp_path):
+    """SIGKILL of one worker (as the out-of-memory killer does): exit 1 with the worker's pid and
+    how it died, not "a bug in ringc"; the other worker is ended; no partial study."""
+    proc = _start(["experiment", "neck", "--trials", "2", "--duration", "30", "--workers", "2", "--source", "numpy",
+                   "-o", str(tmp_path / "study")], tmp_path)
+    workers: set[int] = set()
+
+    def two_workers() -> bool:
+        workers.update(_children(proc.pid))
+        return len(workers) >= 2
+
+    _wait_for(proc, 30.0, two_workers)
+    assert len(workers) >= 2, "the experiment never started its workers"
+    victim = min(workers)
+    os.kill(victim, signal.SIGKILL)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1, err
+    assert f"error [RINGC-E302]: worker process {victim} died (SIGKILL" in err and "nothing was written" in err
+    assert "Traceback" not in err and "bug in ringc" not in err
+    time.sleep(0.5)
+    assert not [pid for pid in workers if _alive(pid)] and not (tmp_path / "study").exists()
+
+
 @pytest.mark.long
 def test_sigterm_during_chip_calibration_leaves_the_placement_as_it_was(tmp_path):
     chip = tmp_path / "chip"
