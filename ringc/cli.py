@@ -171,8 +171,9 @@ def cmd_run(args) -> int:
                                           ("--encoding", args.encoding), ("--repetitions", args.repetitions),
                                           ("--unchecked", args.unchecked)) if given is not None and given is not False]
     if chip_only:
-        raise_input(f"{', '.join(chip_only)} need an emulated target (--target {EMULATED_TARGET}); a Brian2 run has "
-                    "no mismatch (its noise seed is --seed)")
+        why = "; a Brian2 run has no mismatch (its noise seed is --seed)" if "--mismatch-seed" in chip_only else ""
+        raise_input(f"{', '.join(chip_only)}: {'options' if len(chip_only) > 1 else 'an option'} of the emulated chip "
+                    f"(--target {EMULATED_TARGET}), not of a Brian2 run{why}")
     import math
 
     from .experiments.tracking import run_joints, run_tracking, summary_lines, write_joint_outputs, write_outputs
@@ -577,6 +578,12 @@ def cmd_experiment(args) -> int:
                         "for every joint")
         if args.name == "neck3" and not spec.joints:
             raise_input(f"{args.spec} has one ring: `experiment neck3` studies a spec with joints (icub_neck3)")
+    paper_flags = [flag for flag, value in (("--speed", args.speed), ("--amplitude-limited", args.amplitude_limited),
+                                            ("--amplitude-wide", args.amplitude_wide)) if value is not None]
+    if paper_flags and (args.protocol != "paper" or args.name != "neck"):
+        raise_input(f"{', '.join(paper_flags)}: {'options' if len(paper_flags) > 1 else 'an option'} of "
+                    f"`ringc experiment neck --protocol paper` (this is `experiment {args.name}"
+                    f"{' --protocol paper' if args.protocol == 'paper' else ''}`)")
     paper_options = {key: value for key, value in (
         ("speed_deg_s", args.speed), ("amplitude_deg", {regime: amplitude for regime, amplitude in (
             ("limited", args.amplitude_limited), ("wide", args.amplitude_wide)) if amplitude is not None} or None))

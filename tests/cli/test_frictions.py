@@ -11,10 +11,22 @@ from ringc.cli import main
 def test_a_mismatch_seed_on_brian2_is_refused_and_says_what_it_is_for(capsys):
     assert main(["run", str(PAPER_SPEC), "--mismatch-seed", "3", "--duration", "0.2"]) == 2
     err = capsys.readouterr().err
-    assert "--mismatch-seed need an emulated target" in err and "its noise seed is --seed" in err
+    assert "--mismatch-seed: an option of the emulated chip (--target dynapse1)" in err and "its noise seed is --seed" in err
     for flag in (["--encoding", "round"], ["--repetitions", "2"], ["--unchecked"], ["--reanchor", "2"]):
         assert main(["run", str(PAPER_SPEC), *flag, "--duration", "0.2"]) == 2
-        assert f"{flag[0]} need an emulated target" in capsys.readouterr().err, flag
+        err = capsys.readouterr().err
+        assert f"{flag[0]}: an option of the emulated chip (--target dynapse1), not of a Brian2 run" in err, flag
+        assert "mismatch" not in err, flag          # only --mismatch-seed is about the chip's mismatch
+
+
+def test_a_paper_protocol_option_elsewhere_names_the_flag_and_where_it_goes(capsys):
+    for argv in (["experiment", "neck", "--amplitude-limited", "10"], ["experiment", "ring360", "--speed", "30"],
+                 ["experiment", "size", "--protocol", "paper", "--speed", "30", "--amplitude-wide", "40"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        flags = [a for a in argv if a.startswith("--") and a != "--protocol"]
+        assert f"{', '.join(flags)}: " in err and "of `ringc experiment neck --protocol paper`" in err, err
+        assert "_deg" not in err                     # the flag, not the function's argument name
 
 
 def test_a_chip_command_says_which_chip_and_why(tmp_path, capsys):
