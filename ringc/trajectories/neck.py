@@ -167,15 +167,20 @@ def mujoco_neck(regime: str, duration_s: float, seed: int, limits_deg=ICUB_NECK_
 
 
 def _mujoco_follow(mujoco, reference: np.ndarray, limits, kp: float = 100.0, kv: float = 2.0) -> np.ndarray:
-    """The yaw joint's angle, one STEP_S at a time, while its position actuator follows `reference`."""
+    """The yaw joint's angle at each STEP_S while its position actuator follows `reference`: sample i
+    is the angle after i steps, the control of step i being reference[i]. MuJoCo's rollout module
+    runs the steps in C (the same mj_step calls as a Python loop, so the same angles; about twice as
+    fast)."""
+    from mujoco import rollout
+
     model = mujoco.MjModel.from_xml_string(NECK_MJCF.format(dt=STEP_S, lo=limits[0], hi=limits[1], kp=kp, kv=kv))
     data = mujoco.MjData(model)
-    angle = np.zeros_like(reference)
-    for i, target in enumerate(reference):
-        angle[i] = data.qpos[0]
-        data.ctrl[0] = target
-        mujoco.mj_step(model, data)
-    return angle
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS      # rollout's state layout: time, qpos (one hinge), qvel, ...
+    initial = np.empty(mujoco.mj_stateSize(model, full))
+    mujoco.mj_getState(model, data, initial, full)
+    state, _ = rollout.rollout(model, data, initial[None], np.asarray(reference, float)[None, :, None])
+    qpos = 1
+    return np.concatenate([initial[qpos:qpos + 1], state[0, :-1, qpos]])
 
 
 PAPER_SPEED_DEG_S = 60.0

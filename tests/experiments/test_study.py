@@ -44,6 +44,26 @@ def test_mujoco_follows_the_minimum_jerk_reference_within_a_few_degrees():
     assert np.array_equal(a.command_rad_s, b.command_rad_s)
 
 
+def test_the_mujoco_neck_is_the_step_by_step_simulation():
+    """The rollout in C gives exactly the angles of MuJoCo stepped one control at a time (sample i:
+    the angle after i steps, the actuator's target of step i the reference's sample i)."""
+    import mujoco
+
+    from ringc.trajectories.neck import NECK_MJCF, STEP_S, _mujoco_follow
+
+    limits = (-LIMIT, LIMIT)
+    reference = np.clip(np.cumsum(np.random.default_rng(3).normal(0.0, 0.01, 3000)), *limits)
+    model = mujoco.MjModel.from_xml_string(NECK_MJCF.format(dt=STEP_S, lo=-LIMIT, hi=LIMIT, kp=100.0, kv=2.0))
+    data = mujoco.MjData(model)
+    stepped = []
+    for target in reference:
+        stepped.append(float(data.qpos[0]))
+        data.ctrl[0] = target
+        mujoco.mj_step(model, data)
+    followed = _mujoco_follow(mujoco, reference, limits)
+    assert np.array_equal(followed, stepped) and np.abs(followed).max() > 0.1     # it moved, exactly alike
+
+
 def test_trajectory_csv_round_trip(tmp_path):
     traj = neck_trajectory("wide", 4.0, 3, source="numpy")
     back = read_trajectory(write_trajectory(tmp_path / "neck.csv", traj))
