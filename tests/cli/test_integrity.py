@@ -132,7 +132,8 @@ def test_a_dropped_signal_ends_the_wait_on_workers_at_once(tmp_path):
     assert time.monotonic() - start < 10.0
 
 
-def test_sigterm_ends_every_experiment_worker(tmp_path):
+def _experiment_with_two_workers(tmp_path: Path) -> tuple[subprocess.Popen, set[int]]:
+    """A study of a few minutes into tmp_path/study, once both its worker processes run."""
     proc = _start(["experiment", "neck", "--trials", "2", "--duration", "30", "--workers", "2", "--source", "numpy",
                    "-o", str(tmp_path / "study")], tmp_path)
     workers: set[int] = set()
@@ -143,6 +144,11 @@ def test_sigterm_ends_every_experiment_worker(tmp_path):
 
     _wait_for(proc, 30.0, two_workers)
     assert len(workers) >= 2, "the experiment never started its workers"
+    return proc, workers
+
+
+def test_sigterm_ends_every_experiment_worker(tmp_path):
+    proc, workers = _experiment_with_two_workers(tmp_path)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 143, err
@@ -154,16 +160,7 @@ def test_sigterm_ends_every_experiment_worker(tmp_path):
 def test_a_worker_killed_mid_run_is_named_and_nothing_is_written(tmp_path):
     """SIGKILL of one worker (as the out-of-memory killer does): exit 1 with the worker's pid and
     how it died, not "a bug in ringc"; the other worker is ended; no partial study."""
-    proc = _start(["experiment", "neck", "--trials", "2", "--duration", "30", "--workers", "2", "--source", "numpy",
-                   "-o", str(tmp_path / "study")], tmp_path)
-    workers: set[int] = set()
-
-    def two_workers() -> bool:
-        workers.update(_children(proc.pid))
-        return len(workers) >= 2
-
-    _wait_for(proc, 30.0, two_workers)
-    assert len(workers) >= 2, "the experiment never started its workers"
+    proc, workers = _experiment_with_two_workers(tmp_path)
     victim = min(workers)
     os.kill(victim, signal.SIGKILL)
     _, err = proc.communicate(timeout=60)
