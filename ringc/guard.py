@@ -61,7 +61,10 @@ def _quiet_about_dropped_signals(previous_hook):
     noise. Everything else Python cannot raise is shown as before."""
 
     def hook(unraisable):
-        if unraisable.exc_type is not None and issubclass(unraisable.exc_type, (KeyboardInterrupt, TerminateRequest)):
+        dropped = unraisable.exc_type is not None and issubclass(unraisable.exc_type, (KeyboardInterrupt,
+                                                                                        TerminateRequest))
+        if dropped and _signalled is not None:      # ours: remembered, raised again at the next checkpoint
+            _say(f"ringc: {_signalled} received; stopping at the next checkpoint")
             return
         previous_hook(unraisable)
     return hook
@@ -77,7 +80,10 @@ def raise_if_signalled() -> None:
 
 
 def worker_init() -> None:
-    """For pool workers: the parent handles Ctrl-C and SIGTERM and ends its workers."""
+    """For pool workers: the parent handles Ctrl-C and SIGTERM and ends its workers (a signal the
+    parent remembered before the fork is the parent's to raise, not the worker's)."""
+    global _signalled
+    _signalled = None
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
@@ -135,12 +141,14 @@ def _interruption_in(exc: BaseException) -> BaseException | None:
 def guarded(func, args, debug: bool = False) -> int:
     global _signalled
     _signalled = None
-    previous = signal.signal(signal.SIGTERM, _raise_terminated)
-    previous_int = signal.signal(signal.SIGINT, _raise_interrupt)   # before Brian2's import: it chains to this
     previous_hook = sys.unraisablehook
-    if not debug:
-        sys.unraisablehook = _quiet_about_dropped_signals(previous_hook)
+    previous = previous_int = None
     try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+        if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:    # a caller's `trap '' INT` (or `cmd &`) holds
+            previous_int = signal.signal(signal.SIGINT, _raise_interrupt)   # before Brian2's import: it chains here
+        if not debug:
+            sys.unraisablehook = _quiet_about_dropped_signals(previous_hook)
         from .fileio import transaction  # inside the try: Ctrl-C during this import is an interruption too
 
         with transaction():
@@ -178,7 +186,7 @@ def guarded(func, args, debug: bool = False) -> int:
              "(ringc estimates the cost first: see --max-memory-gb)")
         return EXIT_FAILED
     except Exception as exc:
-        cause = _interruption_in(exc)
+        cause = _interruption_in(exc) or (Interrupted(_signalled) if _signalled else None)   # a dropped one, too
         if cause is not None:
             interrupted = cause if isinstance(cause, Interrupted) else Interrupted("SIGINT")
             _say(f"ringc: {interrupted}")
@@ -191,7 +199,9 @@ def guarded(func, args, debug: bool = False) -> int:
              "--debug shows the traceback.")
         return EXIT_BUG
     finally:
-        signal.signal(signal.SIGTERM, previous)
-        signal.signal(signal.SIGINT, previous_int)
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+        if previous_int is not None:
+            signal.signal(signal.SIGINT, previous_int)
         sys.unraisablehook = previous_hook
         _signalled = None         # the command is over: library calls after it are not interrupted

@@ -131,6 +131,8 @@ def _result(client, future, address: str, unfinished: int):
         try:
             return future.result(timeout=2.0)
         except TimeoutError:
+            if future.done():              # the task's own TimeoutError, not the poll's
+                raise
             raise_if_signalled()           # a Ctrl-C a finalizer dropped ends the wait too
             if client.scheduler_info().get("workers"):
                 alone_since = None

@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+import signal
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures import TimeoutError as FutureTimeout
 from concurrent.futures.process import BrokenProcessPool
@@ -205,14 +206,17 @@ def pool_map(func, items: list, workers: int | None = None):
         return
     pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=get_context("fork"),
                                initializer=worker_init)
+    processes, futures, done = [], [], 0
     try:
-        futures = [pool.submit(func, item) for item in items]
-        processes = list(getattr(pool, "_processes", {}).values())       # forked at the first submit
-        for done, future in enumerate(futures):
-            try:
-                yield _result_unless_signalled(future)
-            except BrokenProcessPool:
-                raise _lost_worker(processes, done, len(futures)) from None
+        for item in items:
+            futures.append(pool.submit(func, item))
+            processes = processes or list(getattr(pool, "_processes", {}).values())   # all forked at the first
+        for future in futures:
+            yield _result_unless_signalled(future)
+            done += 1
+    except BrokenProcessPool as exc:
+        pool.shutdown(wait=True)             # every worker reaped: their exit codes are final
+        raise _lost_worker(processes, len(items), done) from exc
     except BaseException:
         end_pool(pool)
         raise
@@ -220,25 +224,33 @@ def pool_map(func, items: list, workers: int | None = None):
         pool.shutdown()
 
 
-def _lost_worker(processes, done: int, total: int):
-    """What a dead worker means for the user: which one, how it died, that nothing was written."""
-    import signal
+def _signal_name(number: int) -> str:
+    try:
+        return signal.Signals(number).name
+    except ValueError:                      # a real-time signal has no name in the enum
+        return f"signal {number}"
 
+
+def _lost_worker(processes, total: int, done: int):
+    """What a dead worker means for the user: which one, how it died, what to do. When one worker
+    dies the pool sends SIGTERM to the others, so the one that died is the one that did not get
+    SIGTERM (SIGKILL: the out-of-memory killer or a user; another signal: a crash in native code)."""
     from ..errors import WorkerLost
 
-    for process in processes:
-        process.join(timeout=1.0)
-    dead = [(process.pid, process.exitcode) for process in processes if process.exitcode not in (None, 0)]
-    if not dead:
-        how = "a worker process ended abruptly"
-    else:
-        pid, code = dead[0]
-        name = signal.Signals(-code).name if code < 0 and -code in signal.valid_signals() else f"exit code {code}"
-        how = f"worker process {pid} died ({name}" + (
-            ": killed from outside ringc, often by the system's out-of-memory killer)" if code == -signal.SIGKILL else ")")
-    return WorkerLost(f"{how} after {done} of {total} jobs had finished; nothing was written. Run the same command "
-                      "again (every trial is seeded, so the results are the same); if memory ran out, give "
-                      "`ringc experiment` fewer --workers or a shorter --duration")
+    ended = [(process.pid, process.exitcode) for process in processes if process.exitcode not in (None, 0)]
+    first = [(pid, code) for pid, code in ended if code != -signal.SIGTERM] or ended
+    where = f"after {done} of {total} batches of trials had finished; nothing was written"
+    if not first:
+        return WorkerLost(f"a worker process ended abruptly {where}")
+    pid, code = first[0]
+    if code == -signal.SIGKILL:
+        return WorkerLost(f"worker process {pid} died (SIGKILL: killed from outside ringc, often by the system's "
+                          f"out-of-memory killer) {where}. Run the same command again (every trial is seeded, so the "
+                          "results are the same); if memory ran out, give `ringc experiment` fewer --workers or a "
+                          "shorter --duration")
+    how = _signal_name(-code) if code < 0 else f"exit code {code}"
+    return WorkerLost(f"worker process {pid} died ({how}) {where}. A crash like this in a worker (Brian2's compiled "
+                      "code, NumPy) will likely repeat: run again with --debug and report it with the command")
 
 
 def _result_unless_signalled(future, poll_s: float = 0.5):
@@ -248,6 +260,8 @@ def _result_unless_signalled(future, poll_s: float = 0.5):
         try:
             return future.result(timeout=poll_s)
         except FutureTimeout:
+            if future.done():               # the job's own TimeoutError, not the poll's
+                raise
             raise_if_signalled()
 
 

@@ -169,17 +169,19 @@ def mujoco_neck(regime: str, duration_s: float, seed: int, limits_deg=ICUB_NECK_
 def _mujoco_follow(mujoco, reference: np.ndarray, limits, kp: float = 100.0, kv: float = 2.0) -> np.ndarray:
     """The yaw joint's angle at each STEP_S while its position actuator follows `reference`: sample i
     is the angle after i steps, the control of step i being reference[i]. MuJoCo's rollout module
-    runs the steps in C (the same mj_step calls as a Python loop, so the same angles; about twice as
-    fast)."""
+    runs the steps in C (the same mj_step calls as a Python loop, so the same angles; 1.3x as fast:
+    benchmarks/trajectory_speed.py)."""
     from mujoco import rollout
 
     model = mujoco.MjModel.from_xml_string(NECK_MJCF.format(dt=STEP_S, lo=limits[0], hi=limits[1], kp=kp, kv=kv))
     data = mujoco.MjData(model)
-    full = mujoco.mjtState.mjSTATE_FULLPHYSICS      # rollout's state layout: time, qpos (one hinge), qvel, ...
+    if len(reference) == 0:
+        return np.zeros(0)
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS      # rollout's state (MuJoCo >= 3.1.2): the parts in bit order,
     initial = np.empty(mujoco.mj_stateSize(model, full))
     mujoco.mj_getState(model, data, initial, full)
     state, _ = rollout.rollout(model, data, initial[None], np.asarray(reference, float)[None, :, None])
-    qpos = 1
+    qpos = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_TIME)     # time first, then qpos (the one hinge)
     return np.concatenate([initial[qpos:qpos + 1], state[0, :-1, qpos]])
 
 

@@ -85,8 +85,7 @@ class _SignalsWhenCollected:
         self.signum = signum
 
     def __del__(self):
-        os.kill(os.getpid(), self.signum)
-        time.sleep(0.05)          # the handler runs here, inside the finalizer
+        os.kill(os.getpid(), self.signum)          # the handler runs here, inside the finalizer
 
 
 @pytest.mark.filterwarnings("error::pytest.PytestUnraisableExceptionWarning")   # no "Exception ignored" traceback
@@ -132,6 +131,35 @@ def test_a_dropped_signal_ends_the_wait_on_workers_at_once(tmp_path):
     assert time.monotonic() - start < 10.0
 
 
+def _raises_timeout(_item) -> None:
+    raise TimeoutError("the job's own timeout")
+
+
+def test_a_jobs_own_timeout_error_is_raised_not_taken_for_the_poll():
+    from ringc.experiments.study import pool_map
+
+    start = time.monotonic()
+    with pytest.raises(TimeoutError, match="the job's own timeout"):
+        list(pool_map(_raises_timeout, [1, 2], workers=2))
+    assert time.monotonic() - start < 10.0
+
+
+def test_a_ctrl_c_the_caller_ignores_stays_ignored():
+    """`trap '' INT` (or `cmd &` in a script): the command inherits SIGINT ignored and keeps it so."""
+    from ringc.guard import guarded
+
+    def command(args) -> int:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.1)
+        return 0
+
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        assert guarded(command, None) == 0 and signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _experiment_with_two_workers(tmp_path: Path) -> tuple[subprocess.Popen, set[int]]:
     """A study of a few minutes into tmp_path/study, once both its worker processes run."""
     proc = _start(["experiment", "neck", "--trials", "2", "--duration", "30", "--workers", "2", "--source", "numpy",
@@ -157,11 +185,12 @@ def test_sigterm_ends_every_experiment_worker(tmp_path):
     assert not (tmp_path / "study").exists() and "Traceback" not in err
 
 
-def test_a_worker_killed_mid_run_is_named_and_nothing_is_written(tmp_path):
-    """SIGKILL of one worker (as the out-of-memory killer does): exit 1 with the worker's pid and
-    how it died, not "a bug in ringc"; the other worker is ended; no partial study."""
+@pytest.mark.parametrize("pick", [min, max], ids=["first worker", "second worker"])
+def test_a_worker_killed_mid_run_is_named_and_nothing_is_written(tmp_path, pick):
+    """SIGKILL of one worker (as the out-of-memory killer does): exit 1 with that worker's pid and
+    how it died (the pool sends the others SIGTERM), not "a bug in ringc"; no partial study."""
     proc, workers = _experiment_with_two_workers(tmp_path)
-    victim = min(workers)
+    victim = pick(workers)
     os.kill(victim, signal.SIGKILL)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1, err
