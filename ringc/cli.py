@@ -216,6 +216,7 @@ def _chip_session(args, say=print):
     from .backends.dynapse1.experiments.runs import load_chip
 
     args.target = args.target or EMULATED_TARGET
+    _spec_or_placement(args)
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
                        warn=lambda line: print(line, file=sys.stderr))
     if getattr(args, "seed", None) is not None:
@@ -231,6 +232,14 @@ def _chip_session(args, say=print):
         raise_input(f"this placement has {len(names)} rings ({', '.join(names)}) and `ringc {args.command}` works "
                     f"on one: give --joint NAME (each ring is calibrated and run on its own)")
     return loaded, ChipSession(loaded.placement, mismatch_seed=seed, ring=joint)
+
+
+def _spec_or_placement(args) -> None:
+    """A chip command runs a placement file as it is, or compiles the spec: given both, the spec would
+    be ignored without a word (`run --compare` is the exception: its Brian2 side is the spec)."""
+    if args.spec is not None and args.placement is not None and not getattr(args, "compare", False):
+        raise_input(f"give {args.spec} or --placement {args.placement}, not both: a placement runs as it was "
+                    "compiled and calibrated (its velocity from --velocity FILE or a --protocol)")
 
 
 def _mismatch_seed(given: int | None, spec) -> tuple[int, str]:
@@ -319,6 +328,7 @@ def cmd_probe(args) -> int:
         raise_input(f"probe measures an emulated chip: --target {EMULATED_TARGET} or a board .yaml file")
     if args.spec is None and args.placement is None:
         raise_input("give a spec or --placement FILE")
+    _spec_or_placement(args)
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
                        warn=lambda line: print(line, file=sys.stderr))
     seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)

@@ -126,6 +126,12 @@ def yaml_cases() -> list[Case]:
         Case("spec is a placement (run)", ["run", "{tmp}/p.json", "-o", "{tmp}/out"], {}, "p.json:1:12: format: "
              "expected a spec (format ringc.spec), got a DYNAP-SE1 placement"),
         Case("spec is a placement (calibrate)", ["calibrate", "{tmp}/p.json", "-o", "{tmp}/out"], {}, "--placement FILE"),
+        Case("run a spec and a placement", ["run", str(RING40_SPEC), "--placement", "{tmp}/p.json", "--duration", "1",
+                                             "-o", "{tmp}/out"], {}, "not both"),
+        Case("probe a spec and a placement", ["probe", str(RING40_SPEC), "--placement", "{tmp}/p.json", "-o",
+                                              "{tmp}/out"], {}, "not both"),
+        Case("run a placement without a velocity", ["run", "--placement", "{tmp}/p.json", "--duration", "1", "-o",
+                                                    "{tmp}/out"], {}, "--velocity FILE (`ringc trajectory"),
         Case("spec is a board file", ["compile", "{tmp}/board.yaml", "-o", "{tmp}/out"], {"board.yaml": BOARD_TEXT},
              "give it as `--target FILE`"),
     ]

@@ -340,7 +340,9 @@ def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, 
 
     spec = loaded.spec
     if velocity_path is None and spec is None:
-        raise InputError("give --velocity FILE (or a spec whose velocity section names one)")
+        raise InputError("a placement has no velocity of its own: give --velocity FILE (`ringc trajectory limited "
+                         "-o traj` writes traj/velocity.csv) or a --protocol (drift, translation, "
+                         "velocity-sweep, acceleration)")
     duration_s = duration_s or (spec.simulation.duration if spec else None)
     if duration_s is None:
         raise InputError("give --duration with --placement")
