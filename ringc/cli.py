@@ -75,6 +75,9 @@ def cmd_check(args) -> int:
     from .spec import load_spec
 
     if args.spec.suffix == ".json":                      # a placement file: re-run its design-rule check
+        if args.target is not None:
+            raise_input(f"--target {args.target}: {args.spec} is checked against the board in its own `target` "
+                        "section (the one it was compiled for); drop --target, or check the spec on another board")
         return get_target(EMULATED_TARGET).check_file(args.spec, args.format)
     spec = load_spec(args.spec)
     target = get_target(args.target)

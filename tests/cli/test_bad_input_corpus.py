@@ -132,6 +132,8 @@ def yaml_cases() -> list[Case]:
                                               "{tmp}/out"], {}, "not both"),
         Case("run a placement without a velocity", ["run", "--placement", "{tmp}/p.json", "--duration", "1", "-o",
                                                     "{tmp}/out"], {}, "--velocity FILE (`ringc trajectory"),
+        Case("check a placement on another target", ["check", "{tmp}/p.json", "--target", "brian2"], {},
+             "drop --target"),
         Case("spec is a board file", ["compile", "{tmp}/board.yaml", "-o", "{tmp}/out"], {"board.yaml": BOARD_TEXT},
              "give it as `--target FILE`"),
     ]
