@@ -9,7 +9,8 @@ SIGTERM is turned into an exception in the main process so that the same
 Both signals are also remembered: Python drops an exception raised while a finalizer
 (`__del__`, a weakref callback) runs ("Exception ignored in ..."), so a Ctrl-C that lands
 there would be lost and the command would run on and write. `raise_if_signalled()` at the
-checkpoints (every progress line, the start of a simulation, the final write) raises it again."""
+checkpoints (every progress line, the start of a simulation, every 0.5 s of a wait on a worker,
+the final write) raises it again."""
 from __future__ import annotations
 
 import os
