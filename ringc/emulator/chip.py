@@ -92,6 +92,12 @@ class Chip:
         k changes). Copies never meet (the delivery table is block-diagonal), so each copy gives
         exactly the spikes of run() with the same arguments."""
         raise_if_signalled()       # a Ctrl-C dropped in a finalizer: do not start an emulation
+        try:
+            seconds = float(duration_s)
+        except (TypeError, ValueError):
+            seconds = float("nan")
+        if not (np.isfinite(seconds) and seconds >= 0):
+            raise InputError(f"run(duration_s={duration_s!r}): expected a finite number of seconds >= 0")
         copies = len(schedules)
         p = self.params
         n = self.router.n_neurons

@@ -103,6 +103,12 @@ def test_time_step_above_a_tenth_of_a_millisecond_is_refused(placement):
         Chip(placement, dt_s=2e-4)
 
 
+@pytest.mark.parametrize("duration", [float("nan"), -0.5, float("inf"), "1 s"])
+def test_a_duration_that_is_not_seconds_is_refused_before_any_step(placement, duration):
+    with pytest.raises(InputError, match="expected a finite number of seconds >= 0"):
+        Chip(placement).run(duration)
+
+
 def test_bump_persists_after_the_cue_and_drifts_at_most_one_population(placement):
     """Default biases and CV 0.2 mismatch, three chips, every population cued: 1 s cue, 5 s free."""
     pooled, lost = [], []

@@ -106,6 +106,10 @@ def test_run_continues_with_new_velocity(paper_spec):
     before = trace.angle_rad[(trace.time_s > 0.2) & (trace.time_s <= 0.5)]
     assert np.ptp(np.degrees(before)) < 1.0
     assert bump_velocity(trace.time_s, trace.angle_rad, 0.6, 1.0).slope > 1.0
+    for bad in (float("nan"), -1.0, "2 s", None):          # before: Brian2's "cannot convert float NaN to integer"
+        with pytest.raises(ringc.errors.BackendError, match="expected a finite number of seconds >= 0"):
+            model.run(bad)
+    assert model.run(np.float32(0.1)).duration_s == pytest.approx(1.1)     # a NumPy number is a number
 
 
 @pytest.mark.long
