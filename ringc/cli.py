@@ -241,8 +241,8 @@ def _spec_or_placement(args) -> None:
     """A chip command runs a placement file as it is, or compiles the spec: given both, the spec would
     be ignored without a word (`run --compare` is the exception: its Brian2 side is the spec)."""
     if args.spec is not None and args.placement is not None and not getattr(args, "compare", False):
-        raise_input(f"give {args.spec} or --placement {args.placement}, not both: a placement runs as it was "
-                    "compiled and calibrated (its velocity from --velocity FILE or a --protocol)")
+        raise_input(f"give {args.spec} or --placement {args.placement}, not both: a placement is used as it was "
+                    "compiled (and calibrated), so the spec would be ignored")
 
 
 def _mismatch_seed(given: int | None, spec) -> tuple[int, str]:
@@ -473,8 +473,6 @@ def cmd_calibrate(args) -> int:
     if wrong:
         raise_input(f"{', '.join(wrong)}: options of the {'Brian2' if chip else 'DYNAP-SE1'} calibration; this one "
                     f"calibrates {'a chip placement (k -> speed)' if chip else 'a spec on Brian2 (g_sin, the map)'}")
-    if args.placement is not None and args.spec is not None:
-        raise_input("give a spec or --placement FILE, not both: a placement is calibrated as it is")
     args.repetitions = 3 if args.repetitions is None else args.repetitions
     if not chip:
         return _calibrate_brian2(args)

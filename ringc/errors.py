@@ -120,3 +120,18 @@ class OutputError(InputError):
     """An output path cannot be written (read-only, a file where a folder is wanted, disk full)."""
 
     code = "RINGC-E104"
+
+
+def checked_duration_s(duration_s, error: type[Exception]) -> float:
+    """duration_s as seconds, or `error` for NaN, inf, a negative or a non-number: the library's
+    run() calls say so in ringc's words before Brian2 ("cannot convert float NaN to integer") or the
+    emulator's step count meets it."""
+    import math
+
+    try:
+        seconds = float(duration_s)
+    except (TypeError, ValueError):
+        seconds = math.nan
+    if not (math.isfinite(seconds) and seconds >= 0):
+        raise error(f"run(duration_s={duration_s!r}): expected a finite number of seconds >= 0")
+    return seconds

@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import threading
 import traceback
 
 from .errors import BackendError, InputError, Interrupted, RingcError
@@ -74,8 +75,6 @@ def _quiet_about_dropped_signals(previous_hook):
 def raise_if_signalled() -> None:
     """Raise Interrupted if a SIGINT/SIGTERM arrived during this command, even one whose exception
     Python dropped. Called in the main thread only (a thread's exception would not end the command)."""
-    import threading
-
     if _signalled is not None and threading.current_thread() is threading.main_thread():
         raise Interrupted(_signalled)
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..backends.dynapse1.hardware.board import Mismatch
 from ..backends.dynapse1.hardware.placement import Placement
-from ..errors import InputError
+from ..errors import InputError, checked_duration_s
 from ..guard import raise_if_signalled
 from .inputs import HostSchedule
 from .kernel import IMEM, QUEUE_ROWS, run_segment, seeded_noise
@@ -92,12 +92,7 @@ class Chip:
         k changes). Copies never meet (the delivery table is block-diagonal), so each copy gives
         exactly the spikes of run() with the same arguments."""
         raise_if_signalled()       # a Ctrl-C dropped in a finalizer: do not start an emulation
-        try:
-            seconds = float(duration_s)
-        except (TypeError, ValueError):
-            seconds = float("nan")
-        if not (np.isfinite(seconds) and seconds >= 0):
-            raise InputError(f"run(duration_s={duration_s!r}): expected a finite number of seconds >= 0")
+        checked_duration_s(duration_s, InputError)
         copies = len(schedules)
         p = self.params
         n = self.router.n_neurons

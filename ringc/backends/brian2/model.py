@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import BackendError
+from ...errors import BackendError, checked_duration_s
 from ...ir import IR
 from ...trajectories.signals import VELOCITY_STEP_S, Signal
 from .inputs import network_inputs, single_ring, velocity_columns
@@ -153,12 +153,7 @@ class Brian2Model:
         from ...guard import raise_if_signalled
 
         raise_if_signalled()       # a Ctrl-C dropped while the network was built: do not start
-        try:
-            seconds = float(duration_s)
-        except (TypeError, ValueError):
-            seconds = float("nan")
-        if not (np.isfinite(seconds) and seconds >= 0):     # Brian2 would say "cannot convert float NaN to integer"
-            raise BackendError(f"run(duration_s={duration_s!r}): expected a finite number of seconds >= 0")
+        checked_duration_s(duration_s, BackendError)
         cost.check(cost.brian2_run(int(self.offsets[-1]), duration_s, self.ir.dt_s,
                                    synapses=sum(float(r.size) ** 2 for r in self.rings)))
         b2 = self._b2
