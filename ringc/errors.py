@@ -89,6 +89,13 @@ class WorkerLost(BackendError):
     code = "RINGC-E302"
 
 
+class NothingMeasured(BackendError):
+    """A chip protocol or calibration ran and measured nothing (the bump died after the cue on every
+    run): the CLI prints what happened and exits 1, writing no result that would read as one."""
+
+    code = "RINGC-E303"
+
+
 class DesignRuleError(BackendError):
     """A placement that breaks the chip's design rules was given to run. The CLI exits 1."""
 

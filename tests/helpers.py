@@ -47,3 +47,14 @@ def decoded_many(cases, duration_s: float) -> list[tuple[np.ndarray, np.ndarray]
     results = model.run_all(duration_s, velocity={name: float(v) for name, (_, v) in zip(names, cases)})
     traces = ringc.decode(results)
     return [(traces[name].time_s, np.degrees(traces[name].angle_rad)) for name in names]
+
+
+def profile_document(seed: int = 4, rate_seed: int = 3) -> dict:
+    """A probe.json (`ringc probe --cores all`) of chip 0 measured on mismatch seed `seed`: rates alone
+    lognormal around 80 Hz (CV ~0.3), 5 % silent."""
+    rng = np.random.default_rng(rate_seed)
+    rates = 80.0 * rng.lognormal(0.0, 0.3, (4, 256))
+    rates[rng.random((4, 256)) < 0.05] = 0.0
+    return {"format": "ringc.dynapse1.probe", "version": 1, "mismatch_seed": seed,
+            "neurons": [{"chip": 0, "core": core, "neuron": n, "rate_hz": float(rates[core, n]),
+                         "rate_low_hz": float(rates[core, n]) / 2} for core in range(4) for n in range(256)]}

@@ -37,7 +37,9 @@ def compare(spec_path, target: str, placement_path, velocity_path, truth_path, d
     say(f"Brian2: simulating {duration_s:g} s")
     brian = run_tracking(spec_path, velocity=velocity, truth=truth, duration_s=duration_s, progress=True)
     loaded = load_chip(spec_path, target, placement_path)
-    session = ChipSession(loaded.placement, mismatch_seed=spec.simulation.seed if seed is None else seed)
+    recorded = loaded.placement.measured_on.get("mismatch_seed") if placement_path else None
+    seed = seed if seed is not None else recorded if recorded is not None else spec.simulation.seed
+    session = ChipSession(loaded.placement, mismatch_seed=seed)
     calibrated_here = not loaded.placement.ring_calibration(session.ring).get("deg_per_s_per_connection")
     if calibrated_here:
         from ..backends.dynapse1.experiments.runs import calibration_runs
@@ -50,9 +52,11 @@ def compare(spec_path, target: str, placement_path, velocity_path, truth_path, d
         session = ChipSession(placement, mismatch_seed=session.mismatch_seed)
     say(f"DYNAP-SE1 emulator: tracking {duration_s:g} s")
     chip = track(session, velocity, duration_s, spec.cue.angle, truth)
+    calibration = session.placement.ring_calibration(session.ring).get("calibration") or {}
     result = {
         "spec": spec.name, "duration_s": duration_s, "mismatch_seed": session.mismatch_seed,
-        "calibrated_here": calibrated_here,
+        "calibrated_here": calibrated_here, "calibration_problems": calibration.get("problems", []),
+        "calibration_mismatch_seed": calibration.get("mismatch_seed"),
         "deg_per_s_per_connection": session.placement.ring_calibration(session.ring)["deg_per_s_per_connection"],
         # keyed by target name (the registry's): the simulated ring and the emulated chip
         DEFAULT_TARGET: {"neurons": spec.ring.neurons, "spikes": brian.summary["spikes"], **brian.summary.get("errors", {})},
@@ -77,3 +81,25 @@ def compare_lines(result: dict) -> list[str]:
         if key in b and key in c:
             lines.append(f"  {label:<18}{fmt.format(b[key]):>12}{fmt.format(c[key]):>16}")
     return lines
+
+
+def compare_warnings(result: dict) -> list[str]:
+    """What makes the chip's figures above say less than they seem to: a side no better than a bump
+    that never moves (metrics.still_warning), a calibration that is not a line or is another chip's."""
+    from ..analysis.metrics import still_warning
+
+    out = []
+    for label, key in (("Brian2", DEFAULT_TARGET), ("DYNAP-SE1 emulator", EMULATED_TARGET)):
+        warning = still_warning(result[key]) if "mae_deg" in result[key] else (
+            f"warning: {label}: no angle was decoded after the cue (the bump died): no error to compare")
+        if warning:
+            out.append(warning.replace("warning: ", f"warning: {label}: ", 1))
+    problems = result.get("calibration_problems") or []
+    if problems:
+        out.append(f"warning: the chip's speed(k) is not a line, so its {result['deg_per_s_per_connection']:.1f} deg/s "
+                   "per connection misdescribes it: " + "; ".join(problems))
+    measured = result.get("calibration_mismatch_seed")
+    if measured is not None and measured != result["mismatch_seed"]:
+        out.append(f"warning: the calibration was measured on mismatch seed {measured}, this run is chip "
+                   f"{result['mismatch_seed']}: it does not apply")
+    return out

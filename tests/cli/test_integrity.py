@@ -275,14 +275,12 @@ def test_a_calibration_that_measured_nothing_refuses_to_write(tmp_path, monkeypa
     chip = tmp_path / "chip"
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)]) == 0
     before = _digest(chip)
-    nothing = {"per_k": [{"k": k, "mean_deg_s": float("nan")} for k in range(9)], "cued_populations": [0],
-               "weighted_fit": {"slope_deg_s_per_connection": float("nan"), "intercept_deg_s": float("nan"),
-                                "r_squared": float("nan")}, "weighted_fit_moving": None}
-    monkeypatch.setattr(chip_runs, "velocity_sweep", lambda *a, **k: nothing)
-    monkeypatch.setattr(chip_runs, "sweep_speeds", lambda session, ks, *a: {k: [float("nan")] for k in ks})
+    monkeypatch.setattr(chip_runs, "sweep_measure", lambda session, ks, *a: (
+        {k: [float("nan")] for k in ks}, {k: [{"population": 0, "lost_at_s": 1.05}] for k in ks}))
     capsys.readouterr()
     assert main(["calibrate", "--placement", str(chip / "placement.json"), "--repetitions", "1"]) == 1
-    assert "measured no finite bump speed" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "measured no bump speed (17 of 17 runs lost the bump after the cue" in err and "nan" not in err
     assert _digest(chip) == before
 
 

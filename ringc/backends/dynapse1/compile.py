@@ -67,9 +67,11 @@ def kernel_split(options: Dynapse1Options) -> str:
 
 
 def compile_placement(specs: list[Spec] | Spec, board: Board, spec_files: list[str] | None = None,
-                      profile: dict | None = None) -> Compiled:
+                      profile: dict | None = None, profile_seed: int | None = None) -> Compiled:
     """profile: (chip, core, neuron) -> rate alone (`ringc probe`): choose the ring's physical neurons
-    by it (profile.py) and report their rate CV beside the CV of the neurons taken in id order."""
+    by it (profile.py) and report their rate CV beside the CV of the neurons taken in id order;
+    profile_seed: the chip (mismatch seed) it was measured on, recorded in the placement (`measured_on`)
+    so that later chip commands run that chip, not another."""
     specs = [specs] if isinstance(specs, Spec) else list(specs)
     files = spec_files or [f"<spec {s.name}>" for s in specs]
     # a multi-joint spec is one ring per joint on the board
@@ -87,6 +89,8 @@ def compile_placement(specs: list[Spec] | Spec, board: Board, spec_files: list[s
     placed, cores, refusals = place(plans, board, profile)
     placement = build_placement(board, plans, placed, cores, "+".join(names), [v.as_dict() for v in refusals])
     selection = _selection(plans, board, placed, profile) if profile else []
+    if profile and profile_seed is not None:
+        placement = placement.with_measurement("profile", profile_seed)
     return Compiled(placement, check_placement(placement) + coarsening_warnings(specs), selection)
 
 

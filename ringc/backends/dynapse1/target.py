@@ -31,18 +31,19 @@ class Dynapse1Target(Target):
 
         return (Coarsening, Quantisation)
 
-    def compile(self, spec, spec_path, selector, profile=None, **options):
-        """profile: a `ringc probe` profile ((chip, core, neuron) -> rate) to choose neurons by."""
+    def compile(self, spec, spec_path, selector, profile=None, profile_seed=None, **options):
+        """profile: a `ringc probe` profile ((chip, core, neuron) -> rate) to choose neurons by,
+        measured on the chip of mismatch seed profile_seed."""
         from .compile import compile_placement
 
         return compile_placement(spec, self.board(selector), [str(spec_path) if spec_path else f"<spec {spec.name}>"],
-                                 profile=profile)
+                                 profile=profile, profile_seed=profile_seed)
 
-    def emit(self, spec, spec_path, selector, out_dir, profile=None):
+    def emit(self, spec, spec_path, selector, out_dir, profile=None, profile_seed=None):
         from .emit import emit_placement
         from .report import build_report
 
-        compiled = self.compile(spec, spec_path, selector, profile=profile)
+        compiled = self.compile(spec, spec_path, selector, profile=profile, profile_seed=profile_seed)
         report = build_report(compiled.placement, compiled.violations)
         paths = emit_placement(compiled, out_dir, report)
         for s in compiled.selection:

@@ -121,12 +121,18 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
                              else float("nan"))
     pooled = np.array([e for window in errors for e in window])
     return {
-        "protocol": "drift", "cue_s": cue_s, "free_s": free_s, "window_s": window_s,
+        "protocol": "drift", "cue_s": cue_s, "free_s": free_s, "window_s": window_s, "populations": session.populations,
         "cued_populations": len(cued), "repetitions": repetitions,
         "windows_s": [[w * window_s, (w + 1) * window_s] for w in range(n_windows)],   # after cue offset
         "error_populations": errors,
-        "median_error_populations": [float(np.nanmedian(e)) for e in errors],
-        "pooled_median_error_populations": float(np.nanmedian(pooled)),
+        "median_error_populations": [float(np.nanmedian(e)) if np.isfinite(e).any() else None
+                                     for e in map(np.asarray, errors)],
+        "pooled_median_error_populations": float(np.nanmedian(pooled)) if np.isfinite(pooled).any() else None,
+        "population_spacing_deg": 360.0 / session.populations,
+        "median_error_deg": [float(np.nanmedian(e)) * 360.0 / session.populations if np.isfinite(e).any() else None
+                             for e in map(np.asarray, errors)],
+        "pooled_median_error_deg": (float(np.nanmedian(pooled)) * 360.0 / session.populations
+                                    if np.isfinite(pooled).any() else None),
         "bump_lost_fraction": float(np.isnan(pooled).mean()),
         # the median hides populations that drift: the last window's error for every cue
         "cue_population": cued,
@@ -147,6 +153,7 @@ def translation(session: ChipSession, k: int | None = None, cue_population: int 
         "phases": {name: {"t_s": [a, b], "speed_deg_s": math.degrees(angular_speed(trace, a, b))}
                    for name, (a, b) in {"baseline": (1.0, 2.0), "translation": (2.5, 9.0),
                                         "recovery": (9.5, 12.0)}.items()},
+        "bump_lost_at_s": bump_lost_at(trace, 12.0),
         "_run": run, "_trace": trace,
     }
 
@@ -161,49 +168,85 @@ def cued_populations(session: ChipSession, limit: int = MAX_CUED_POPULATIONS) ->
     return [int(q) for q in np.round(np.arange(limit) * session.populations / limit).astype(int)]
 
 
-def sweep_speeds(session: ChipSession, ks, repetitions: int, progress=None,
-                 populations: list[int] | None = None) -> dict[int, list[float]]:
-    """Bump speed (deg/s) over 2.5-9.0 s for every k, cued population and repetition (all runs
-    batched: session.run_many)."""
+LOST_AFTER_S = 0.5   # no spike of the ring for this long (to the run's end) = the bump is gone
+
+
+def bump_lost_at(trace, duration_s: float) -> float | None:
+    """When the ring fell silent for good: the end of its last window with a spike, if that is
+    LOST_AFTER_S or more before the run ends (0.0 for a ring that never fired); None if it held."""
+    active = np.flatnonzero(trace.counts.sum(axis=1) > 0)
+    last_end = float(trace.time_s[active[-1]] + WINDOW_S) if len(active) else 0.0
+    return last_end if duration_s - last_end >= LOST_AFTER_S - 1e-9 else None
+
+
+def sweep_measure(session: ChipSession, ks, repetitions: int, progress=None,
+                  populations: list[int] | None = None) -> tuple[dict[int, list[float]], dict[int, list[dict]]]:
+    """(bump speed in deg/s over 2.5-9.0 s for every k, cued population and repetition (nan where
+    the bump was not there to measure); the runs whose bump was lost, per k: {"population", "lost_at_s"}).
+    All runs batched: session.run_many."""
     populations = cued_populations(session) if populations is None else populations
     jobs = [(k, q, 100_000 * abs(k) + 1000 * q + rep + (50_000_000 if k < 0 else 0))
             for k in ks for q in populations for rep in range(repetitions)]
     runs = session.run_many(SWEEP_RUN_S, [(q, [(2.0, k), (SWEEP_FIT_S[1], 0)], seed) for k, q, seed in jobs],
                             progress=progress)
-    speeds = {k: [] for k in ks}
-    for (k, _, _), (_, trace) in zip(jobs, runs):
+    speeds, lost = {k: [] for k in ks}, {k: [] for k in ks}
+    for (k, q, _), (_, trace) in zip(jobs, runs):
         speeds[k].append(math.degrees(angular_speed(trace, *SWEEP_FIT_S)))
-    return speeds
+        at = bump_lost_at(trace, SWEEP_RUN_S)
+        if at is not None:
+            lost[k].append({"population": q, "lost_at_s": round(at, 3)})
+    return speeds, lost
+
+
+def sweep_speeds(session: ChipSession, ks, repetitions: int, progress=None,
+                 populations: list[int] | None = None) -> dict[int, list[float]]:
+    """The speeds of sweep_measure alone."""
+    return sweep_measure(session, ks, repetitions, progress, populations)[0]
 
 
 def velocity_sweep(session: ChipSession, ks=None, repetitions: int = 10, progress=None,
                    populations: list[int] | None = None) -> dict:
     ks = list(range(0, session.max_k + 1)) if ks is None else list(ks)
     populations = cued_populations(session) if populations is None else populations
-    return sweep_summary(session, ks, repetitions, populations, sweep_speeds(session, ks, repetitions, progress,
-                                                                            populations))
+    return sweep_summary(session, ks, repetitions, populations,
+                         *sweep_measure(session, ks, repetitions, progress, populations))
 
 
 def sweep_summary(session: ChipSession, ks: list[int], repetitions: int, populations: list[int],
-                  speeds: dict[int, list[float]]) -> dict:
-    """The velocity-sweep result from the speeds of its runs (sweep_speeds) for ks."""
+                  speeds: dict[int, list[float]], lost: dict[int, list[dict]] | None = None) -> dict:
+    """The velocity-sweep result from the speeds of its runs (sweep_measure) for ks: per k the mean
+    +- CI over the runs that gave a speed, how many runs there were and which lost the bump (and
+    when), the weighted fits, and whether the table is a line (transfer.transfer_shape)."""
+    from .transfer import transfer_shape
+
+    lost = lost or {}
     speeds = {k: speeds[k] for k in ks}
     summary = {k: mean_ci(v) for k, v in speeds.items()}
-    fit = weighted_fit(ks, [summary[k].mean for k in ks], [summary[k].sem for k in ks])
+    measured = [k for k in ks if summary[k].n > 0]
+    fit = weighted_fit(measured, [summary[k].mean for k in measured], [summary[k].sem for k in measured]) \
+        if len(measured) >= 2 else None
     moving = [k for k in ks if k > 0 and abs(summary[k].mean) > 1.0]
     above = None
     if len(moving) >= 3:
         f = weighted_fit(moving, [summary[k].mean for k in moving], [summary[k].sem for k in moving])
         above = {"ks": moving, "slope_deg_s_per_connection": f.slope, "intercept_deg_s": f.intercept,
                  "r_squared": f.r_squared}
+    per_k = [{"k": k, "mean_deg_s": summary[k].mean, "sem_deg_s": summary[k].sem,
+              "ci95_half_width_deg_s": summary[k].half_width, "n": summary[k].n, "runs": len(speeds[k]),
+              "lost": lost.get(k, [])} for k in ks]
+    mirrored = [{**r, "k": -r["k"], "mean_deg_s": -r["mean_deg_s"]} for r in per_k if r["k"] < 0]
     return {
         "protocol": "velocity-sweep", "repetitions_per_population": repetitions,
         "populations": session.populations, "cued_populations": populations, "window_s": list(SWEEP_FIT_S),
-        "per_k": [{"k": k, "mean_deg_s": summary[k].mean, "sem_deg_s": summary[k].sem,
-                   "ci95_half_width_deg_s": summary[k].half_width, "n": summary[k].n} for k in ks],
-        "weighted_fit": {"ks": list(ks), "slope_deg_s_per_connection": fit.slope, "intercept_deg_s": fit.intercept,
-                         "r_squared": fit.r_squared},
+        "per_k": per_k,
+        # a fit over k's with no speed is no fit: None when fewer than two k's gave one
+        "weighted_fit": ({"ks": measured, "slope_deg_s_per_connection": fit.slope, "intercept_deg_s": fit.intercept,
+                          "r_squared": fit.r_squared} if len(measured) >= 2 else None),
         "weighted_fit_moving": above,
+        "transfer": transfer_shape(per_k, above),
+        "transfer_negative": transfer_shape(mirrored, None) if mirrored else None,
+        "runs": sum(len(v) for v in speeds.values()),
+        "runs_measured": sum(summary[k].n for k in ks),
         "speeds_deg_s": {str(k): v for k, v in speeds.items()},
     }
 
@@ -218,4 +261,4 @@ def acceleration(session: ChipSession, step_s: float = 1.0, cue_population: int 
     phases = [{"t_s": [t, t + step_s], "k": k,
                "speed_deg_s": math.degrees(angular_speed(trace, t + 0.2, t + step_s))} for t, k in steps]
     return {"protocol": "acceleration", "step_s": step_s, "phases": phases, "duration_s": duration,
-            "_run": run, "_trace": trace}
+            "bump_lost_at_s": bump_lost_at(trace, duration), "_run": run, "_trace": trace}

@@ -30,7 +30,7 @@ from .protocols import (
     acceleration,
     cued_populations,
     drift,
-    sweep_speeds,
+    sweep_measure,
     sweep_summary,
     translation,
     velocity_sweep,
@@ -101,30 +101,102 @@ def _emulator_cost(session: ChipSession, runs: int, seconds: float):
 
 
 def _drift_lines(result: dict) -> list[str]:
-    med = ", ".join(f"{m:g}" for m in result["median_error_populations"])
-    per_cue = ", ".join(f"{q}: {'lost' if e is None else f'{e:g}'}" for q, e in
-                        zip(result["cue_population"], result["last_window_error_per_cue_populations"]))
-    return [f"drift: median peak-population error per 0.5 s window: {med} (pooled "
-            f"{result['pooled_median_error_populations']:g} populations; bump lost in "
-            f"{100 * result['bump_lost_fraction']:.0f}% of windows)",
-            f"  last window, error per cued population (populations): {per_cue}"]
+    """In degrees (one population = 360/P deg), with the populations beside them."""
+    per = 360.0 / result["populations"] if result.get("populations") else None
+
+    def deg(x) -> str:
+        return "lost" if x is None or not math.isfinite(x) else (f"{x * per:.0f} deg" if per else f"{x:g} populations")
+
+    med = ", ".join(deg(m) for m in result["median_error_populations"])
+    per_cue = ", ".join(f"{q}: {deg(e)}" for q, e in zip(result["cue_population"],
+                                                        result["last_window_error_per_cue_populations"]))
+    pooled = result["pooled_median_error_populations"]
+    unit = f" (one population = {per:.0f} deg)" if per else ""
+    return [f"drift: median error of the peak population per 0.5 s window after the cue: {med} (pooled {deg(pooled)}; "
+            f"bump lost in {100 * result['bump_lost_fraction']:.0f}% of windows){unit}",
+            f"  last window, error per cued population: {per_cue}"]
 
 
-def _phase_lines(name: str, phases) -> list[str]:
-    return [f"{name}: " + "; ".join(f"{label} {p['speed_deg_s']:.1f} deg/s" for label, p in phases)]
+def _phase_lines(name: str, phases, lost_at_s=None) -> list[str]:
+    def speed(p) -> str:
+        return f"{p['speed_deg_s']:.1f} deg/s" if math.isfinite(p["speed_deg_s"]) else "no speed (no bump)"
+
+    lost = f" (bump lost at {lost_at_s:.1f} s)" if lost_at_s is not None else ""
+    return [f"{name}: " + "; ".join(f"{label} {speed(p)}" for label, p in phases) + lost]
+
+
+def _lost_text(lost: list[dict], runs: int) -> str:
+    """'bump lost on 3 of 10 runs (populations 0, 4, 7; at 1.0-1.1 s, after the 1 s cue)'."""
+    if not lost:
+        return ""
+    times = [x["lost_at_s"] for x in lost]
+    low, high = f"{min(times):.1f}", f"{max(times):.1f}"
+    when = f"{low} s" if low == high else f"{low}-{high} s"
+    after_cue = " just after the cue" if max(times) <= 1.5 else ""
+    populations = ks_text(sorted({x["population"] for x in lost}))
+    return f"bump lost on {len(lost)} of {runs} runs (cued populations {populations}; at {when}{after_cue})"
 
 
 def sweep_lines(result: dict) -> list[str]:
-    fit, moving = result["weighted_fit"], result["weighted_fit_moving"]
-    lines = ["velocity-sweep: k: mean deg/s +- 95% CI (n)"]
-    lines += [f"  {x['k']}: {x['mean_deg_s']:.1f} +- {x['ci95_half_width_deg_s']:.1f} ({x['n']})" for x in result["per_k"]]
-    ks = fit.get("ks") or [x["k"] for x in result["per_k"]]
-    lines.append(f"  weighted fit over k {ks[0]}..{ks[-1]}: {fit['slope_deg_s_per_connection']:.1f} deg/s per "
-                 f"connection, R^2 {fit['r_squared']:.3f}")
+    """The table per k with how many runs gave a speed and which lost the bump; the fits only over
+    k's that gave one, with the k's they used and their intercept; where the table is not a line."""
+    lines = ["velocity-sweep: k: mean deg/s +- 95% CI (runs that gave a speed of all runs)"]
+    for x in result["per_k"]:
+        runs = x.get("runs", x["n"])
+        lost = _lost_text(x.get("lost") or [], runs)
+        if x["n"] == 0:
+            lines.append(f"  {x['k']}: no speed (0 of {runs} runs){': ' + lost if lost else ''}")
+        else:
+            lines.append(f"  {x['k']}: {x['mean_deg_s']:.1f} +- {x['ci95_half_width_deg_s']:.1f} ({x['n']} of {runs})"
+                         + (f"; {lost}" if lost else ""))
+    fit, moving = result.get("weighted_fit"), result.get("weighted_fit_moving")
+    if fit is None:
+        lines.append("  no fit: fewer than two k's gave a speed")
+    else:
+        lines.append(f"  weighted fit over k {ks_text(fit['ks'])}: {fit['slope_deg_s_per_connection']:.1f} deg/s per "
+                     f"connection, intercept {fit['intercept_deg_s']:+.1f} deg/s, R^2 {fit['r_squared']:.3f}")
     if moving:
-        lines.append(f"  weighted fit where the bump moves (k {moving['ks'][0]}..{moving['ks'][-1]}): "
-                     f"{moving['slope_deg_s_per_connection']:.1f} deg/s per connection, R^2 {moving['r_squared']:.3f}")
+        lines.append(f"  weighted fit where the bump moves (k {ks_text(moving['ks'])}): "
+                     f"{moving['slope_deg_s_per_connection']:.1f} deg/s per connection, intercept "
+                     f"{moving['intercept_deg_s']:+.1f} deg/s, R^2 {moving['r_squared']:.3f}")
+    lines += transfer_lines(result)
     return lines
+
+
+def transfer_lines(result: dict) -> list[str]:
+    """Whether speed(k) is a line (transfer.py), for k > 0 and (calibrate) k < 0."""
+    lines = []
+    for label, shape in (("k > 0", result.get("transfer")), ("k < 0, read as |k| and -speed", result.get("transfer_negative"))):
+        if not shape:
+            continue
+        verdict = "a line" if shape["linear"] else "NOT a line"
+        lines.append(f"  speed(k), {label}: {verdict}" + ("; " if shape["notes"] else "") + "; ".join(shape["notes"]))
+        lines += [f"    - {problem}" for problem in shape["problems"]]
+    return lines
+
+
+def ks_text(ks: list[int]) -> str:
+    from .transfer import _ks
+
+    return _ks(list(ks))
+
+
+def nothing_measured(name: str, result: dict) -> str | None:
+    """Why a protocol's result holds no measurement (the bump died on every run), or None."""
+    if name == "velocity-sweep" and not result.get("runs_measured"):
+        lost = [x for r in result["per_k"] for x in r.get("lost") or []]
+        return (f"velocity-sweep measured no speed at any k: {_lost_text(lost, result.get('runs', 0)) or 'no run had a bump'}"
+                "; nothing was written. The ring does not hold a bump on this chip after the cue: raise the "
+                "constant drive (IF_DC_P) or the excitatory weight, or choose typical neurons (`ringc probe`, "
+                "`ringc compile --profile`)")
+    if name == "drift" and result.get("bump_lost_fraction", 0.0) >= 1.0:
+        return ("drift measured nothing: the bump was lost in every window after the cue, on every cued "
+                "population; nothing was written")
+    if name in ("translation", "acceleration"):
+        phases = result["phases"].values() if isinstance(result["phases"], dict) else result["phases"]
+        if not any(math.isfinite(p["speed_deg_s"]) for p in phases):
+            return f"{name} measured no speed in any phase (the bump was lost after the cue); nothing was written"
+    return None
 
 
 def _raster(name: str, steps_of):
@@ -164,12 +236,13 @@ PROTOCOLS: dict[str, Protocol] = {p.name: p for p in (
     Protocol("drift", 1, lambda s, reps, progress: drift(s, repetitions=reps),
              lambda s, reps: (len(cued_populations(s)) * reps, 6.0), _drift_lines, _plot_drift),
     Protocol("translation", 1, lambda s, reps, progress: translation(s), lambda s, reps: (1, 12.0),
-             lambda r: _phase_lines("translation", r["phases"].items()),
+             lambda r: _phase_lines("translation", r["phases"].items(), r.get("bump_lost_at_s")),
              _raster("translation", lambda r: [(2.0, r["k"]), (9.0, 0)])),
     Protocol("velocity-sweep", 10, lambda s, reps, progress: velocity_sweep(s, repetitions=reps, progress=progress),
              lambda s, reps: ((s.max_k + 1) * len(cued_populations(s)) * reps, SWEEP_RUN_S), sweep_lines, _plot_sweep),
     Protocol("acceleration", 1, lambda s, reps, progress: acceleration(s), lambda s, reps: (1, 2.0 * s.max_k + 3.0),
-             lambda r: _phase_lines("acceleration", ((f"k={p['k']} at {p['t_s'][0]:g} s", p) for p in r["phases"])),
+             lambda r: _phase_lines("acceleration", ((f"k={p['k']} at {p['t_s'][0]:g} s", p) for p in r["phases"]),
+                                    r.get("bump_lost_at_s")),
              _raster("acceleration", lambda r: [(p["t_s"][0], p["k"]) for p in r["phases"]])),
 )}
 
@@ -208,25 +281,47 @@ def calibration_runs(session: ChipSession, repetitions: int) -> int:
     return (2 * session.max_k + 1) * len(cued_populations(session)) * repetitions
 
 
+def velocity_connections_of(session: ChipSession) -> int:
+    """How many velocity CAM connections the placement has for this ring's neurons."""
+    ring_neurons = {tuple(key) for key in (((r["chip"], r["core"], r["neuron"]) for r in session.placement.neurons
+                                            if r.get("ring") == session.ring))}
+    return sum(1 for c in session.placement.velocity_connections if tuple(c["neuron"]) in ring_neurons)
+
+
 def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populations=None) -> tuple[Placement, dict]:
     """(calibrated placement, sweep result): the speed(k) table for k = -K..K and the
     deg/s per connection of the weighted fit where the bump moves (all k if it never
-    stops), written into `velocity` with the mismatch seed of this chip."""
+    stops), written into `velocity` with the mismatch seed of this chip, and whether
+    that table is a line (`calibration.linear`, `calibration.problems`: transfer.py).
+    Refused before any run when the ring has no velocity connections (nothing to measure);
+    NothingMeasured when no run gave a speed."""
+    from ....errors import NothingMeasured
+
+    if session.max_k < 1 or velocity_connections_of(session) == 0:
+        raise InputError(f"ring {session.ring}: the placement has no velocity connections (velocity.connections "
+                         f"lists none for its neurons; velocity_max_connections {session.max_k}): there is no k to "
+                         "calibrate; compile the spec again (`ringc compile ... --target dynapse1`)")
     _emulator_cost(session, calibration_runs(session, repetitions), SWEEP_RUN_S)
     populations = cued_populations(session) if populations is None else populations
     # every k's runs in one batch of batches, so the threads stay busy to the end
-    speeds = sweep_speeds(session, range(-session.max_k, session.max_k + 1), repetitions, progress, populations)
-    sweep = sweep_summary(session, list(range(0, session.max_k + 1)), repetitions, populations, speeds)
-    every_k = sweep_summary(session, list(range(-session.max_k, session.max_k + 1)), repetitions, populations, speeds)
-    sweep = {**sweep, "per_k": every_k["per_k"], "speeds_deg_s": every_k["speeds_deg_s"]}   # the fit: k >= 0
-    table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"]}
+    speeds, lost = sweep_measure(session, range(-session.max_k, session.max_k + 1), repetitions, progress, populations)
+    sweep = sweep_summary(session, list(range(0, session.max_k + 1)), repetitions, populations, speeds, lost)
+    every_k = sweep_summary(session, list(range(-session.max_k, session.max_k + 1)), repetitions, populations, speeds,
+                            lost)
+    sweep = {**sweep, "per_k": every_k["per_k"], "speeds_deg_s": every_k["speeds_deg_s"],   # the fit: k >= 0
+             "transfer_negative": every_k["transfer_negative"], "runs": every_k["runs"],
+             "runs_measured": every_k["runs_measured"]}
+    table = {x["k"]: x["mean_deg_s"] for x in sweep["per_k"] if x["n"] > 0}
     fit = sweep["weighted_fit_moving"] or sweep["weighted_fit"]
-    measured = [fit["slope_deg_s_per_connection"], *table.values()]
-    if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in measured):
-        from ....errors import BackendError
-
-        raise BackendError("the calibration measured no finite bump speed (no bump held, or nothing ran); "
-                           "the placement is left as it was")
+    if fit is None or not table or not all(math.isfinite(x) for x in [fit["slope_deg_s_per_connection"],
+                                                                       *table.values()]):
+        lost_runs = [x for r in sweep["per_k"] for x in r["lost"]]
+        raise NothingMeasured(f"the calibration measured no bump speed ({len(lost_runs)} of {sweep['runs']} runs lost "
+                              "the bump after the cue, the others gave no speed at two k's or more); the placement "
+                              "is left as it was\n" + "\n".join(sweep_lines(sweep)))
+    problems = [f"{label}: {p}" for label, shape in (("k > 0", sweep["transfer"]),
+                                                    ("k < 0", sweep["transfer_negative"])) if shape
+                for p in shape["problems"]]
     placement = session.placement.with_ring_calibration(
         session.ring, deg_per_s_per_connection=fit["slope_deg_s_per_connection"],
         speed_table_deg_s={str(k): round(table[k], 4) for k in sorted(table)},
@@ -236,7 +331,9 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
             "intercept_deg_s": fit["intercept_deg_s"], "r_squared": fit["r_squared"],
             "repetitions_per_population": repetitions, "cued_populations": sweep["cued_populations"],
             "mismatch_seed": session.mismatch_seed, "onset_k": fit["ks"][0],
-        })
+            "linear": not problems, "problems": problems,
+            "unmeasured_ks": sorted(set(range(-session.max_k, session.max_k + 1)) - set(table)),
+        }).with_measurement("calibration", session.mismatch_seed)
     return placement, sweep
 
 

@@ -265,6 +265,29 @@ class Placement:
         rings = {**(self.velocity.get("rings") or {}), ring: fields}
         return self.with_velocity(rings=rings)
 
+    @property
+    def measured_on(self) -> dict:
+        """Which chip the placement's measurements belong to: {"mismatch_seed": S, "measurements":
+        {"profile": S1, "calibration": S2}} ({} when nothing was measured). A profile's neuron
+        choice and a calibration's speed table hold for that chip only (frozen mismatch), so chip
+        commands run that chip by default (cli._mismatch_seed)."""
+        record = dict(self.document.get("measured_on") or {})
+        if not record:     # placements calibrated before the record existed: the calibration's own seed
+            seeds = {(r.get("calibration") or {}).get("mismatch_seed") for r in self._calibrations()} - {None}
+            if len(seeds) == 1:
+                seed = seeds.pop()
+                record = {"mismatch_seed": seed, "measurements": {"calibration": seed}}
+        return record
+
+    def _calibrations(self) -> list[dict]:
+        return [self.ring_calibration(r["name"]) for r in self.rings]
+
+    def with_measurement(self, what: str, mismatch_seed: int) -> "Placement":
+        """The placement recording that `what` (profile, calibration) was measured on this chip."""
+        measurements = {**(self.measured_on.get("measurements") or {}), what: int(mismatch_seed)}
+        record = {"mismatch_seed": int(mismatch_seed), "measurements": measurements}
+        return Placement({**self.document, "measured_on": record}, self.board)
+
     def with_neurons(self, neurons: list[dict]) -> "Placement":
         return Placement({**self.document, "neurons": neurons}, self.board)
 

@@ -1,0 +1,161 @@
+"""Chip results that never read as success when the chip did nothing (issue 33, findings 1-4, 9, 13):
+a protocol whose bump was lost says on how many runs and when, and exits 1 when nothing was
+measured; a speed(k) table that is not a line says where; calibrate refuses to store it unless
+asked; a placement records the chip its profile and calibration were measured on."""
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from helpers import RING40_SPEC, SPECS, profile_document
+
+from ringc.backends.dynapse1 import compile_placement, load_board
+from ringc.backends.dynapse1.experiments import runs as chip_runs
+from ringc.backends.dynapse1.experiments.protocols import ChipSession, sweep_summary
+from ringc.backends.dynapse1.experiments.transfer import transfer_shape
+from ringc.cli import main
+from ringc.experiments.compare import compare_warnings
+from ringc.spec import load_spec
+
+
+def per_k(means: dict[int, float], ci: float = 1.0, n: int = 10) -> list[dict]:
+    return [{"k": k, "mean_deg_s": v, "ci95_half_width_deg_s": ci, "n": n if math.isfinite(v) else 0}
+            for k, v in means.items()]
+
+
+def test_the_issues_table_is_not_a_line_and_says_where():
+    """Finding 2: k 1 moved, k 2-5 stood still, k 6-8 ran at 1036-1809 deg/s; the fit used k 1, 6, 7, 8."""
+    table = {0: 0.0, 1: 3.8, 2: 0.0, 3: 0.0, 4: -0.1, 5: 0.1, 6: 1037.8, 7: 1404.5, 8: 1805.7}
+    shape = transfer_shape(per_k(table), {"ks": [1, 6, 7, 8], "r_squared": 0.994})
+    assert not shape["linear"]
+    assert any("stops again at k 2..5" in p for p in shape["problems"]), shape
+
+
+def test_a_dead_zone_then_a_jump_is_named():
+    """Finding 3: 0 up to k = 4, then 1105 deg/s at k = 6."""
+    table = {0: 0.0, 1: 0.0, 2: 0.1, 3: 0.0, 4: 0.2, 5: 1105.0, 6: 1450.0, 7: 1800.0, 8: 2150.0}
+    shape = transfer_shape(per_k(table), {"ks": [5, 6, 7, 8], "r_squared": 0.99})
+    assert not shape["linear"]
+    assert any("a jump between k 4 and k 5" in p for p in shape["problems"]), shape
+    assert "dead zone: k 1..4" in " ".join(shape["notes"])
+    assert any("no k moves the bump slower than" in note for note in shape["notes"])
+
+
+@pytest.mark.parametrize("table, words", [
+    ({0: 0.0, 1: 2.0, 2: 4.9, 3: 8.4, 4: 1.0, 5: 14.0}, "stops again at k 4"),
+    ({0: 0.0, 1: 5.0, 2: -10.0, 3: 15.0}, "changes sign"),
+    ({0: 0.0, 1: 10.0, 2: 20.0, 3: 5.0, 4: 40.0}, "slower with more connections: k 2 20.0 -> k 3 5.0"),
+    ({0: 0.0, 1: 0.0, 2: 5.0, 3: 0.2}, "the bump moves (|speed| > 1 deg/s) at 1 k's"),
+    ({0: 0.0, 1: float("nan"), 2: 10.0, 3: 20.0, 4: 30.0}, "no speed measured at k 1"),
+])
+def test_each_way_a_table_fails_to_be_a_line_is_named(table, words):
+    shape = transfer_shape(per_k(table), {"ks": [k for k, v in table.items() if k > 0 and abs(v) > 1], "r_squared": 1})
+    assert not shape["linear"] and any(words in p for p in shape["problems"]), shape
+
+
+def test_a_line_with_an_onset_is_a_line():
+    """The paper's chip moved from k = 1; a ring whose onset is k = 2 and grows evenly is a line."""
+    shape = transfer_shape(per_k({0: 0.0, 1: 0.3, 2: 10.0, 3: 21.0, 4: 29.0, 5: 41.0, 6: 50.0}),
+                           {"ks": [2, 3, 4, 5, 6], "r_squared": 0.99})
+    assert shape["linear"] and shape["problems"] == [], shape
+    assert "dead zone: k 1" in " ".join(shape["notes"])
+
+
+@pytest.fixture(scope="module")
+def ring40():
+    return compile_placement(load_spec(RING40_SPEC), load_board()).placement
+
+
+def test_a_sweep_that_measured_nothing_prints_no_fit_and_says_when_the_bump_died(ring40):
+    """Finding 1: 'nan +- nan (0)' at every k and 'nan deg/s per connection, R^2 1.000'."""
+    session = ChipSession(ring40, 0)
+    ks = list(range(0, 9))
+    speeds = {k: [float("nan")] * 3 for k in ks}
+    lost = {k: [{"population": q, "lost_at_s": 1.05} for q in range(3)] for k in ks}
+    result = sweep_summary(session, ks, 1, [0, 1, 2], speeds, lost)
+    text = "\n".join(chip_runs.sweep_lines(result))
+    assert "nan" not in text and "R^2" not in text, text
+    assert "no fit" in text and "0: no speed (0 of 3 runs): bump lost on 3 of 3 runs" in text
+    assert "at 1.1 s just after the cue" in text or "at 1.0 s just after the cue" in text
+    why = chip_runs.nothing_measured("velocity-sweep", result)
+    assert why and "27 of 27 runs" in why and "nothing was written" in why
+
+
+def test_drift_is_reported_in_degrees():
+    """Finding 9: the drift protocol reported errors in populations (2 = 72 deg) only."""
+    result = {"populations": 10, "median_error_populations": [0.0, 1.0, 2.0], "pooled_median_error_populations": 1.0,
+              "bump_lost_fraction": 0.0, "cue_population": [0, 5], "last_window_error_per_cue_populations": [2.0, None]}
+    text = "\n".join(chip_runs.PROTOCOLS["drift"].lines(result))
+    assert "0 deg, 36 deg, 72 deg" in text and "pooled 36 deg" in text and "5: lost" in text, text
+
+
+def test_compare_warns_when_the_chip_is_no_better_than_a_still_bump_and_its_table_is_not_a_line():
+    """Finding 3: the emulator's MAE 109.8 beside 16.95 for a bump that never moves, no warning."""
+    result = {"mismatch_seed": 1, "deg_per_s_per_connection": 492.8, "calibration_mismatch_seed": 1,
+              "calibration_problems": ["k > 0: a jump between k 4 and k 5"],
+              "brian2": {"mae_deg": 3.0, "still_mae_deg": 16.95}, "dynapse1": {"mae_deg": 109.8, "still_mae_deg": 16.95}}
+    warnings = compare_warnings(result)
+    assert any("DYNAP-SE1 emulator" in w and "no better than a bump that never moves" in w for w in warnings)
+    assert not any("Brian2:" in w for w in warnings)
+    assert any("not a line" in w and "a jump between k 4 and k 5" in w for w in warnings)
+
+
+def test_calibrating_a_placement_without_velocity_connections_is_refused(ring40, tmp_path, capsys):
+    """Finding 13: `velocity.connections: []` wrote 0.004 deg/s per connection (R^2 0.018), exit 0."""
+    document = ring40.document_copy()
+    document["velocity"]["connections"] = []
+    path = tmp_path / "placement.json"
+    path.write_text(json.dumps(document))
+    before = path.read_bytes()
+    assert main(["calibrate", "--placement", str(path), "--repetitions", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "no velocity connections" in err and "Traceback" not in err
+    assert path.read_bytes() == before and not (tmp_path / "calibration.json").exists()
+
+
+def test_a_profiled_placement_records_its_chip_and_chip_commands_run_that_chip(tmp_path, capsys):
+    """Finding 4: `compile --profile` chose neurons for seed 4, and `run --placement` emulated seed 0."""
+    probe = tmp_path / "probe.json"
+    probe.write_text(json.dumps(profile_document(seed=4)))
+    assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "--profile", str(probe), "-o",
+                 str(tmp_path / "chip")]) == 0
+    placement = json.loads((tmp_path / "chip" / "placement.json").read_text())
+    assert placement["measured_on"] == {"mismatch_seed": 4, "measurements": {"profile": 4}}
+    capsys.readouterr()
+    args = ["probe", "--placement", str(tmp_path / "chip" / "placement.json"), "--duration", "0.5", "-o"]
+    assert main([*args, str(tmp_path / "p1")]) == 0
+    out = capsys.readouterr().out
+    assert "mismatch seed 4 (the chip this placement's profile was measured on" in out
+    assert main([*args, str(tmp_path / "p2"), "--mismatch-seed", "2"]) == 0
+    captured = capsys.readouterr()
+    assert "mismatch seed 2 (--mismatch-seed)" in captured.out
+    assert "profile was measured on mismatch seed 4; on chip 2 they do not apply" in captured.err
+
+
+@pytest.mark.long
+def test_a_ring_that_dies_after_the_cue_is_exit_1_with_when_and_nothing_written(tmp_path, capsys):
+    """Finding 1 through the CLI: the paper's chip on the emulator loses its bump when the cue ends."""
+    out = tmp_path / "hw"
+    assert main(["run", str(SPECS / "dynapse1_paper_chip.yaml"), "--target", "dynapse1", "--protocol",
+                 "velocity-sweep", "--repetitions", "1", "-o", str(out), "--plot"]) == 1
+    captured = capsys.readouterr()
+    assert "nan" not in captured.out and "R^2" not in captured.out
+    assert "bump lost on 10 of 10 runs" in captured.out and "just after the cue" in captured.out
+    assert "measured no speed at any k" in captured.err and not out.exists()
+
+
+@pytest.mark.long
+def test_calibrate_refuses_a_table_that_is_not_a_line_unless_asked(ring40, tmp_path, capsys):
+    """Finding 2: ring40 on chip 0 moves at k = 1, stops at k 2-5 and runs at 1000+ deg/s from k = 6."""
+    path = ring40.write(tmp_path / "placement.json")
+    before = path.read_bytes()
+    assert main(["calibrate", "--placement", str(path), "--repetitions", "1"]) == 1
+    captured = capsys.readouterr()
+    assert "NOT a line" in captured.out and "intercept" in captured.out and "--allow-nonlinear" in captured.err
+    assert path.read_bytes() == before
+    assert main(["calibrate", "--placement", str(path), "--repetitions", "1", "--allow-nonlinear"]) == 0
+    stored = json.loads(path.read_text())["velocity"]["calibration"]
+    assert stored["linear"] is False and stored["problems"]
+    assert json.loads(path.read_text())["measured_on"]["measurements"] == {"calibration": 0}
+
