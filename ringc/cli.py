@@ -139,10 +139,13 @@ def cmd_compile(args) -> int:
         if not target.emulated:
             raise_input("--profile chooses DYNAP-SE1 neurons: give --target dynapse1 (or a board .yaml file)")
         profile, seed = load_profile(args.profile)
-        paths, status = target.emit(spec, args.spec, args.target, args.output, profile=profile)
+        paths, status = target.emit(spec, args.spec, args.target, args.output, profile=profile, profile_seed=seed)
         if seed is not None:
-            print(f"note: the profile was measured on mismatch seed {seed}: the choice holds for that chip "
-                  f"(`ringc run ... --mismatch-seed {seed}`)", file=sys.stderr)
+            print(f"note: the profile was measured on mismatch seed {seed}: the choice holds for that chip, and "
+                  "placement.json records it (`measured_on`): chip commands on it run that chip", file=sys.stderr)
+        else:
+            print("warning: the profile does not say which chip it was measured on (no mismatch_seed): the "
+                  "placement cannot record it, and chip commands on it run seed 0 unless told", file=sys.stderr)
     for path in paths:
         print(f"wrote {path}")
     return status
@@ -160,12 +163,14 @@ def cmd_run(args) -> int:
         print("note: --plot draws into the output folder: give -o DIR (nothing will be drawn)", file=sys.stderr)
 
     if args.compare and not args.protocol:
-        from .experiments.compare import compare, compare_lines
+        from .experiments.compare import compare, compare_lines, compare_warnings
 
-        print("\n".join(compare_lines(compare(args.spec, args.target if target.emulated else EMULATED_TARGET,
-                                               args.placement, args.velocity, args.truth, args.duration,
-                                               args.mismatch_seed, args.output,
-                                               say=lambda line: print(line, file=sys.stderr)))))
+        result = compare(args.spec, args.target if target.emulated else EMULATED_TARGET, args.placement, args.velocity,
+                         args.truth, args.duration, args.mismatch_seed, args.output,
+                         say=lambda line: print(line, file=sys.stderr))
+        print("\n".join(compare_lines(result)))
+        for warning in compare_warnings(result):
+            print(warning, file=sys.stderr)
         return EXIT_OK
     if target.emulated:
         return _run_chip(args)
@@ -225,7 +230,7 @@ def _chip_session(args, say=print):
     if getattr(args, "seed", None) is not None:
         raise_input("--seed is a Brian2 run's simulation seed; for the emulated chip give --mismatch-seed N "
                     "(which chip)")
-    seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
+    seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec, loaded.placement if args.placement else None)
     say(f"emulated chip: mismatch seed {seed} ({origin})")
     joint = getattr(args, "joint", None)
     names = [r["name"] for r in loaded.placement.rings]
@@ -245,11 +250,22 @@ def _spec_or_placement(args) -> None:
                     "compiled (and calibrated), so the spec would be ignored")
 
 
-def _mismatch_seed(given: int | None, spec) -> tuple[int, str]:
-    """(which emulated chip, where that choice came from): --mismatch-seed, else the spec's
-    simulation.seed, else 0 for a placement file."""
+def _mismatch_seed(given: int | None, spec, placement=None) -> tuple[int, str]:
+    """(which emulated chip, where that choice came from): --mismatch-seed, else the chip the
+    placement's profile or calibration was measured on (`measured_on`), else the spec's
+    simulation.seed, else 0 for a placement file. Another chip than the measured one is a choice the
+    user makes by name, and is told that the measurements do not apply to it."""
+    measured = (placement.measured_on if placement is not None else {}) or {}
+    recorded = measured.get("mismatch_seed")
+    kinds = sorted(measured.get("measurements") or {})
+    what = f"{' and '.join(kinds)} {'was' if len(kinds) == 1 else 'were'}" if kinds else "measurements were"
     if given is not None:
+        if recorded is not None and given != recorded:
+            print(f"warning: --mismatch-seed {given}: this placement's {what} measured on mismatch seed "
+                  f"{recorded}; on chip {given} they do not apply (another chip's mismatch)", file=sys.stderr)
         return given, "--mismatch-seed"
+    if recorded is not None:
+        return recorded, f"the chip this placement's {what} measured on (measured_on)"
     if spec is not None:
         return spec.simulation.seed, "the spec's simulation.seed; --mismatch-seed N picks another chip"
     return 0, "the default for a placement file; --mismatch-seed N picks another chip"
@@ -269,8 +285,10 @@ def _run_twin(args, twin, out) -> list:
     from .backends.dynapse1.experiments import runs as chip_runs
     from .progress import Progress
 
-    result = chip_runs.run_protocol(args.protocol, twin, args.repetitions,
-                                    progress=Progress(f"{args.protocol} runs on the Brian2 twin"))
+    progress = Progress(f"{args.protocol} runs on the Brian2 twin",
+                        total=chip_runs.protocol_runs(args.protocol, twin, args.repetitions))
+    result = chip_runs.run_protocol(args.protocol, twin, args.repetitions, progress=progress)
+    progress.close()
     print("Brian2 twin (the same neurons and synapses as ideal LIF in threshold units, no mismatch):")
     print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
     if not out:
@@ -290,11 +308,18 @@ def _run_chip(args) -> int:
         from .progress import Progress
 
         twin = _twin(loaded, session) if args.compare else None     # refused before the emulator runs
-        result = chip_runs.run_protocol(args.protocol, session, args.repetitions,
-                                        progress=Progress(f"{args.protocol} runs"))
+        progress = Progress(f"{args.protocol} runs", total=chip_runs.protocol_runs(args.protocol, session,
+                                                                                  args.repetitions))
+        result = chip_runs.run_protocol(args.protocol, session, args.repetitions, progress=progress)
+        progress.close()
         if twin:
             print(f"emulated chip (mismatch seed {session.mismatch_seed}):")
         print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
+        empty = chip_runs.nothing_measured(args.protocol, result)
+        if empty:
+            from .errors import NothingMeasured
+
+            raise NothingMeasured(empty)
         paths = chip_runs.write_protocol(args.protocol, result, session, out, args.plot) if out else []
         if twin:
             paths += _run_twin(args, twin, out)
@@ -334,9 +359,17 @@ def cmd_probe(args) -> int:
     _spec_or_placement(args)
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
                        warn=lambda line: print(line, file=sys.stderr))
-    seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
+    seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec, loaded.placement if args.placement else None)
     print(f"emulated chip: mismatch seed {seed} ({origin})")
-    result = probe(loaded.placement, seed, args.cores, args.duration, args.dc)
+    from . import cost
+    from .emulator.probe import probe_cores, probe_steps
+    from .progress import Progress
+
+    neurons = len(probe_cores(loaded.placement, args.cores)) * loaded.board.neurons_per_core
+    cost.check(cost.emulator_runs(neurons, args.duration, 2))       # two levels of every probed neuron
+    progress = Progress(f"probing {neurons} neurons at two levels", total=probe_steps(args.duration))
+    result = probe(loaded.placement, seed, args.cores, args.duration, args.dc, progress=progress)
+    progress.close()
     print("\n".join(probe_lines(result)))
     make_dir(args.output)
     for path in (write_json(args.output / "probe.json", result.as_dict()),
@@ -346,30 +379,64 @@ def cmd_probe(args) -> int:
 
 
 def cmd_decode(args) -> int:
-    """A board's (or the emulator's) recorded events -> each ring's trace, rates, bump, speeds."""
+    """A board's (or the emulator's) recorded events -> each ring's trace, rates, bump and what its
+    protocol measures: the protocol from the recording's metadata line, else --protocol (a tracking
+    recording decoded as a translation reported a "baseline" speed). --compare emulates the same
+    protocol and duration on the placement, after its design-rule check."""
     from .backends.dynapse1.experiments import board_decode
+    from .backends.dynapse1.experiments.runs import load_chip
     from .backends.dynapse1.hardware.placement_file import load_placement
 
+    def warn(line):
+        print(line, file=sys.stderr)
+
     placement = load_placement(args.placement)
-    events = board_decode.read_events(args.events)
-    board_decode.check_placed(args.events, placement, events)
-    result = board_decode.decode(placement, events, args.duration)
-    emulated = None
+    paths_of = board_decode.output_paths(placement, args.output, args.placement)
+    recording = board_decode.read_recording(args.events)
+    board_decode.check_recording(recording, placement, args.placement)
+    for line in board_decode.placement_warnings(recording, placement, args.placement):
+        warn(line)
+    protocol, origin = board_decode.recorded_protocol(recording, args.protocol)
+    if args.truth is not None and protocol != "tracking":
+        raise_input(f"--truth {args.truth}: a truth scores a tracking recording ({args.events} is "
+                    f"{'a ' + protocol if protocol else 'of an unknown protocol'} run; --protocol tracking if it is one)")
+    chip, steps = None, None
     if args.compare:
-        seed, origin = _mismatch_seed(args.mismatch_seed, None)
-        print(f"emulated chip: mismatch seed {seed} ({origin})")
-        print("emulating the same placement under load_on_board.py's translation protocol (cue, k = 0, +K, 0)",
-              file=sys.stderr)
-        recording = board_decode.emulated_recording(placement, seed, max(result["duration_s"], 12.0))
-        emulated = board_decode.decode(placement, recording, result["duration_s"])
-    print("\n".join(board_decode.decode_lines(result, emulated)))
-    for path in board_decode.write_decoded(result, args.output, emulated, plot=not args.no_plot):
+        steps = board_decode.compare_k_steps(recording, protocol, placement)
+        chip = load_chip(None, "dynapse1", args.placement, unchecked=args.unchecked, warn=warn).placement
+    result = board_decode.decode(placement, recording.events, args.duration, protocol, recording.metadata)
+    if args.truth is not None:
+        from .experiments.tracking import read_truth
+
+        board_decode.score_tracking(result, read_truth(args.truth), recording.metadata, placement)
+    emulated = None
+    if chip is not None:
+        recorded = (recording.metadata or {}).get("mismatch_seed")
+        if args.mismatch_seed is None and not chip.measured_on and recorded is not None:
+            seed, seed_origin = recorded, "the emulated chip the recording was made on; --mismatch-seed N picks another"
+        else:
+            seed, seed_origin = _mismatch_seed(args.mismatch_seed, None, placement=chip)
+        print(f"emulated chip: mismatch seed {seed} ({seed_origin})")
+        if recorded is not None and recorded != seed:
+            warn(f"warning: {args.events} was recorded on emulated chip {recorded}; comparing with chip {seed}")
+        cue = board_decode.recorded_cue(recording, chip)
+        cue_text = f"its {cue[2]:g} s cue at {cue[1]:g} deg" if cue else "the placement's FPGA cue"
+        warn(f"emulating the same placement under the recording's {protocol} protocol for {result['duration_s']:g} s "
+             f"({cue_text}, k(t) {', '.join(f'{k} at {t:g} s' for t, k in steps) or 'k = 0'})")
+        events = board_decode.emulated_recording(chip, seed, result["duration_s"], steps, cue=cue)
+        emulated = board_decode.decode(placement, events, result["duration_s"], protocol, recording.metadata)
+    print("\n".join(board_decode.decode_lines(result, emulated, placement, recording.metadata, origin)))
+    for line in board_decode.decode_warnings(result):
+        warn(line)
+    for path in board_decode.write_decoded(result, args.output, emulated, plot=not args.no_plot, paths_of=paths_of,
+                                           metadata=recording.metadata):
         print(f"wrote {path}")
     return EXIT_OK
 
 
 def cmd_import_biases(args) -> int:
-    """A dynapse1utils / CortexControl bias file -> the spec's targets.dynapse1.biases section."""
+    """A dynapse1utils / netparser / CortexControl bias file -> the spec's targets.dynapse1.biases section;
+    chips and cores are those of ringc's bundled DYNAP-SE1 board."""
     from .backends.dynapse1.bias_import import ROLES, parse_core, read_bias_file, spec_section
     from .fileio import write_text
 
@@ -399,60 +466,70 @@ def cmd_import_biases(args) -> int:
 
 def cmd_live(args) -> int:
     """The host loop in real time: velocities in, k(t) to the chip, decoded angles out. Every
-    argument and the calibration are checked before a board is opened."""
+    argument, the calibration and the outputs are checked before a board is opened; the cue (where
+    the ring starts, and how long velocity is not applied) is said on stderr first."""
     from .backends.dynapse1.experiments import live
+    from .errors import BackendError
+    from .fileio import check_distinct_outputs
 
+    if args.spec is None and args.placement is None:
+        raise_input("ringc live: expected a spec or --placement P (a calibrated placement.json)")
     loaded, session = _chip_session(args, say=lambda line: print(line, file=sys.stderr))
-    live.speed_table(session)
+    live.speed_table(session, str(args.placement or args.spec))
     if args.board == "samna" and args.placement is None:
         raise_input("--board samna programs a board from a placement's samna bundle: give --placement DIR/"
                     "placement.json (`ringc compile ... --target dynapse1 -o DIR`)")
-    collected, out_socket = [], None
-    if args.angle_out == "-":
-        def write(line):
-            print(line, flush=True)
-    elif args.angle_out.startswith("udp://"):
-        import socket
-
-        destination = live.udp_address(args.angle_out, "--angle-out")
-        out_socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-
-        def write(line):
-            out_socket.sendto((line + "\n").encode(), destination)
-    else:
-        from .fileio import check_output_file
-
-        check_output_file(Path(args.angle_out))
-        write = collected.append                 # a file: written whole at the end (all or nothing)
-    if args.velocity_in == "-":
-        if sys.stdin is None or sys.stdin.closed:
-            raise_input("--velocity-in -: stdin is closed; pipe 'time [s],velocity [deg/s]' lines into ringc live")
-        lines, origin = sys.stdin, "<stdin>"
-    elif args.velocity_in.startswith("udp://"):
-        lines, origin = live.udp_lines(live.udp_socket(args.velocity_in)), args.velocity_in
-    else:
+    if args.velocity_in != "-" and not args.velocity_in.startswith("udp://"):
         raise_input(f"--velocity-in: expected - (stdin) or udp://HOST:PORT (got {args.velocity_in!r})")
-    board = live.SamnaBoard(session, args.placement) if args.board == "samna" else None
+    if args.velocity_in == "-" and (sys.stdin is None or sys.stdin.closed):
+        raise_input("--velocity-in -: stdin is closed; pipe 'time [s],velocity [deg/s]' lines into ringc live")
+    stats_path = None if args.stats is None else str(args.stats)
+    if stats_path == "-" and args.angle_out == "-":
+        raise_input("--stats - and --angle-out - both go to stdout; give --stats FILE")
+    check_distinct_outputs({"the spec": args.spec, "--placement": args.placement,
+                            "--angle-out": None if args.angle_out.startswith("udp://") else args.angle_out,
+                            "--stats": stats_path})
+    cue = live.live_cue(session, args.cue_angle)
+    out = live.AngleOutput(args.angle_out, "--angle-out")
+    stats_out = live.AngleOutput(stats_path, "--stats") if stats_path else None
+    if args.velocity_in == "-":
+        lines, origin = live.bounded_lines(sys.stdin), "<stdin>"
+    else:
+        lines, origin = live.udp_lines(live.udp_socket(args.velocity_in), args.max_gap + live.IDLE_GRACE_S), \
+            args.velocity_in
+    board = live.SamnaBoard(session, args.placement, cue) if args.board == "samna" else None
+    print(live.cue_line(session, cue), file=sys.stderr)
     try:
-        stats = live.run_live(session, lines, origin, write, board=board)
+        stats = live.run_live(session, lines, origin, out.write, board=board, cue=cue, max_gap_s=args.max_gap,
+                              say=lambda line: print(line, file=sys.stderr))
+    except BrokenPipeError:
+        raise BackendError(out.broken()) from None
     finally:
         if board is not None:
             board.close()
-        if out_socket is not None:
-            out_socket.close()
-    if collected:
-        from .fileio import write_text
-
-        print(f"wrote {write_text(Path(args.angle_out), chr(10).join(collected) + chr(10))}", file=sys.stderr)
+        out.close()
+    done = out.finish()
+    if done:
+        print(done, file=sys.stderr)
     summary = stats.summary()
     lat, lag = summary["latency_ms"], summary["lag_ms"]
     print(f"{summary['samples']} samples answered; latency p50 {lat['p50']:.2f} ms, p90 {lat['p90']:.2f} ms, p99 "
           f"{lat['p99']:.2f} ms, max {lat['max']:.2f} ms; loop lag first {lag['first']:.2f} ms, last "
           f"{lag['last']:.2f} ms, max {lag['max']:.2f} ms", file=sys.stderr)
-    if args.stats:
-        from .fileio import write_json
+    if stats.held_by_cue:
+        print(f"note: {stats.held_by_cue} velocity lines with a non-zero velocity came within the cue's "
+              f"{cue.stop_s:g} s and were not applied (the ring was held at the cue)", file=sys.stderr)
+    if stats_out is not None:
+        import json
 
-        write_json(args.stats, summary)
+        from .fileio import strict_json_value
+
+        try:
+            done = stats_out.write_all(json.dumps(strict_json_value(summary), indent=2, allow_nan=False) + "\n")
+        finally:
+            stats_out.close()
+        if done:
+            print(done, file=sys.stderr)
     return EXIT_OK
 
 
@@ -467,8 +544,8 @@ def cmd_calibrate(args) -> int:
     chip = args.placement is not None or get_target(args.target).emulated
     given = {"--no-grid": args.no_grid, "--velocity-map": args.velocity_map, "--codegen": args.codegen is not None,
              "--repetitions": args.repetitions is not None, "--mismatch-seed": args.mismatch_seed is not None,
-             "--unchecked": args.unchecked}
-    wrong = [flag for flag in (("--repetitions", "--mismatch-seed", "--unchecked") if not chip else
+             "--unchecked": args.unchecked, "--allow-nonlinear": args.allow_nonlinear}
+    wrong = [flag for flag in (("--repetitions", "--mismatch-seed", "--unchecked", "--allow-nonlinear") if not chip else
                                ("--no-grid", "--velocity-map", "--codegen")) if given[flag]]
     if wrong:
         raise_input(f"{', '.join(wrong)}: options of the {'Brian2' if chip else 'DYNAP-SE1'} calibration; this one "
@@ -479,15 +556,35 @@ def cmd_calibrate(args) -> int:
     from .progress import Progress
 
     loaded, session = _chip_session(args)
+    earlier = loaded.placement.ring_calibration(session.ring) if args.placement else {}
     progress = Progress("calibrating on the emulator", total=chip_runs.calibration_runs(session, args.repetitions))
     placement, sweep = chip_runs.calibrate(session, args.repetitions, progress=progress)
+    progress.close()
     velocity = placement.ring_calibration(session.ring)
     cal = velocity["calibration"]
-    print(f"{session.ring}: {velocity['deg_per_s_per_connection']:.1f} deg/s per velocity connection "
-          f"(k {cal['ks'][0]}..{cal['ks'][-1]}, weighted R^2 {cal['r_squared']:.3f}, mismatch seed {session.mismatch_seed})")
+    print(f"{session.ring}: {velocity['deg_per_s_per_connection']:.1f} deg/s per velocity connection (weighted fit "
+          f"over k {chip_runs.ks_text(cal['ks'])}, intercept {cal['intercept_deg_s']:+.1f} deg/s, R^2 "
+          f"{cal['r_squared']:.3f}, mismatch seed {session.mismatch_seed})")
     print("\n".join(chip_runs.sweep_lines(sweep)[1:]))
+    if cal["problems"] and not args.allow_nonlinear:
+        from .errors import NothingMeasured
+
+        raise NothingMeasured(f"speed(k) is not a line ({len(cal['problems'])} problem"
+                              f"{'s' if len(cal['problems']) > 1 else ''} above), so "
+                              f"{velocity['deg_per_s_per_connection']:.1f} deg/s per connection would misdescribe it; "
+                              "nothing was written. Change the mapping (biases, velocity weight) and calibrate again, "
+                              "or give --allow-nonlinear to store the measured table anyway (tracking dithers on the "
+                              "table; the per-connection gain is then marked linear: false)")
+    if cal["problems"]:
+        print(f"warning: storing a speed(k) table that is not a line (--allow-nonlinear): calibration.linear is false, "
+              f"and its {len(cal['problems'])} problems are stored with it", file=sys.stderr)
     in_place = args.placement and not args.output
     target = Path(args.placement) if in_place else Path(args.output or "ringc-calibration") / "placement.json"
+    if earlier.get("deg_per_s_per_connection") is not None and target.exists():
+        old = earlier.get("calibration") or {}
+        print(f"note: replaces the earlier calibration ({earlier['deg_per_s_per_connection']:.1f} deg/s per connection, "
+              f"R^2 {old.get('r_squared', float('nan')):.3f}, mismatch seed {old.get('mismatch_seed', '?')})",
+              file=sys.stderr)
     record = {**public(sweep), "mismatch_seed": session.mismatch_seed}
     for path in (placement.write(target), write_json(target.with_name("calibration.json"), record)):
         print(f"wrote {path}")
@@ -514,7 +611,10 @@ def _calibrate_brian2(args) -> int:
     from .progress import Progress
 
     codegen = _study_codegen(args.codegen)
-    progress = Progress("calibrating (Brian2 runs)")
+    from .experiments.calibration import calibration_steps
+
+    progress = Progress("calibrating (Brian2 runs; the secant may finish before the total)",
+                        total=calibration_steps(not args.no_grid, args.velocity_map))
     with study.study_codegen(codegen):
         calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map, progress=progress)
     progress.close()
@@ -839,6 +939,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "mismatch (default: the spec's simulation.seed, 0 for a placement file)")
     p.add_argument("--codegen", choices=("auto", "numpy", "cython"), help="brian2: runtime code generation "
                    "(default auto, or RINGC_STUDY_CODEGEN: cython where it compiles here, else numpy)")
+    p.add_argument("--allow-nonlinear", action="store_true", help="dynapse1: store a speed(k) table that is not a "
+                   "line (dead zone inside, jump, reversal, R^2 < 0.9) instead of refusing it (exit 1)")
     p.set_defaults(func=cmd_calibrate)
 
     p = _command(sub, "tune", help="search the DYNAP-SE1 mapping that integrates velocity best on the emulator; "
@@ -909,15 +1011,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--events", type=Path, required=True, help="recording.csv (load_on_board.py) or an .npz of events")
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-decode"), help="output folder (default "
                    "ringc-decode)")
-    p.add_argument("--duration", type=SECONDS, help="seconds to decode (default: to the last event)")
-    p.add_argument("--compare", action="store_true", help="also emulate the placement under load_on_board.py's "
-                   "protocol and print both")
-    p.add_argument("--mismatch-seed", type=SEED, help="--compare: which emulated chip (default 0)")
+    p.add_argument("--duration", type=SECONDS, help="seconds to decode, events in [0, duration) (default: the "
+                   "recorded duration, else to the last event)")
+    p.add_argument("--protocol", choices=("translation", "drift", "velocity-sweep", "acceleration", "tracking"),
+                   help="what was recorded, for a recording without a '# ringc-recording:' metadata line (default: "
+                   "its metadata; without either, no protocol speeds)")
+    p.add_argument("--truth", type=Path, help="a tracking recording: the joint's angle (time [s],angle [deg], from the "
+                   "trajectory's start) to score it against")
+    p.add_argument("--compare", action="store_true", help="also emulate the placement under the recording's protocol "
+                   "and duration and print both")
+    p.add_argument("--mismatch-seed", type=SEED, help="--compare: which emulated chip (default: the one the placement "
+                   "was measured on, else 0)")
+    p.add_argument("--unchecked", action="store_true", help="--compare: emulate a placement that fails the "
+                   "design-rule check")
     p.add_argument("--no-plot", action="store_true", help="skip decoded.png")
     p.set_defaults(func=cmd_decode)
 
     p = _command(sub, "live", help="run a calibrated placement in real time: joint velocities in (stdin or UDP), "
-                 "k(t) to the emulator (or a board), decoded angles out as they come")
+                 "k(t) to the emulator (or a board), decoded angles out as they come",
+                 epilog="The cue: the placement's FPGA cue (its angle, 1 s; --cue-angle moves it) runs from the "
+                 "start; velocity lines less than the cue's duration after the first line's time are answered "
+                 "but not applied (the ring is held at the cue). Input lines 'time,velocity' in s and deg/s, or "
+                 "the units a first line 'time [s],velocity [rad/s]' names; times must rise, by at most --max-gap "
+                 "s a line; the input ends at EOF or after --max-gap + 2 s without a line.")
     p.add_argument("spec", type=Path, nargs="?", help="spec YAML (or give --placement)")
     p.add_argument("--placement", type=Path, help="a calibrated placement.json (`ringc calibrate --placement`)")
     p.add_argument("--target", help=argparse.SUPPRESS)
@@ -926,22 +1042,28 @@ def build_parser() -> argparse.ArgumentParser:
                    "DYNAP-SE1 through DIR/samna/load_on_board.py (needs samna)")
     p.add_argument("--velocity-in", default="-", help="- (stdin, default) or udp://HOST:PORT: lines "
                    "'time [s],velocity [deg/s]'")
-    p.add_argument("--angle-out", default="-", help="- (stdout, default), udp://HOST:PORT, or a FILE written at the "
-                   "end: lines 'time [s],angle [deg]'")
+    p.add_argument("--angle-out", default="-", help="- (stdout, default), udp://HOST:PORT, a FIFO or character "
+                   "device (written line by line), or a FILE written at the end: lines 'time [s],angle [deg]'")
+    p.add_argument("--cue-angle", type=_number(float, -360, 360, "degrees, a number from -360 to 360"),
+                   help="cue the ring at this angle in degrees (default: the placement's cue angle)")
+    p.add_argument("--max-gap", type=_number(float, 0.01, 3600, "seconds, a number from 0.01 to 3600"),
+                   default=10.0, help="refuse a line whose time is more than this after the previous line's "
+                   "(default 10 s: the loop would hold the last velocity that long)")
     p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip (default: the spec's simulation.seed, "
                    "0 for a placement file)")
     p.add_argument("--joint", help="the ring to run, of a placement with several")
-    p.add_argument("--stats", type=Path, help="write the latency and lag summary (JSON) here")
+    p.add_argument("--stats", type=Path, help="write the latency and lag summary (JSON) here (a FILE, a FIFO, or -)")
     p.set_defaults(func=cmd_live)
 
-    p = _command(sub, "import-biases", help="turn a dynapse1utils (JSON, text) or CortexControl bias file into the "
-                 "targets.dynapse1.biases section of a spec", costly=False)
-    p.add_argument("file", type=Path, help="the bias file (.json, C0c1:(NAME,coarse,fine) lines, or CortexControl's "
-                   "set_bias lines)")
+    p = _command(sub, "import-biases", help="turn a dynapse1utils (JSON, text), cAER netparser or CortexControl bias "
+                 "file (every bias file ringc writes) into the targets.dynapse1.biases section of a spec", costly=False)
+    p.add_argument("file", type=Path, help="the bias file (.json, C0c1:(NAME,coarse,fine) lines, netparser's "
+                   "U0-C0-NAME-coarse-fine-true lines, or CortexControl's set_bias lines)")
     p.add_argument("--role", action="append", metavar="ROLE=CORE", help="which core is which: ring=C0c1, "
                    "inhibitory=C0c2, unstable=... (default: the file's only core is the ring)")
-    p.add_argument("--coarse", choices=("samna", "caer"), default="samna", help="the file's coarse numbering: samna "
-                   "(7 = largest current; dynapse1utils reads CortexControl files so) or caer (0 = largest)")
+    p.add_argument("--coarse", choices=("samna", "caer"), default=None, help="the file's coarse numbering: samna "
+                   "(7 = largest current; dynapse1utils reads CortexControl files so) or caer (0 = largest) (default: "
+                   "the format's own: caer for netparser's U0-C0-NAME-coarse-fine-true lines, samna for the others)")
     p.add_argument("-o", "--output", type=Path, help="write the YAML here (default: print it)")
     p.set_defaults(func=cmd_import_biases)
 
@@ -998,6 +1120,8 @@ def _checked_then_run(args) -> int:
     if args.command == "init":
         args.output = args.output or Path(f"{args.name}.yaml")
         check_output_file(args.output)
+    elif args.command == "import-biases" and args.output is not None:
+        check_output_file(args.output)              # -o is the YAML file (re-run: it is replaced)
     elif getattr(args, "output", None) is not None:
         check_output_dir(args.output)
     elif args.command == "calibrate" and args.placement is not None:

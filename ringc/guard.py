@@ -79,6 +79,12 @@ def raise_if_signalled() -> None:
         raise Interrupted(_signalled)
 
 
+def signal_received() -> str | None:
+    """The signal that arrived during this command, from any thread: a worker thread that loops
+    (a probe's levels) ends its loop on it, so the main thread's interruption is not kept waiting."""
+    return _signalled
+
+
 def worker_init() -> None:
     """For pool workers: the parent handles Ctrl-C and SIGTERM and ends its workers (a signal the
     parent remembered before the fork is the parent's to raise, not the worker's)."""

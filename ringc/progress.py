@@ -21,6 +21,7 @@ class Progress:
         self.stream = stream or sys.stderr
         self.tty = self.stream.isatty()
         self.start = self.last_line = time.monotonic()
+        self.open_line = False     # a terminal line drawn without its newline yet (close() ends it)
 
     def __call__(self, steps: int = 1) -> None:
         self.done += steps
@@ -46,6 +47,7 @@ class Progress:
             width = 24
             bar = "" if fraction is None else f"[{'#' * int(width * fraction)}{'.' * (width - int(width * fraction))}] "
             self.stream.write(f"\r  {bar}{text}\033[K" + ("\n" if finished else ""))
+            self.open_line = not finished
         elif finished or now - self.last_line >= LINE_EVERY_S:
             self.stream.write(f"  {text}\n")
             self.last_line = now
@@ -76,6 +78,8 @@ class Progress:
             thread.join()
 
     def close(self) -> None:
-        if self.tty and not (self.total and self.done >= self.total):
+        """End the redrawn line, so what the command prints next starts on a line of its own."""
+        if self.tty and self.open_line:
             self.stream.write("\n")
             self.stream.flush()
+            self.open_line = False

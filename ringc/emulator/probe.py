@@ -10,13 +10,15 @@ soma equation (kernel.py) by quadrature, cheap enough for `ringc check` to print
 CV the board's `mismatch:` CVs compound to (`core_rate_cv`)."""
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..backends.dynapse1.hardware.board import Board
 from ..backends.dynapse1.hardware.placement import Placement
-from ..errors import InputError
+from ..errors import InputError, Interrupted
+from ..guard import signal_received
 from .dpi import soma_log_rate
 from .params import NeuronParams, pack, params_at, pulse_slots
 
@@ -100,10 +102,16 @@ def probe_cores(placement: Placement, which: str = "used") -> list[tuple[tuple[i
             for chip in chips for k in range(placement.board.cores_per_chip)]
 
 
+def probe_steps(duration_s: float, dt_s: float = 1e-4) -> int:
+    """The progress total of probe(): both levels' time steps."""
+    return 2 * int(round(duration_s / dt_s))
+
+
 def probe(placement: Placement, mismatch_seed: int = 0, which: str = "used", duration_s: float = 2.0,
-          dc: tuple[int, int] | None = None, noise_seed: int = 0) -> ProbeResult:
+          dc: tuple[int, int] | None = None, noise_seed: int = 0, progress=None) -> ProbeResult:
     """Emulate every neuron of the probed cores alone (no deliveries) for duration_s at its core's
-    IF_DC_P (or `dc` for every core) and at LOW_LEVEL of that current; rates after SETTLE_S."""
+    IF_DC_P (or `dc` for every core) and at LOW_LEVEL of that current; rates after SETTLE_S.
+    progress(steps): called as each level advances (probe_steps() in all)."""
     if not duration_s > SETTLE_S:
         raise InputError(f"a probe must last longer than its {SETTLE_S:g} s settling time (got {duration_s:g} s)")
 
@@ -121,7 +129,8 @@ def probe(placement: Placement, mismatch_seed: int = 0, which: str = "used", dur
     n = len(addresses)
     neuron, synapse, constants = pack(p)
     steps = int(round(duration_s / p.dt_s))
-    counts = np.concatenate(_level_counts(neuron, synapse, constants, p, board, steps, duration_s, noise_seed))
+    counts = np.concatenate(_level_counts(neuron, synapse, constants, p, board, steps, duration_s, noise_seed,
+                                          progress))
     rates = counts / (duration_s - SETTLE_S)
     rate, rate_low = rates[:n], rates[n:]
     estimate = rate_estimate_hz(p)
@@ -140,8 +149,11 @@ def probe(placement: Placement, mismatch_seed: int = 0, which: str = "used", dur
     return ProbeResult(mismatch_seed, duration_s, cores, neurons)
 
 
+CHUNK_STEPS = 5000   # 0.5 s at the 0.1 ms step: between pieces a signal is seen and progress is shown
+
+
 def _level_counts(neuron, synapse, constants, p, board: Board, steps: int, duration_s: float,
-                  noise_seed: int) -> list[np.ndarray]:
+                  noise_seed: int, progress=None) -> list[np.ndarray]:
     """Spikes per neuron after SETTLE_S at the core's DC and at LOW_LEVEL of it: one run per level
     (level j's analog noise from generator noise_seed + j), the two on two threads (the step loop
     releases the GIL)."""
@@ -155,13 +167,25 @@ def _level_counts(neuron, synapse, constants, p, board: Board, steps: int, durat
     deliveries = (np.zeros(n + 1, dtype=np.int64), empty, empty, empty)
     capacity = int(n * duration_s * MAX_RATE_HZ) + 16
 
+    lock = threading.Lock()
+
     def level(j: int) -> np.ndarray:
         at_level = neuron.copy()
         at_level[IDC] *= (1.0, LOW_LEVEL)[j]
         soma, isyn, queued, counters = new_state(n, p.io, pulse_slots(p))
         outputs = (np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.int64))
-        n_out = run_segment(steps, 0, p.dt_s, seeded_noise([noise_seed + j], n), board.layout.membrane_noise_A, soma,
-                            isyn, queued, counters, at_level, synapse, constants, deliveries, (empty, empty), outputs, 0)
+        noise, n_out = seeded_noise([noise_seed + j], n), 0
+        for first in range(0, steps, CHUNK_STEPS):     # the state (and the noise) carry over: one run in pieces
+            chunk = min(CHUNK_STEPS, steps - first)
+            n_out = run_segment(chunk, first, p.dt_s, noise, board.layout.membrane_noise_A, soma, isyn, queued,
+                                counters, at_level, synapse, constants, deliveries, (empty, empty), outputs, n_out)
+            if signal_received():       # Ctrl-C / SIGTERM stop a long probe within a piece, not a whole level
+                raise Interrupted(signal_received())
+            if n_out > capacity:
+                break
+            if progress is not None:
+                with lock:
+                    progress(chunk)
         if n_out > capacity:
             raise InputError(f"neurons fire above {MAX_RATE_HZ:g} Hz on average alone: check the refractory bias")
         counted = outputs[0][:n_out] * p.dt_s >= SETTLE_S

@@ -174,6 +174,12 @@ NECK_VELOCITIES_RAD_S = (0.35, 0.7, 1.05, 1.4, 1.75, -1.05)
 """The neck trajectories' command range: 20-100 deg/s, both directions."""
 
 
+def calibration_steps(grid: bool = True, transfer: bool = False, max_steps: int = 4) -> int:
+    """At most how many progress steps calibrate_spec reports (the secant may stop earlier): the
+    progress line's total, so it shows a fraction and a time left."""
+    return (9 if grid else 0) + 2 + (max_steps - 1) + (2 * len(MAP_INPUTS_RAD_S) if transfer else 0)
+
+
 def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, progress=None,
                    transfer: bool = False) -> tuple[object, dict]:
     """(calibrated Spec, report). Measurements run on the ring without joint limits (the

@@ -25,21 +25,22 @@ def test_the_emulators_events_decode_to_exactly_its_own_trace(placement, tmp_pat
     for path in (board_decode.write_events_csv(tmp_path / "rec.csv", run.events), tmp_path / "rec.npz"):
         if path.suffix == ".npz":
             np.savez(path, events=run.events)
-        decoded = board_decode.decode(placement, board_decode.read_events(path), 12.0)["rings"][session.ring]
+        decoded = board_decode.decode(placement, board_decode.read_events(path), 12.0,
+                                      "translation")["rings"][session.ring]
         assert np.array_equal(decoded["_trace"].counts, trace.counts)
         assert np.array_equal(decoded["_trace"].angle_rad, trace.angle_rad, equal_nan=True)
-        assert decoded["translation_speed_deg_s"]["translation"] == pytest.approx(
+        assert decoded["speed_deg_s"]["translation"] == pytest.approx(
             result["phases"]["translation"]["speed_deg_s"], abs=1e-9)
 
 
 def test_decode_prints_and_writes_each_ring_and_compares_with_the_emulator(placement, tmp_path, capsys):
     path = placement.write(tmp_path / "placement.json")
     events = ChipSession(placement, 1).run(3.0, 0)[0].events
-    board_decode.write_events_csv(tmp_path / "rec.csv", events)
+    board_decode.write_events_csv(tmp_path / "rec.csv", events, board_decode.recording_metadata("drift", 3.0, placement))
     assert main(["decode", "--placement", str(path), "--events", str(tmp_path / "rec.csv"), "-o",
                  str(tmp_path / "out"), "--compare"]) == 0
     out = capsys.readouterr().out
-    assert f"{len(events)} events over 3 s" in out and "emulator, same placement:" in out
+    assert f"{len(events)} events over 3 s" in out and "emulator, same placement and protocol:" in out
     assert (tmp_path / "out" / "dynapse1_ring40.decoded.csv").is_file() and (tmp_path / "out" / "decoded.png").is_file()
 
 

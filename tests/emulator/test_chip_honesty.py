@@ -159,3 +159,28 @@ def test_calibrate_refuses_a_table_that_is_not_a_line_unless_asked(ring40, tmp_p
     assert stored["linear"] is False and stored["problems"]
     assert json.loads(path.read_text())["measured_on"]["measurements"] == {"calibration": 0}
 
+
+
+def test_a_long_probe_stops_within_a_second_of_sigterm_and_shows_a_total(tmp_path):
+    """Finding 12: `probe --cores all --duration 200` ran a whole level on (58 s) after SIGTERM and
+    printed no progress."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    chip = tmp_path / "chip"
+    assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)]) == 0
+    process = subprocess.Popen([sys.executable, "-m", "ringc.cli", "probe", "--placement", str(chip / "placement.json"),
+                                "--cores", "all", "--duration", "200", "-o", str(tmp_path / "probe")],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and "emulated chip" not in (process.stdout.readline() or ""):
+        pass
+    time.sleep(6.0)      # the first progress line comes after 5 s (one every 5 s in a log)
+    process.send_signal(signal.SIGTERM)
+    sent = time.monotonic()
+    _, err = process.communicate(timeout=30)
+    assert time.monotonic() - sent < 2.0 and process.returncode == 143, err
+    assert "probing 1024 neurons at two levels" in err and "/4000000)" in err and "s left" in err, err
+    assert not (tmp_path / "probe").exists()

@@ -82,14 +82,15 @@ def test_compile_writes_every_file_and_the_caer_formats(tmp_path, capsys):
     out = tmp_path / "d1"
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["biases.txt", "network.txt", "placement.json", "report.json", "report.txt", "samna"]
-    assert sorted(p.name for p in (out / "samna").iterdir()) == ["biases.json", "biases.txt", "load_on_board.py"]
+    assert names == ["biases.caer.txt", "network.txt", "placement.json", "report.json", "report.txt", "samna"]
+    assert sorted(p.name for p in (out / "samna").iterdir()) == ["README.md", "biases.json", "biases.samna.txt",
+                                                                   "load_on_board.py"]
     net = (out / "network.txt").read_text().splitlines()
     assert all(line.count("->") == 1 for line in net)
     assert "U04-" in " ".join(net)            # the cue enters from the FPGA as chip U04
     first = net[0]
     assert first.startswith("U00-C00-N") and first.split("->")[0].split("-")[3] == "0"   # GABA_B code 0
-    biases = (out / "biases.txt").read_text().splitlines()
+    biases = (out / "biases.caer.txt").read_text().splitlines()
     assert len(biases) == 25
     coarse, fine = json.loads((out / "placement.json").read_text())["cores"][0]["biases"]["IF_DC_P"]
     assert f"U0-C0-IF_DC_P-{7 - coarse}-{fine}-true" in biases   # samna coarse c -> cAER coarse 7 - c

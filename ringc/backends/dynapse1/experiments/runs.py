@@ -253,6 +253,13 @@ def protocol(name: str) -> Protocol:
     return PROTOCOLS[name]
 
 
+def protocol_runs(name: str, session: ChipSession, repetitions: int | None = None) -> int | None:
+    """How many emulator runs a protocol makes (the progress line's total); None for a single run."""
+    chosen = protocol(name)
+    runs, _ = chosen.runs(session, repetitions or chosen.default_repetitions)
+    return runs if name == "velocity-sweep" else None
+
+
 def run_protocol(name: str, session: ChipSession, repetitions: int | None = None, progress=None) -> dict:
     chosen = protocol(name)
     repetitions = repetitions or chosen.default_repetitions

@@ -157,10 +157,15 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
     compiled = compile_placement(spec, board)
     if not compiled.fits:
         return {"fits": False, "error": compiled.errors[0].line()}
+    from ....errors import NothingMeasured
+
     per_set = {name: [] for name in trajs_by_set}
     for mseed in mismatch_seeds:
         placement = profiled_placement(spec, board, compiled.placement, mseed) if is_pool(spec) else compiled.placement
-        calibrated, sweep = _calibrate(ChipSession(placement, mseed), repetitions, positions)
+        try:
+            calibrated, sweep = _calibrate(ChipSession(placement, mseed), repetitions, positions)
+        except NothingMeasured as exc:       # this candidate holds no bump on this chip: a score, not the end
+            return {"fits": True, "failed": f"chip {mseed}: {str(exc).splitlines()[0]}"}
         session = ChipSession(calibrated, mseed)
         for name, trajs in trajs_by_set.items():
             per_set[name].append({"mismatch_seed": mseed,
@@ -227,7 +232,7 @@ def _scored(job) -> tuple[dict, float]:
     t0 = time.monotonic()
     record = evaluate(apply(spec, cand), board, mismatch_seeds, {"limited": trajs})
     record.pop("placement", None)          # the search keeps scores, not placements
-    if record["fits"]:
+    if record["fits"] and "failed" not in record:
         record.update(record.pop("sets")["limited"])
     return record, round(time.monotonic() - t0, 1)
 
@@ -237,13 +242,23 @@ def _tried(cand, record: dict, seconds: float) -> dict:
 
 
 def _score(record: dict) -> str:
-    return f"MAE {record['mean_mae_deg']:.2f} deg" if record["fits"] else f"does not fit: {record['error']}"
+    if not record["fits"]:
+        return f"does not fit: {record['error']}"
+    if "failed" in record:
+        return f"measured nothing: {record['failed']}"
+    return f"MAE {record['mean_mae_deg']:.2f} deg"
 
 
 def _best(tried: list[dict], start: float, trajectory_s: float) -> dict:
     fitting = [t for t in tried if t["fits"]]
     if not fitting:
         raise InputError("no candidate mapping fits the board")
+    fitting = [t for t in fitting if "failed" not in t]
+    if not fitting:
+        from ....errors import NothingMeasured
+
+        raise NothingMeasured(f"none of the {len(tried)} candidates tried held a bump on the tuning chips (each "
+                              "line above says why); nothing was written")
     best = min(fitting, key=lambda t: t["mean_mae_deg"])
     return {"best": best, "tried": tried, "elapsed_s": time.monotonic() - start, "trajectory_s": trajectory_s}
 
@@ -269,10 +284,13 @@ def tuned_yaml(spec, found: dict, origin: str, held_out: dict | None = None) -> 
              f"# then tracked neck trajectories (limited, seeds {list(TUNE_TRAJECTORY_SEEDS)}, "
              f"{found['trajectory_s']:g} s) with the dithering host; MAE in deg:"]
     for t in found["tried"]:
-        score = f"{t['mean_mae_deg']:.2f}" if t["fits"] else "does not fit"
+        score = "does not fit" if not t["fits"] else "measured nothing" if "failed" in t else f"{t['mean_mae_deg']:.2f}"
         lines.append(f"#   {t['label']}: {score}")
     lines.append(f"# Best: {best['label']}.")
     for regime, rows in (held_out or {}).items():
+        if not rows:
+            lines.append(f"# Held out ({regime}): measured nothing (no bump held on a held-out chip)")
+            continue
         lines.append(f"# Held out ({regime}, trajectory seeds {list(REPORT_TRAJECTORY_SEEDS)}): MAE per chip "
                      + ", ".join(f"seed {r['mismatch_seed']}: {r['mean_mae_deg']:.1f}" for r in rows) + " deg")
     return derived_spec_yaml(spec, "tuned", lines)
@@ -288,6 +306,10 @@ def report_held_out(spec, board, mismatch_seeds=REPORT_MISMATCH_SEEDS, trajector
                    progress=lambda: print(".", end="", file=sys.stderr, flush=True))
     if log:
         print(file=sys.stderr)
+    if "failed" in rec:       # the tuned mapping holds no bump on a held-out chip: say so, score nothing
+        if log:
+            log(f"held-out: measured nothing ({rec['failed']})")
+        return {regime: [] for regime in regimes}
     out = {}
     for regime in regimes:
         rows = rec["sets"][regime]["per_seed"]

@@ -3,22 +3,55 @@ back, with located errors, as a Placement (placement.py).
 
 Ranges are only the bit widths of the hardware fields; whether an id fits
 the board is a design rule (DRC101...), so a hand-edited file that breaks a
-rule loads and is reported, not rejected."""
+rule loads and is reported, not rejected. What no tool could use is refused at
+load: a bias outside its 3-bit coarse / 8-bit fine field or one of the 25 missing
+(the emulator and the report read every one), a ring name that is not an
+identifier (it names output files: `../../x` would write outside -o) and a
+speed-table key that is not a k in -K..K. The text is bounded first
+(readers.loads_json: nesting, number length, NaN)."""
 from __future__ import annotations
 
-import json
+import re
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ....errors import DataFileError, Problem, expected_message
-from .board import Board
+from .board import BIAS_NAMES, Board
 from .placement import FORMAT, VERSION, Placement
 
 Syn = Literal["AMPA", "NMDA", "GABA_A", "GABA_B"]
 Where = tuple[int, int, int]
 Bits2 = Field(ge=0, le=3)
+IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,199}")      # a spec's (joint's) name, as spec.models allows it
+K_TEXT = re.compile(r"-?(0|[1-9][0-9]{0,2})")
+
+
+def _short(text: str) -> str:
+    return repr(text) if len(text) <= 40 else repr(text[:30]) + f"... ({len(text)} characters)"
+
+
+def _identifier(name: str) -> str:
+    if not IDENTIFIER.fullmatch(name):
+        raise ValueError(f"expected an identifier (letters, digits and _, not starting with a digit, as a spec's "
+                         f"name: it names output files) (got {_short(name)})")
+    return name
+
+
+def _optional_identifier(name: str) -> str:
+    return name and _identifier(name)
+
+
+def _k_text(key: str) -> str:
+    if not K_TEXT.fullmatch(key):
+        raise ValueError(f"expected a k = -K..K as text, e.g. \"-3\" (got {_short(key)})")
+    return key
+
+
+Name = Annotated[str, AfterValidator(_identifier)]
+OptionalName = Annotated[str, AfterValidator(_optional_identifier)]
+COARSE_MAX, FINE_MAX = 7, 255                  # the bias fields' widths: 3 and 8 bits
 
 
 class _S(BaseModel):
@@ -47,7 +80,7 @@ class NeuronRecord(_S):
     core: int = Field(ge=0)
     neuron: int = Field(ge=0)
     role: str
-    ring: str = ""
+    ring: OptionalName = ""
     population: int | None = None
     angle_deg: float | None = None
     bias_group: str = ""
@@ -60,6 +93,22 @@ class CoreRecord(_S):
     core: int = Field(ge=0)
     bias_group: str = ""
     biases: dict[str, tuple[int, int]]
+
+    @model_validator(mode="after")
+    def _every_bias_in_its_field(self) -> "CoreRecord":
+        """All 25 biases, each [coarse 0-7, fine 0-255]: the emulator, the report and the samna
+        bundle read every one (a missing IF_DC_P or a coarse 9 was a crash in each)."""
+        core = f"core C{self.chip}c{self.core}"
+        missing = [b for b in BIAS_NAMES if b not in self.biases]
+        if missing:
+            raise ValueError(f"expected all {len(BIAS_NAMES)} biases in {core} (missing {', '.join(missing)})")
+        for name, (coarse, fine) in self.biases.items():
+            if name not in BIAS_NAMES:
+                raise ValueError(f"expected the {len(BIAS_NAMES)} DYNAP-SE1 biases in {core} (got unknown {name!r})")
+            if not (0 <= coarse <= COARSE_MAX and 0 <= fine <= FINE_MAX):
+                raise ValueError(f"expected {core} bias {name} as [coarse 0-{COARSE_MAX}, fine 0-{FINE_MAX}] "
+                                 f"(got [{coarse}, {fine}])")
+        return self
 
 
 class Schedule(_S):
@@ -76,7 +125,7 @@ class SpikeGenerator(_S):
     target_chip: int
     core_mask: int
     role: str
-    ring: str = ""
+    ring: OptionalName = ""
     population: int | None = None
     schedule: Schedule | None = None
 
@@ -95,7 +144,7 @@ class RingRecord(_S):
     """What the report, the emulator and decoding read of a ring (route._ring_record)."""
 
     model_config = ConfigDict(extra="allow", frozen=True, strict=True, allow_inf_nan=False)
-    name: str = Field(min_length=1)
+    name: Name
     populations: int = Field(ge=1)
     neurons_per_population: int = Field(ge=1)
     population_angle_deg: list[float] = Field(min_length=1)
@@ -119,7 +168,7 @@ class RingRecord(_S):
         return self
 
 
-SpeedTable = dict[Annotated[str, Field(pattern=r"^-?[0-9]+$")], Annotated[float, Field(allow_inf_nan=False)]]
+SpeedTable = dict[Annotated[str, AfterValidator(_k_text)], Annotated[float, Field(allow_inf_nan=False)]]
 
 
 class RingCalibration(_S):
@@ -136,7 +185,7 @@ class Velocity(_S):
     calibration: dict | None = None     # how deg_per_s_per_connection was measured (ringc calibrate)
     # measured mean bump speed per k = -K..K (keys are k as text, JSON objects have string keys)
     speed_table_deg_s: SpeedTable | None = None
-    rings: dict[str, RingCalibration] | None = None     # several rings: each its own (the fields above unused)
+    rings: dict[Name, RingCalibration] | None = None     # several rings: each its own (the fields above unused)
 
 
 class Connection(_S):
@@ -144,6 +193,13 @@ class Connection(_S):
     post: Where
     syn: Syn
     count: int = Field(ge=1)
+
+
+class MeasuredOn(_S):
+    """The chip (emulator mismatch seed) a placement's profile and calibration were measured on."""
+
+    mismatch_seed: int = Field(ge=0, le=2**32 - 1)
+    measurements: dict[Literal["profile", "calibration"], Annotated[int, Field(ge=0, le=2**32 - 1)]] = {}
 
 
 class PlacementSchema(_S):
@@ -158,27 +214,55 @@ class PlacementSchema(_S):
     velocity: Velocity
     connections: list[Connection]
     unplaced: list[dict] = []
+    measured_on: MeasuredOn | None = None
+
+    @model_validator(mode="after")
+    def _speed_tables_within_k(self) -> "PlacementSchema":
+        """Every speed-table key is a k in -K..K of its ring (K = velocity_max_connections), and
+        per-ring calibrations name rings of this placement."""
+        max_k = {r.name: r.velocity_max_connections for r in self.rings}
+        tables = [("velocity.speed_table_deg_s", self.velocity.speed_table_deg_s, max(max_k.values()))]
+        for name, calibration in (self.velocity.rings or {}).items():
+            if name not in max_k:
+                raise ValueError(f"expected velocity.rings to name rings of this placement ({', '.join(max_k)}; "
+                                 f"got {name!r})")
+            tables.append((f"velocity.rings.{name}.speed_table_deg_s", calibration.speed_table_deg_s, max_k[name]))
+        for where, table, k_max in tables:
+            outside = [k for k in table or {} if abs(int(k)) > k_max]
+            if outside:
+                raise ValueError(f"expected {where} keys k in -{k_max}..{k_max} (velocity_max_connections; got "
+                                 f"{outside[0][:20]!r})")
+        return self
 
 
 def _path(loc) -> str:
-    return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in loc).lstrip(".")
+    """pydantic's location as a field path; a key of a forged file is cut short (it may be 5,000 digits)."""
+    def part(p) -> str:
+        return f"[{p}]" if isinstance(p, int) else f".{p if len(str(p)) <= 40 else str(p)[:30] + '...'}"
+
+    return "".join(part(p) for p in loc).lstrip(".")
+
+
+def _problem(file: str, error: dict) -> Problem:
+    message = expected_message(error["msg"])
+    given = error.get("input")
+    if "(got " not in message and not isinstance(given, (dict, list)):
+        message += f" (got {_short(given) if isinstance(given, str) else repr(given)[:60]})"
+    return Problem(file, None, None, _path(error["loc"]), message)
 
 
 def parse_placement(text: str, file: str = "<placement>") -> Placement:
     """Validate the structure; the Placement of the document and its board (the file's `target`)."""
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise DataFileError([Problem(file, exc.lineno, exc.colno, "", f"invalid JSON: {exc.msg}")]) from None
+    from ....readers import loads_json
+
+    data = loads_json(text, file, "a placement file", DataFileError)
     if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise DataFileError([Problem(file, 1, 1, "format", f"expected a {FORMAT!r} file "
-                                     f"(got {data.get('format') if isinstance(data, dict) else type(data).__name__!r})")])
+        got = repr(str(data.get("format"))[:40]) if isinstance(data, dict) else type(data).__name__
+        raise DataFileError([Problem(file, 1, 1, "format", f"expected a {FORMAT!r} file (got {got})")])
     try:
         model = PlacementSchema.model_validate_json(text)
     except ValidationError as exc:
-        problems = [Problem(file, None, None, _path(e["loc"]), expected_message(e["msg"])
-                            + (f" (got {e['input']!r})" if not isinstance(e.get("input"), (dict, list)) else ""))
-                    for e in exc.errors(include_url=False)[:50]]
+        problems = [_problem(file, e) for e in exc.errors(include_url=False)[:50]]
         raise DataFileError(problems) from None
     if model.version != VERSION:
         raise DataFileError([Problem(file, None, None, "version", f"expected version {VERSION}")])
