@@ -324,11 +324,13 @@ def _run_chip(args) -> int:
         if twin:
             paths += _run_twin(args, twin, out)
     else:
-        warning = chip_runs.calibration_warning(session)
-        if warning:
-            print(warning, file=sys.stderr)
         import math
 
+        stored = session.placement.ring_calibration(session.ring).get("calibration") or {}
+        if stored.get("linear") is False:
+            print(f"warning: this placement's speed(k) is not a line (stored with --allow-nonlinear: "
+                  f"{'; '.join(stored.get('problems') or [])}); tracking dithers on the measured table",
+                  file=sys.stderr)
         result = chip_runs.track_files(loaded, session, args.spec, args.velocity, args.truth, args.duration,
                                        encoding=args.encoding or "dither", warn=lambda line: print(line, file=sys.stderr),
                                        cue_angle_rad=None if args.cue_angle is None else math.radians(args.cue_angle),
@@ -423,7 +425,8 @@ def cmd_decode(args) -> int:
         cue_text = f"its {cue[2]:g} s cue at {cue[1]:g} deg" if cue else "the placement's FPGA cue"
         warn(f"emulating the same placement under the recording's {protocol} protocol for {result['duration_s']:g} s "
              f"({cue_text}, k(t) {', '.join(f'{k} at {t:g} s' for t, k in steps) or 'k = 0'})")
-        events = board_decode.emulated_recording(chip, seed, result["duration_s"], steps, cue=cue)
+        events = board_decode.emulated_recording(chip, seed, result["duration_s"], steps, cue=cue,
+                                                 seed=(recording.metadata or {}).get("seed") or 0)
         emulated = board_decode.decode(placement, events, result["duration_s"], protocol, recording.metadata)
     print("\n".join(board_decode.decode_lines(result, emulated, placement, recording.metadata, origin)))
     for line in board_decode.decode_warnings(result):

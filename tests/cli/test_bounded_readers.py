@@ -55,8 +55,12 @@ def _raw(document: dict, key: str, literal: str) -> str:
 
 def _chip_commands(name: str, text: str, where: str) -> list[Case]:
     """One hostile placement through every command that loads a placement file."""
-    files = {"p.json": text}
+    files = {"p.json": text, "e.csv": "chip_id,core_id,neuron_id,timestamp [us]\n0,0,1,10\n",
+             "v.csv": "time [s],velocity [deg/s]\n0,0\n"}
     return [Case(f"{name}: check", ["check", "{tmp}/p.json"], files, where),
+            Case(f"{name}: decode", ["decode", "--placement", "{tmp}/p.json", "--events", "{tmp}/e.csv", "-o", "{tmp}/out"],
+                 files, where),
+            Case(f"{name}: live", ["live", "--placement", "{tmp}/p.json", "--velocity-in", "{tmp}/v.csv"], files, where),
             Case(f"{name}: calibrate", ["calibrate", "--placement", "{tmp}/p.json", "--repetitions", "1"], files, where),
             Case(f"{name}: run", ["run", "--placement", "{tmp}/p.json", "--protocol", "translation", "-o", "{tmp}/out"],
                  files, where),

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 from helpers import RING40_SPEC, SPECS, profile_document
 
@@ -145,20 +146,30 @@ def test_a_ring_that_dies_after_the_cue_is_exit_1_with_when_and_nothing_written(
     assert "measured no speed at any k" in captured.err and not out.exists()
 
 
-@pytest.mark.long
-def test_calibrate_refuses_a_table_that_is_not_a_line_unless_asked(ring40, tmp_path, capsys):
-    """Finding 2: ring40 on chip 0 moves at k = 1, stops at k 2-5 and runs at 1000+ deg/s from k = 6."""
+ISSUE_TABLE = {-8: -1692.5, -7: -1249.1, -6: -1025.6, -5: -528.9, -4: -289.1, -3: -0.7, -2: 0.0, -1: -0.1, 0: 0.0,
+               1: 3.8, 2: 0.0, 3: 0.0, 4: -0.1, 5: 0.1, 6: 1037.8, 7: 1404.5, 8: 1805.7}
+"""Finding 2's sweep as `ringc calibrate --placement` measured it on ring40, chip 0 (3 repetitions)."""
+
+
+def test_calibrate_refuses_a_table_that_is_not_a_line_unless_asked(ring40, tmp_path, capsys, monkeypatch):
+    """Finding 2: '248.1 deg/s per connection (k 1..8, R^2 0.994)' from k = 1, 6, 7, 8, intercept -249.
+    The sweep's speeds are the issue's (the emulator run is the input here, not what is tested)."""
+    rng = np.random.default_rng(0)
+    monkeypatch.setattr(chip_runs, "sweep_measure", lambda session, ks, reps, progress, populations: (
+        {k: list(ISSUE_TABLE[k] + rng.normal(0, 0.5, 10)) for k in ks}, {k: [] for k in ks}))
     path = ring40.write(tmp_path / "placement.json")
     before = path.read_bytes()
     assert main(["calibrate", "--placement", str(path), "--repetitions", "1"]) == 1
     captured = capsys.readouterr()
-    assert "NOT a line" in captured.out and "intercept" in captured.out and "--allow-nonlinear" in captured.err
-    assert path.read_bytes() == before
+    assert "weighted fit over k 1, 6..8" in captured.out and "intercept -2" in captured.out
+    assert "NOT a line" in captured.out and "stops again at k 2..5" in captured.out
+    assert "--allow-nonlinear" in captured.err and "nothing was written" in captured.err
+    assert path.read_bytes() == before and not (tmp_path / "calibration.json").exists()
     assert main(["calibrate", "--placement", str(path), "--repetitions", "1", "--allow-nonlinear"]) == 0
-    stored = json.loads(path.read_text())["velocity"]["calibration"]
-    assert stored["linear"] is False and stored["problems"]
-    assert json.loads(path.read_text())["measured_on"]["measurements"] == {"calibration": 0}
-
+    assert "not a line (--allow-nonlinear)" in capsys.readouterr().err
+    stored = json.loads(path.read_text())
+    assert stored["velocity"]["calibration"]["linear"] is False and stored["velocity"]["calibration"]["problems"]
+    assert stored["measured_on"] == {"mismatch_seed": 0, "measurements": {"calibration": 0}}
 
 
 def test_a_long_probe_stops_within_a_second_of_sigterm_and_shows_a_total(tmp_path):
@@ -184,3 +195,19 @@ def test_a_long_probe_stops_within_a_second_of_sigterm_and_shows_a_total(tmp_pat
     assert time.monotonic() - sent < 2.0 and process.returncode == 143, err
     assert "probing 1024 neurons at two levels" in err and "/4000000)" in err and "s left" in err, err
     assert not (tmp_path / "probe").exists()
+
+
+@pytest.mark.long
+def test_tune_goes_on_past_a_candidate_that_holds_no_bump(monkeypatch):
+    """Finding 19: `tune dynapse1_paper_chip` ended with exit 1 when its first candidate lost the bump."""
+    from ringc.backends.dynapse1.experiments import tune as chip_tune
+    from ringc.errors import NothingMeasured
+
+    monkeypatch.setattr(chip_tune, "TUNE_MISMATCH_SEEDS", (100,))
+    spec = load_spec(SPECS / "dynapse1_paper_chip.yaml")
+    pool = chip_tune.candidates()[:2]
+    lines = []
+    with pytest.raises(NothingMeasured, match="none of the 2 candidates tried held a bump"):
+        chip_tune.search(spec, load_board(), budget_s=1e9, log=lines.append, pool=pool, trajectory_s=3.0)
+    assert [line.startswith(f"[{i}/2]") and "measured nothing: chip 100" in line
+            for i, line in enumerate(lines, start=1)] == [True, True], lines

@@ -77,10 +77,12 @@ def test_tracking_writes_spikes_trace_plot_and_warns_about_another_chip(tmp_path
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(chip)]) == 0
     placement = json.loads((chip / "placement.json").read_text())
     placement_path = chip / "placement.json"
-    assert main(["calibrate", "--placement", str(placement_path), "--repetitions", "1", "--mismatch-seed", "1"]) == 0
+    assert main(["calibrate", "--placement", str(placement_path), "--repetitions", "1", "--mismatch-seed", "1",
+                 "--allow-nonlinear"]) == 0
     placement = json.loads(placement_path.read_text())
     assert placement["velocity"]["calibration"]["mismatch_seed"] == 1
-    assert set(placement["velocity"]["speed_table_deg_s"]) == {str(k) for k in range(-8, 9)}
+    assert set(placement["velocity"]["speed_table_deg_s"]) == {str(k) for k in range(-8, 9)} - {
+        str(k) for k in placement["velocity"]["calibration"]["unmeasured_ks"]}
     velocity = tmp_path / "v.csv"
     velocity.write_text("time [s],velocity [deg/s]\n0,0\n1.5,300\n2.5,0\n")
     capsys.readouterr()
@@ -88,7 +90,7 @@ def test_tracking_writes_spikes_trace_plot_and_warns_about_another_chip(tmp_path
     assert main(["run", "--target", "dynapse1", "--placement", str(placement_path), "--velocity", str(velocity),
                  "--duration", "3", "--mismatch-seed", "2", "-o", str(out), "--plot"]) == 0
     captured = capsys.readouterr()
-    assert "measured on mismatch seed 1, this run uses 2" in captured.err
+    assert "calibration was measured on mismatch seed 1; on chip 2 they do not apply" in captured.err
     errors = json.loads((out / "tracking.json").read_text())["errors"]
     assert f"a bump that never moves from the cue: MAE {errors['still_mae_deg']:.2f} deg" in captured.out
     assert ("no better than a bump that never moves" in captured.err) == (errors["mae_deg"] >= errors["still_mae_deg"])

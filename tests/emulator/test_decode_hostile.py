@@ -124,16 +124,18 @@ def test_compare_of_an_emulator_recording_replays_its_cue_k_and_chip_and_reprodu
     assert decoded["emulator"]["rings"] == decoded["rings"] and decoded["emulator"]["events"] == len(run.events)
 
 
-@pytest.mark.parametrize("meta, extra, words", [
-    ({"protocol": "tracking", "k_steps": None}, (), "without its k(t)"),
-    (None, (), "give --protocol"),
+@pytest.mark.parametrize("edit, words", [
+    (lambda m: m.pop("k_steps"), "without its k(t)"),
+    (lambda m: m.update(reanchor_s=1.0), "re-anchored every 1 s"),
+    (None, "give --protocol"),
 ])
-def test_compare_refuses_a_run_it_cannot_replay(placement, run, tmp_path, capsys, meta, extra, words):
-    if meta is not None:
-        fields = _meta(placement, meta["protocol"])
-        fields.pop("k_steps")
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, fields if meta is not None else None)
-    assert main(_decode(tmp_path, placement, "rec.csv", "--compare", *extra)) == 2
+def test_compare_refuses_a_run_it_cannot_replay(placement, run, tmp_path, capsys, edit, words):
+    meta = None
+    if edit is not None:
+        meta = _meta(placement, "tracking")
+        edit(meta)
+    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, meta)
+    assert main(_decode(tmp_path, placement, "rec.csv", "--compare")) == 2
     err = capsys.readouterr().err
     assert words in err and "Traceback" not in err, err
     assert not (tmp_path / "out").exists()
@@ -178,6 +180,9 @@ def test_duration_counts_only_the_events_before_it(placement, run, tmp_path, cap
     assert np.mean(ring["rate_per_population_hz"]) == pytest.approx(len(before) / ring_neurons / 0.5, rel=1e-9)
     assert main(_decode(tmp_path, placement, "rec.csv", "--duration", "0.001")) == 2
     assert "--duration: expected seconds from 0.05 (one PVA window)" in capsys.readouterr().err
+    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
+    assert main(_decode(tmp_path, placement, "rec.csv", "--duration", "10")) == 2
+    assert "--duration 10: the recording holds 3 s" in capsys.readouterr().err
 
 
 def test_timestamps_in_ms_or_s_decode_as_in_us_and_another_unit_is_refused(placement, run, tmp_path, capsys):
@@ -278,6 +283,7 @@ def _bad_recordings() -> dict[str, tuple[str, str]]:
                                        "r.csv:1: metadata k_steps[1]"),
         "metadata seed negative": (meta + '{"mismatch_seed": -1}\n' + head + "0,0,1,5\n",
                                    "r.csv:1: metadata mismatch_seed"),
+        "metadata run seed as text": (meta + '{"seed": "0"}\n' + head + "0,0,1,5\n", "r.csv:1: metadata seed"),
         "metadata source": (meta + '{"source": "simulator"}\n' + head + "0,0,1,5\n", "r.csv:1: metadata source"),
         "metadata nested": (meta + "[" * 20000 + "]" * 20000 + "\n" + head + "0,0,1,5\n", "r.csv:1:"),
         "metadata 5000 digits": (meta + '{"k": ' + "9" * 5000 + "}\n" + head + "0,0,1,5\n", "r.csv:1:"),

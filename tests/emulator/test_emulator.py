@@ -155,7 +155,8 @@ def test_cli_protocol_calibrate_and_track(tmp_path, capsys):
     assert result["phases"]["translation"]["speed_deg_s"] > 100 and (out / "translation.png").stat().st_size > 0
     assert main(["compile", str(RING40_SPEC), "--target", "dynapse1", "-o", str(out)]) == 0
     capsys.readouterr()
-    assert main(["calibrate", "--placement", str(out / "placement.json"), "--repetitions", "1", "--mismatch-seed", "1"]) == 0
+    assert main(["calibrate", "--placement", str(out / "placement.json"), "--repetitions", "1", "--mismatch-seed", "1",
+                 "--allow-nonlinear"]) == 0
     printed = capsys.readouterr().out
     assert "emulated chip: mismatch seed 1 (--mismatch-seed)" in printed
     calibrated = json.loads((out / "placement.json").read_text())

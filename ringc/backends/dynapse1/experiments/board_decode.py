@@ -76,9 +76,11 @@ def _fail(path, line, message) -> DataFileError:
 
 def recording_metadata(protocol: str, duration_s: float, placement, *, k_steps=(), mismatch_seed: int | None = None,
                        source: str = "emulator", ring: str | None = None, **extra) -> dict:
-    """What a recording says about itself: the protocol and duration it ran, its k(t) (k_steps:
-    (time_s, k) pairs, what --compare replays), the chip (mismatch seed, or None for a board), and the
-    placement's ring names (decoding it against another placement is refused)."""
+    """What a recording says about itself: the protocol and duration it ran (the whole run, cue
+    included), its k(t) (k_steps: (time_s, k) pairs, what --compare replays), the chip (mismatch seed,
+    or None for a board), and the placement's ring names (decoding it against another placement is
+    refused). extra: cue_s and cue_angle_deg (the host's cue, replayed by --compare), seed (the run's
+    init/noise seed), trajectory_start_s (a tracking run: where its truth's time 0 is), reanchor_s."""
     steps = [[float(t), int(k)] for t, k in k_steps]
     return {"protocol": protocol, "duration_s": float(duration_s),
             "k": max((abs(k) for _, k in steps), default=0), "k_steps": steps,
@@ -126,12 +128,14 @@ def check_metadata(path, line: int | None, metadata) -> dict:
         _check_k_steps(bad, m["k_steps"], m.get("duration_s"))
     if m.get("mismatch_seed") is not None and not (_integer(m["mismatch_seed"]) and m["mismatch_seed"] >= 0):
         bad("mismatch_seed", "an integer >= 0 or null (a board)", m["mismatch_seed"])
+    if m.get("seed") is not None and not (_integer(m["seed"]) and 0 <= m["seed"] < 2**32):
+        bad("seed", "the run's seed, an integer from 0 to 2^32 - 1", m["seed"])
     if "source" in m and m["source"] not in SOURCES:
         bad("source", " or ".join(SOURCES), m["source"])
     rings = m.get("placement_rings")
     if rings is not None and not (isinstance(rings, list) and all(isinstance(r, str) for r in rings)):
         bad("placement_rings", "a list of ring names", rings)
-    for name in ("cue_s", "trajectory_start_s", "cue_angle_deg"):
+    for name in ("cue_s", "trajectory_start_s", "cue_angle_deg", "reanchor_s"):
         if m.get(name) is not None and not _number(m[name]):
             bad(name, "a number", m[name])
     return m
@@ -468,6 +472,10 @@ def decoded_duration(events: np.ndarray, given_s: float | None, metadata: dict |
         if not (WINDOW_S <= given_s <= MAX_RECORDING_S):
             raise InputError(f"--duration: expected seconds from {WINDOW_S:g} (one PVA window) to "
                              f"{MAX_RECORDING_S:g} (got {given_s:g})")
+        recorded = (metadata or {}).get("duration_s")
+        if recorded is not None and given_s > recorded + 1e-9:
+            raise InputError(f"--duration {given_s:g}: the recording holds {recorded:g} s (its metadata duration_s): "
+                             "a longer decode would count silence it did not record as a dead bump")
         return float(given_s)
     if (metadata or {}).get("duration_s") is not None:
         return float(metadata["duration_s"])
@@ -514,6 +522,10 @@ def compare_k_steps(recording: Recording, protocol: str | None, placement) -> li
     if protocol is None:
         raise InputError(f"--compare: {where} does not say which protocol it recorded (no '# ringc-recording:' "
                          f"metadata line): give --protocol ({', '.join(PROTOCOLS)}) to emulate the same run")
+    if (recording.metadata or {}).get("reanchor_s"):
+        raise InputError(f"--compare: {where} was re-anchored every {recording.metadata['reanchor_s']:g} s (later cues "
+                         "and resets of the ring): the emulator beside it plays one cue only, so it would not be the "
+                         "same run; decode it without --compare")
     steps = (recording.metadata or {}).get("k_steps")
     if steps is not None:
         return [(float(t), int(k)) for t, k in steps]

@@ -271,9 +271,15 @@ def write_protocol(name: str, result: dict, session: ChipSession, out_dir: Path,
     make_dir(out_dir)
     paths = [write_json(out_dir / f"{name}.json", {**public(result), "mismatch_seed": session.mismatch_seed})]
     if "_run" in result:            # the board's recording format: `ringc decode` reads it back
-        from .board_decode import write_events_csv
+        from .board_decode import recording_metadata, write_events_csv
 
-        paths.append(write_events_csv(out_dir / f"{name}.events.csv", result["_run"].events))
+        steps = ([(2.0, result["k"]), (9.0, 0)] if name == "translation" else [(p["t_s"][0], p["k"]) for p in result["phases"]])
+        cue_population = result.get("cue_population", 0)
+        metadata = recording_metadata(name, result["_run"].duration_s, session.placement, k_steps=steps,
+                                      mismatch_seed=session.mismatch_seed, ring=session.ring, cue_s=1.0,
+                                      cue_angle_deg=float(session.record["population_angle_deg"][cue_population]),
+                                      seed=result.get("seed", 0))
+        paths.append(write_events_csv(out_dir / f"{name}.events.csv", result["_run"].events, metadata))
     if plot:
         paths.append(protocol(name).plot(out_dir / f"{name}.png", result, session))
     return paths
@@ -369,16 +375,6 @@ def k_schedule(session: ChipSession, velocity, start_s: float, encoding: str = "
     return k_schedule_round(velocity.values, velocity.step_s, gain, session.max_k, start_s), "round"
 
 
-def calibration_warning(session: ChipSession) -> str | None:
-    """A note when the calibration was measured on another chip (mismatch seed) than this run's."""
-    measured = (session.placement.ring_calibration(session.ring).get("calibration") or {}).get("mismatch_seed")
-    if measured is not None and measured != session.mismatch_seed:
-        return (f"note: the velocity calibration was measured on mismatch seed {measured}, this run uses "
-                f"{session.mismatch_seed}: another chip; recalibrate with `ringc calibrate --placement P "
-                f"--mismatch-seed {session.mismatch_seed}`")
-    return None
-
-
 REANCHOR_RESET_S = 0.3   # the ring silenced first (the group's reset: IF_TAU1_N (7, 255), 0.5 s between runs)
 REANCHOR_CUE_S = 0.2     # then a cue from the true angle (long enough to ignite a silent ring: README)
 
@@ -430,6 +426,7 @@ def track(session: ChipSession, velocity, duration_s: float, cue_angle_rad: floa
     errors = error_summary(trace.angle_rad[keep], true, cue_angle_rad).as_degrees()
     return {"duration_s": duration_s, "trajectory_start_s": cue_s, "spikes": int(len(run.events)),
             "k_changes": len(steps), "encoding": used, "reanchor_s": reanchor_s,
+            "cue_angle_deg": math.degrees(float(session.angles[cue_population])),
             "mismatch_seed": session.mismatch_seed, "errors": errors,
             "_run": run, "_trace": trace, "_truth": (t, true), "_steps": steps, "_anchors": anchors}
 
@@ -480,7 +477,7 @@ def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool
     and with plot, tracking.png (raster, decoded vs truth)."""
     from ....fileio import write_npz
     from ....spec.csvfile import write_columns
-    from .board_decode import write_events_csv
+    from .board_decode import recording_metadata, write_events_csv
 
     make_dir(out_dir)
     run, trace = result["_run"], result["_trace"]
@@ -492,7 +489,11 @@ def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool
              write_columns(out_dir / "decoded.csv", {
                  "time": ("s", trace.time_s), "decoded": ("deg", np.degrees(trace.angle_rad)),
                  "truth": ("deg", np.degrees(np.interp(trace.time_s, t_true, true)))}),
-             write_events_csv(out_dir / "events.csv", run.events)]
+             write_events_csv(out_dir / "events.csv", run.events, recording_metadata(
+                 "tracking", run.duration_s, session.placement, k_steps=result["_steps"],
+                 mismatch_seed=session.mismatch_seed, ring=session.ring, cue_s=result["trajectory_start_s"],
+                 trajectory_start_s=result["trajectory_start_s"], cue_angle_deg=result["cue_angle_deg"],
+                 reanchor_s=result["reanchor_s"]))]
     if plot:
         from ....analysis import chip_plots
 

@@ -217,9 +217,10 @@ class PlacementSchema(_S):
     measured_on: MeasuredOn | None = None
 
     @model_validator(mode="after")
-    def _speed_tables_within_k(self) -> "PlacementSchema":
-        """Every speed-table key is a k in -K..K of its ring (K = velocity_max_connections), and
-        per-ring calibrations name rings of this placement."""
+    def _rings_named_and_speed_tables_within_k(self) -> "PlacementSchema":
+        """Per-ring calibrations, neurons and spike generators name rings of this placement (a neuron of
+        no ring decodes to NaN), and every speed-table key is a k in -K..K of its ring
+        (K = velocity_max_connections)."""
         max_k = {r.name: r.velocity_max_connections for r in self.rings}
         tables = [("velocity.speed_table_deg_s", self.velocity.speed_table_deg_s, max(max_k.values()))]
         for name, calibration in (self.velocity.rings or {}).items():
@@ -227,6 +228,11 @@ class PlacementSchema(_S):
                 raise ValueError(f"expected velocity.rings to name rings of this placement ({', '.join(max_k)}; "
                                  f"got {name!r})")
             tables.append((f"velocity.rings.{name}.speed_table_deg_s", calibration.speed_table_deg_s, max_k[name]))
+        for kind, records in (("neurons", self.neurons), ("spike_generators", self.spike_generators)):
+            stray = next((i for i, r in enumerate(records) if r.ring and r.ring not in max_k), None)
+            if stray is not None:
+                raise ValueError(f"expected {kind}[{stray}].ring to name a ring of this placement ({', '.join(max_k)}; "
+                                 f"got {records[stray].ring!r})")
         for where, table, k_max in tables:
             outside = [k for k in table or {} if abs(int(k)) > k_max]
             if outside:
