@@ -11,11 +11,14 @@ import numpy as np
 
 from ..backends.dynapse1.hardware.board import Mismatch
 from ..backends.dynapse1.hardware.placement import Placement
-from ..errors import InputError, checked_duration_s
-from ..guard import raise_if_signalled
+from ..errors import InputError, Interrupted, checked_duration_s
+from ..guard import raise_if_signalled, signal_received
 from .inputs import HostSchedule
 from .kernel import IMEM, QUEUE_ROWS, run_segment, seeded_noise
 from .params import neuron_params, pack, pulse_slots, tile
+
+PIECE_STEPS = 5000   # 0.5 s at the 0.1 ms step: the compiled loop returns this often, so a signal stops a run
+                     # within a piece (tens of ms for a 1000-neuron batch), whichever thread runs it
 from .router import Deliveries, Router
 
 SPIKE_DTYPE = np.dtype([("chip", np.int16), ("core", np.int16), ("neuron", np.int16), ("t_us", np.int64)])
@@ -122,12 +125,16 @@ class Chip:
                     state[b] = seeded_noise([_segment_seed(noise_seeds[b], own.index(start))])[1][0]
             ks = tuple(_k_at(c, start) for c in changes)
             d = self.batch_table(ks)
-            lo, hi = np.searchsorted(in_step, [start, stop])
             segment_neuron = self._reset_neurons(neuron, n, [next((cores for a, z, cores in r if a <= start < z), None)
                                                              for r in resets])
-            n_out = run_segment(stop - start, start, self.dt_s, (stream, state), noise_A, soma, isyn, queued, counters,
-                                segment_neuron, synapse, constants, (d.indptr, d.post, d.syn, d.count),
-                                (in_step[lo:hi], in_source[lo:hi]), (out_step, out_neuron), n_out)
+            for first in range(start, stop, PIECE_STEPS):    # the state carries over: the same run, in pieces
+                last = min(first + PIECE_STEPS, stop)
+                lo, hi = np.searchsorted(in_step, [first, last])
+                n_out = run_segment(last - first, first, self.dt_s, (stream, state), noise_A, soma, isyn, queued,
+                                    counters, segment_neuron, synapse, constants, (d.indptr, d.post, d.syn, d.count),
+                                    (in_step[lo:hi], in_source[lo:hi]), (out_step, out_neuron), n_out)
+                if signal_received():      # Ctrl-C / SIGTERM: stop within a piece, in any thread (run_many's too)
+                    raise Interrupted(signal_received())
         if n_out > capacity:
             raise InputError(f"more than {max_rate_hz:g} Hz per neuron on average; raise max_rate_hz")
         index = out_neuron[:n_out]

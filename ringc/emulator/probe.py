@@ -149,9 +149,6 @@ def probe(placement: Placement, mismatch_seed: int = 0, which: str = "used", dur
     return ProbeResult(mismatch_seed, duration_s, cores, neurons)
 
 
-CHUNK_STEPS = 5000   # 0.5 s at the 0.1 ms step: between pieces a signal is seen and progress is shown
-
-
 def _level_counts(neuron, synapse, constants, p, board: Board, steps: int, duration_s: float,
                   noise_seed: int, progress=None) -> list[np.ndarray]:
     """Spikes per neuron after SETTLE_S at the core's DC and at LOW_LEVEL of it: one run per level
@@ -159,7 +156,7 @@ def _level_counts(neuron, synapse, constants, p, board: Board, steps: int, durat
     releases the GIL)."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from .chip import new_state
+    from .chip import PIECE_STEPS, new_state
     from .kernel import IDC, run_segment, seeded_noise
 
     n = neuron.shape[1]
@@ -175,8 +172,8 @@ def _level_counts(neuron, synapse, constants, p, board: Board, steps: int, durat
         soma, isyn, queued, counters = new_state(n, p.io, pulse_slots(p))
         outputs = (np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.int64))
         noise, n_out = seeded_noise([noise_seed + j], n), 0
-        for first in range(0, steps, CHUNK_STEPS):     # the state (and the noise) carry over: one run in pieces
-            chunk = min(CHUNK_STEPS, steps - first)
+        for first in range(0, steps, PIECE_STEPS):     # the state (and the noise) carry over: one run in pieces
+            chunk = min(PIECE_STEPS, steps - first)
             n_out = run_segment(chunk, first, p.dt_s, noise, board.layout.membrane_noise_A, soma, isyn, queued,
                                 counters, at_level, synapse, constants, deliveries, (empty, empty), outputs, n_out)
             if signal_received():       # Ctrl-C / SIGTERM stop a long probe within a piece, not a whole level

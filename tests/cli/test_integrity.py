@@ -209,8 +209,10 @@ def test_sigterm_during_chip_calibration_leaves_the_placement_as_it_was(tmp_path
     proc = _start(["calibrate", "--placement", str(chip / "placement.json"), "--repetitions", "3"], tmp_path)
     _wait_for(proc, 5.0)
     proc.send_signal(signal.SIGTERM)
+    sent = time.monotonic()
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 143, err
+    assert time.monotonic() - sent < 1.5, err      # issue 33: within a second (a batch of 25 runs took seconds)
     assert _digest(chip) == before and not _temporaries(tmp_path)
 
 
