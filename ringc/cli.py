@@ -5,6 +5,17 @@ Exit codes: 0 success, 1 a model that does not fit / a run that failed,
 in ringc, 130/143 interrupted (SIGINT/SIGTERM); see guard.py."""
 from __future__ import annotations
 
+if __name__ == "__main__" and not __package__:    # `python ringc/cli.py`: run as the package's module instead
+    import os as _os
+    import runpy as _runpy
+    import sys as _sys
+
+    # The script's folder (ringc/) would shadow top-level modules with ringc's own (errors, progress, ...):
+    # its parent, the folder holding this file's package, goes first instead, so this checkout's ringc runs.
+    _sys.path[0] = _os.path.dirname(_os.path.dirname(_os.path.abspath(__file__)))
+    _runpy.run_module("ringc.cli", run_name="__main__", alter_sys=True)
+    raise SystemExit(0)
+
 import argparse
 import os
 import sys
@@ -138,7 +149,7 @@ def cmd_compile(args) -> int:
 
         if not target.emulated:
             raise_input("--profile chooses DYNAP-SE1 neurons: give --target dynapse1 (or a board .yaml file)")
-        profile, seed = load_profile(args.profile)
+        profile, seed = load_profile(args.profile, target.board(args.target))
         paths, status = target.emit(spec, args.spec, args.target, args.output, profile=profile, profile_seed=seed)
         if seed is not None:
             print(f"note: the profile was measured on mismatch seed {seed}: the choice holds for that chip, and "
@@ -405,7 +416,9 @@ def cmd_decode(args) -> int:
     chip, steps = None, None
     if args.compare:
         steps = board_decode.compare_k_steps(recording, protocol, placement)
-        chip = load_chip(None, "dynapse1", args.placement, unchecked=args.unchecked, warn=warn).placement
+        from .backends import EMULATED_TARGET
+
+        chip = load_chip(None, EMULATED_TARGET, args.placement, unchecked=args.unchecked, warn=warn).placement
     result = board_decode.decode(placement, recording.events, args.duration, protocol, recording.metadata)
     if args.truth is not None:
         from .experiments.tracking import read_truth

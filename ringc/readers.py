@@ -114,8 +114,20 @@ def loads_json(text: str, file: str, what: str, error=InputError):
     except json.JSONDecodeError as exc:
         raise _fail(error, file, exc.lineno, exc.colno, f"invalid JSON: {exc.msg} (expected {what})") from None
     except (ValueError, RecursionError) as exc:
-        raise _fail(error, file, None, None, str(exc) if str(exc).startswith("expected") else
+        line, column = _constant_at(text)
+        raise _fail(error, file, line, column, str(exc) if str(exc).startswith("expected") else
                     f"expected {what} in JSON ({exc})") from None
+
+
+def _constant_at(text: str) -> tuple[int | None, int | None]:
+    """(line, column) of the first NaN / Infinity / overflowing number outside a string, for the message."""
+    import re
+
+    match = re.search(r'(?<![\w."])(NaN|-?Infinity|-?[0-9.]+[eE]\+?[0-9]{3,})(?![\w"])', text)
+    if match is None:
+        return None, None
+    line = text.count("\n", 0, match.start()) + 1
+    return line, match.start() - (text.rfind("\n", 0, match.start()) + 1) + 1
 
 
 def read_json(path: str | Path, what: str, max_bytes: int = MAX_JSON_BYTES, error=InputError):

@@ -5,6 +5,8 @@ calibration; results come back in task order, so every scheduler gives the same 
 from __future__ import annotations
 
 import contextvars
+import logging
+import warnings
 from contextlib import contextmanager
 
 from ..errors import InputError
@@ -54,19 +56,49 @@ def _import_brian2(dask_worker=None) -> None:
     import brian2  # noqa: F401
 
 
+LIBRARY_NOISE = (r"Sending large graph", r"Port \d+ is already in use")
+"""Dask's UserWarnings that say nothing to a ringc user and used to reach its output: a batch of
+trials is a "large graph" by Dask's measure (10 MB) and is meant to be, and the LocalCluster's
+HTTP server moves off a taken port 8787 (ringc never shows a dashboard)."""
+
+
+@contextmanager
+def quiet_library():
+    """Dask's LIBRARY_NOISE warnings dropped (before Brian2, which routes warnings into its log,
+    sees them) and Dask's "distributed" logger below ERROR silenced, inside this block only;
+    ringc's own messages are untouched. Kept around Dask's synchronous calls (cluster start,
+    submit, shutdown), never across a yield, so the filters are restored in the order set."""
+    loggers = [logging.getLogger("distributed")]
+    levels = [logger.level for logger in loggers]
+    with warnings.catch_warnings():
+        for message in LIBRARY_NOISE:
+            warnings.filterwarnings("ignore", message=message, category=UserWarning)
+        for logger in loggers:
+            logger.setLevel(max(logger.getEffectiveLevel(), logging.ERROR))
+        try:
+            yield
+        finally:
+            for logger, level in zip(loggers, levels):
+                logger.setLevel(level)
+
+
 def _client(address: str, workers: int):
     try:
         from distributed import Client, LocalCluster
     except ImportError:
         raise InputError("--scheduler needs Dask: pip install 'ringc[dask]'") from None
     cluster = None
-    if address == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-        client = Client(cluster)
-    else:
-        client = _connect(Client, address)
-        _wait_for_workers(client, address)
-    client.run(_import_brian2)
+    with quiet_library():
+        if address == "local":
+            # Dask's scheduler serves HTTP even without a dashboard, on 8787 unless told: a free port
+            # (":0"), and the dashboard itself off (scheduler_kwargs override LocalCluster's own).
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                   scheduler_kwargs={"dashboard": False})
+            client = Client(cluster)
+        else:
+            client = _connect(Client, address)
+            _wait_for_workers(client, address)
+        client.run(_import_brian2)
     return client, cluster
 
 
@@ -148,12 +180,14 @@ def dask_map(func, items: list, address: str, workers: int):
     client, cluster = _client(address, workers)
     futures = []
     try:
-        futures = client.map(func, items, pure=False)
+        with quiet_library():
+            futures = client.map(func, items, pure=False)
         for index, future in enumerate(futures):
             yield _result(client, future, address, len(futures) - index)
     finally:
-        if futures:
-            client.cancel(futures)
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        with quiet_library():
+            if futures:
+                client.cancel(futures)
+            client.close()
+            if cluster is not None:
+                cluster.close()

@@ -120,10 +120,13 @@ def write_experiment(result: dict, out_dir: str | Path, plot: bool = True) -> li
 
 
 def summary_lines(result: dict) -> list[str]:
+    """One line per result; every p-value with the ring it favours, and the paper's claim beside it
+    with whether this run reproduces it (a p-value alone read as agreement when the opposite ring won)."""
     name = result["experiment"]
     if name == "ring360":
         m = result["mae_deg"]
-        return [f"ring360: MAE {m['mean']:.2f} +- {m['sd']:.2f} deg over {m['n']} trials (paper: < 5 deg)"]
+        return [f"ring360: MAE {m['mean']:.2f} +- {m['sd']:.2f} deg over {m['n']} trials (paper: < 5 deg): "
+                f"{ring360_verdict(result)}"]
     if name in ("neck", "neck_paper"):
         lines = []
         for regime, r in result["regimes"].items():
@@ -131,19 +134,18 @@ def summary_lines(result: dict) -> list[str]:
             paper = result["paper"][regime]
             how = (f", paper protocol ({r['source']}, one trajectory, {b['n']} samples of 50 ms)"
                    if name == "neck_paper" else f" ({r['source']}, {b['n']} trials)")
-            lines.append(f"neck {regime}{how}: bounded {b['mean']:.2f} +- {b['sd']:.2f} deg, unbounded "
-                         f"{u['mean']:.2f} +- {u['sd']:.2f} deg, paired t p = {p['t_test_p']:.3g}"
+            lines.append(f"neck {regime}{how}: bounded {_stat(b)} deg, unbounded {_stat(u)} deg: "
+                         f"{better_by(b, u)}, paired t p = {p['t_test_p']:.3g}"
                          + (f", Wilcoxon p = {p['wilcoxon_p']:.3g}" if name == "neck_paper" else "")
-                         + f" (paper: {paper['bounded']} vs {paper['unbounded']}, p = {paper['p']})")
+                         + f"; paper: {paper_claim(paper)}: {neck_verdict(paper, b, u, p)}")
         return lines
     if name == "neck3":
         lines = []
         for regime, r in result["regimes"].items():
             for joint, x in r["joints"].items():
                 b, u, p = x["bounded"], x["unbounded"], x["paired"]
-                lines.append(f"neck3 {regime} {joint} ({r['source']}, {b['n']} trials): bounded {b['mean']:.2f} +- "
-                             f"{b['sd']:.2f} deg, unbounded {u['mean']:.2f} +- {u['sd']:.2f} deg, "
-                             f"paired t p = {p['t_test_p']:.3g}")
+                lines.append(f"neck3 {regime} {joint} ({r['source']}, {b['n']} trials): bounded {_stat(b)} deg, "
+                             f"unbounded {_stat(u)} deg: {better_by(b, u)}, paired t p = {p['t_test_p']:.3g}")
         return lines
     rows = result["per_drive"] if name == "rate" else result["per_size"]
     key = "drive" if name == "rate" else "neurons"
@@ -152,38 +154,138 @@ def summary_lines(result: dict) -> list[str]:
                                                                    if name == "rate" else "") for r in rows)]
 
 
-def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str]]:
+ALPHA = 0.05
+"""The level at which a paired test counts as a difference: the paper reads its p = 0.007 (wide
+motion) as the bounded ring being better and its p = 0.14 (limited motion) as no clear difference."""
+
+
+def _mean(record) -> float | None:
+    """The mean of a statistics record ({mean, sd, n}) or of the paper's text "4.6 +- 3.2" (None
+    when there is none: nothing decoded, or a paper figure without a number)."""
+    value = record.get("mean") if isinstance(record, dict) else str(record).split("+-")[0].replace("deg", "")
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None
+
+
+def better(bounded, unbounded) -> str:
+    """Which ring tracked better (the lower mean error): 'bounded better', 'unbounded better',
+    'neither better' (equal means) or 'n/a' when a mean is missing."""
+    b, u = _mean(bounded), _mean(unbounded)
+    if b is None or u is None:
+        return "n/a"
+    return "bounded better" if b < u else "unbounded better" if u < b else "neither better"
+
+
+def better_by(bounded, unbounded) -> str:
+    """'unbounded better by 2.74 deg': the winner and its margin, as a summary line says it."""
+    winner = better(bounded, unbounded)
+    if winner in ("n/a", "neither better"):
+        return winner + (" (nothing decoded)" if winner == "n/a" else "")
+    return f"{winner} by {abs(_mean(bounded) - _mean(unbounded)):.2f} deg"
+
+
+def paper_claim(paper: dict) -> str:
+    """The paper's finding for one regime in words: which ring was better, whether its p-value
+    says so at ALPHA, and its numbers ('bounded better (10.7 +- 5.4 vs 12.4 +- 8.6 deg, p = 0.007)')."""
+    winner, p = better(paper.get("bounded"), paper.get("unbounded")), paper.get("p")
+    words = winner if not isinstance(p, (int, float)) or p < ALPHA else f"{winner}, not significantly"
+    return f"{words} ({paper.get('bounded')} vs {paper.get('unbounded')} deg, p = {p})"
+
+
+def neck_verdict(paper: dict, bounded: dict, unbounded: dict, paired: dict) -> str:
+    """'reproduced' when this run finds the paper's better ring and the same verdict of its paired
+    t-test at ALPHA (a difference where the paper found one, none where it found none); otherwise
+    'not reproduced' and why."""
+    claimed, found = better(paper.get("bounded"), paper.get("unbounded")), better(bounded, unbounded)
+    paper_p, p = paper.get("p"), paired.get("t_test_p")
+    if claimed == "n/a" or not isinstance(paper_p, (int, float)):
+        return "no paper figure to compare"
+    if found == "n/a":
+        return "not reproduced: nothing decoded"
+    if found != claimed:
+        return f"not reproduced: {found}"
+    if (p < ALPHA) != (paper_p < ALPHA):
+        why = (f"p = {p:.3g}, not significant" if p >= ALPHA
+               else f"p = {p:.3g}, significant where the paper's p = {paper_p} was not")
+        return f"not reproduced: {why}"
+    return "reproduced"
+
+
+def ring360_verdict(result: dict) -> str:
+    """The paper's ring360 figure is an upper bound ('< 5' deg): reproduced when the mean MAE is below it."""
+    text = str((result.get("paper") or {}).get("mae_deg", "< 5"))
+    bound, mean = _mean(text.replace("<", "")), _mean(result["mae_deg"])
+    if bound is None:
+        return "no paper figure to compare"
+    if mean is None:
+        return "not reproduced: nothing decoded"
+    return "reproduced" if mean < bound else f"not reproduced: {mean:.2f} >= {bound:g} deg"
+
+
+def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str, str, str]]:
+    """(quantity, paper, ringc, reproduced, spec) rows: each names the spec its number was measured
+    with (two experiments on two specs never share a row's meaning), and each paired test says
+    which ring it favours beside the paper's claim."""
     rows = []
     if "ring360" in results:
-        m = results["ring360"]["mae_deg"]
-        rows.append(("ring360 MAE", "< 5 deg", f"{_stat(m)} deg (n={m['n']})"))
+        r = results["ring360"]
+        m = r["mae_deg"]
+        rows.append(("ring360 MAE", "< 5 deg", f"{_stat(m)} deg (n={m['n']})", _flagged(ring360_verdict(r), "ring360", r),
+                     _spec(r)))
     for name, protocol, n_label, over in (("neck", "", "n={}", ""),
                                           ("neck_paper", ", paper protocol", "one trajectory, {} samples",
                                            ", over samples")):
-        for regime, r in results.get(name, {}).get("regimes", {}).items():
-            paper = results[name]["paper"][regime]
+        result = results.get(name, {})
+        for regime, r in result.get("regimes", {}).items():
+            paper = result["paper"][regime]
             for model in ("bounded", "unbounded"):
                 m = r[model]
                 rows.append((f"neck {regime}, {model}{protocol}", f"{paper[model]} deg",
-                             f"{_stat(m)} deg ({n_label.format(m['n'])})"))
-            rows.append((f"neck {regime}, paired p{protocol}", f"{paper['p']}", f"{r['paired']['t_test_p']:.3g} (t), "
-                         f"{r['paired']['wilcoxon_p']:.3g} (Wilcoxon){over}"))
+                             f"{_stat(m)} deg ({n_label.format(m['n'])})", "-", _spec(result)))
+            p = r["paired"]
+            wilcoxon = f", {p['wilcoxon_p']:.3g} (Wilcoxon)" if "wilcoxon_p" in p else ""
+            rows.append((f"neck {regime}, which ring is better{protocol}", paper_claim(paper),
+                         f"{better(r['bounded'], r['unbounded'])} ({_stat_mean(r['bounded'])} vs "
+                         f"{_stat_mean(r['unbounded'])} deg), p = {p['t_test_p']:.3g} (t){wilcoxon}{over}",
+                         _flagged(neck_verdict(paper, r["bounded"], r["unbounded"], p), name, result), _spec(result)))
     if "neck3" in results:
-        for regime, r in results["neck3"]["regimes"].items():
+        result = results["neck3"]
+        for regime, r in result["regimes"].items():
             for joint, x in r["joints"].items():
                 rows.append((f"neck3 {regime}, {joint}: bounded / unbounded", "-",
-                             f"{_stat(x['bounded'])} / {_stat(x['unbounded'])} deg (n={x['bounded']['n']}), paired t p = "
-                             f"{x['paired']['t_test_p']:.3g}"))
+                             f"{_stat(x['bounded'])} / {_stat(x['unbounded'])} deg (n={x['bounded']['n']}): "
+                             f"{better(x['bounded'], x['unbounded'])}, paired t p = {x['paired']['t_test_p']:.3g}",
+                             "-", _spec(result)))
     if "size" in results:
         rows.append(("size: MAE vs N", results["size"]["paper"], ", ".join(
-            f"N={r['neurons']}: {_stat(r['mae_deg']).split(' +-')[0]}" for r in results["size"]["per_size"])))
+            f"N={r['neurons']}: {_stat(r['mae_deg']).split(' +-')[0]}" for r in results["size"]["per_size"]), "-",
+            _spec(results["size"])))
     if "size_paper" in results:
         rows.append(("size: MAE vs N, paper protocol", results["size_paper"]["paper"], ", ".join(
-            f"N={r['neurons']}: {_stat(r['mae_deg']).split(' +-')[0]}" for r in results["size_paper"]["per_size"])))
+            f"N={r['neurons']}: {_stat(r['mae_deg']).split(' +-')[0]}" for r in results["size_paper"]["per_size"]), "-",
+            _spec(results["size_paper"])))
     if "rate" in results:
         rows.append(("rate: MAE vs peak rate", results["rate"]["paper"], ", ".join(
-            f"{r['peak_rate_hz']['mean']:.0f} Hz: {r['mae_deg']['mean']:.1f}" for r in results["rate"]["per_drive"])))
+            f"{r['peak_rate_hz']['mean']:.0f} Hz: {r['mae_deg']['mean']:.1f}" for r in results["rate"]["per_drive"]), "-",
+            _spec(results["rate"])))
     return rows
+
+
+def _spec(result: dict) -> str:
+    return f"`{result.get('spec')}`"
+
+
+def _stat_mean(m: dict) -> str:
+    return "n/a" if _mean(m) is None else f"{_mean(m):.2f}"
+
+
+def _flagged(verdict: str, name: str, result: dict) -> str:
+    """A verdict of a short form says so: a smoke test reproduces nothing."""
+    return verdict + " (short form)" if is_short_form(name, result) and verdict.startswith(("reproduced", "not")) \
+        else verdict
 
 
 MAX_RESULT_BYTES = 64 * 2**20
@@ -259,6 +361,12 @@ def _seconds(value) -> str:
     return f"{value:g}" if isinstance(value, (int, float)) else str(value)
 
 
+def is_short_form(name: str, result: dict) -> bool:
+    """Fewer trials or shorter runs than the experiment's full form (FULL_FORM)."""
+    full = FULL_FORM.get(name)
+    return bool(full) and (float(result.get("trials") or 0) < full[0] or float(result.get("duration_s") or 0) < full[1])
+
+
 def run_settings(name: str, result: dict) -> str:
     """One line: spec, trials, seeds, duration, trajectory source, and a caveat for a short form."""
     seeds = result.get("seeds")
@@ -270,10 +378,15 @@ def run_settings(name: str, result: dict) -> str:
         parts.append(f"trajectories: {_sources(result)}")
     line = ", ".join(parts)
     full = FULL_FORM.get(name)
-    if full and (float(result.get("trials") or 0) < full[0] or float(result.get("duration_s") or 0) < full[1]):
+    if is_short_form(name, result):
         line += (f". **Short form** (the full form is {full[0]} trials of {full[1]:g} s): these numbers are a smoke "
                  "test, not comparable to the paper's column")
     return line
+
+
+REPRODUCED_MEANS = (f"the same ring better as in the paper, and the same verdict of the paired t-test at p < {ALPHA:g} "
+                    "(a difference where the paper found one, none where it found none); ring360: a mean MAE below the "
+                    "paper's bound. Each row names the spec its numbers come from.")
 
 
 def report(directory: str | Path) -> list[Path]:
@@ -299,8 +412,9 @@ def report(directory: str | Path) -> list[Path]:
 
             raise InputError(f"{d / (name + '.json')}: expected a result written by `ringc experiment {name}` (a "
                              f"field is missing or of the wrong type: {type(exc).__name__}: {exc})") from None
-    md = ["# ringc simulation study", "", "| quantity | paper | ringc |", "| --- | --- | --- |"]
-    md += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    md = ["# ringc simulation study", "", f"reproduced: {REPRODUCED_MEANS}", "",
+          "| quantity | paper | ringc | reproduced | ringc spec |", "| --- | --- | --- | --- | --- |"]
+    md += ["| " + " | ".join(str(cell) for cell in row) + " |" for row in rows]
     body_html = []
     for name in results:
         md += ["", f"## {name}", "", settings[name]]
@@ -308,9 +422,10 @@ def report(directory: str | Path) -> list[Path]:
         if (d / f"{name}.png").is_file():
             md.append(f"![{name}]({name}.png)")
             body_html.append(f'<img src="{name}.png" alt="{name}">')
-    rows_html = "".join(f"<tr><td>{html.escape(a)}</td><td>{html.escape(str(b))}</td><td>{html.escape(c)}</td></tr>"
-                        for a, b, c in rows)
+    rows_html = "".join("<tr>" + "".join(f"<td>{html.escape(str(cell).replace('`', ''))}</td>" for cell in row) + "</tr>"
+                        for row in rows)
     page = (f"<!doctype html><meta charset='utf-8'><title>ringc simulation study</title>"
-            f"<h1>ringc simulation study</h1><table border=1 cellpadding=4><tr><th>quantity</th><th>paper</th>"
-            f"<th>ringc</th></tr>{rows_html}</table>{''.join(body_html)}")
+            f"<h1>ringc simulation study</h1><p>reproduced: {html.escape(REPRODUCED_MEANS)}</p>"
+            f"<table border=1 cellpadding=4><tr><th>quantity</th><th>paper</th><th>ringc</th><th>reproduced</th>"
+            f"<th>ringc spec</th></tr>{rows_html}</table>{''.join(body_html)}")
     return [write_text(d / "report.md", "\n".join(md) + "\n"), write_text(d / "report.html", page + "\n")]

@@ -94,6 +94,8 @@ def placement_cases(p: dict) -> list[Case]:
     cases += _chip_commands("placement IF_DC_P missing", _with(p, lambda d: d["cores"][0]["biases"].pop("IF_DC_P")),
                             "core C0c0 (missing IF_DC_P)")
     cases += _chip_commands("placement unknown bias", _with(p, set_bias("IF_DC_Q", [1, 1])), "'IF_DC_Q'")
+    cases += _chip_commands("placement neuron of no ring", _with(p, lambda d: d["neurons"][3].__setitem__("ring", "other")),
+                            "neurons[3].ring to name a ring")
     for label, name in (("escaping", "../../ESCAPED"), ("absolute", "/tmp/ESCAPED"), ("empty", ""), ("dot", ".")):
         cases += _chip_commands(f"placement ring name {label}", _with(p, set_ring_name(name)), "rings[0].name")
     return cases

@@ -149,7 +149,8 @@ def test_a_non_finite_speed_table_in_a_placement_is_a_located_input_error(tmp_pa
     capsys.readouterr()
     assert main(["check", str(path)]) == 2
     err = capsys.readouterr().err
-    assert "placement.json" in err and "speed_table_deg_s" in err
+    line = next(i for i, row in enumerate(text.splitlines(), start=1) if "NaN" in row)
+    assert f"placement.json:{line}:" in err and "NaN" in err, err
 
 
 def test_the_trajectory_starts_when_the_cue_ends_and_reanchoring_cues_the_true_angle():

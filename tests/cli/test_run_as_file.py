@@ -1,0 +1,34 @@
+"""Issue 33, finding 9: `python ringc/cli.py --help` from outside the checkout was an ImportError
+traceback ("attempted relative import with no known parent package"). Both ways of starting the
+command line from another folder work: the file runs as the package's module, and `python -m
+ringc.cli` needs only ringc installed."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import ringc.cli
+
+CLI = Path(ringc.cli.__file__).resolve()
+
+
+def _run(tmp_path, *argv) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, *argv], capture_output=True, text=True, timeout=60, cwd=tmp_path)
+
+
+def test_the_cli_file_run_from_another_folder_is_the_ringc_command(tmp_path):
+    done = _run(tmp_path, str(CLI), "--help")
+    assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr
+    assert done.stdout.startswith("usage: ringc ")
+
+
+def test_the_cli_file_keeps_the_commands_exit_code(tmp_path):
+    done = _run(tmp_path, str(CLI), "check", "missing.yaml")
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert "missing.yaml: expected a spec file" in done.stderr
+
+
+def test_python_m_ringc_cli_from_another_folder(tmp_path):
+    done = _run(tmp_path, "-m", "ringc.cli", "--help")
+    assert done.returncode == 0 and done.stdout.startswith("usage: ringc "), done.stderr
