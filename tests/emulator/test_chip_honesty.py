@@ -211,3 +211,16 @@ def test_tune_goes_on_past_a_candidate_that_holds_no_bump(monkeypatch):
         chip_tune.search(spec, load_board(), budget_s=1e9, log=lines.append, pool=pool, trajectory_s=3.0)
     assert [line.startswith(f"[{i}/2]") and "measured nothing: chip 100" in line
             for i, line in enumerate(lines, start=1)] == [True, True], lines
+
+
+def test_a_drift_whose_bump_died_in_the_first_window_measured_no_drift():
+    """The paper's chip on the emulator: 91 % of windows lost, 'pooled 0 deg' from the cue's last spikes."""
+    result = {"populations": 10, "cue_s": 1.0, "window_s": 0.5, "median_error_populations": [0.0] + [None] * 9,
+              "pooled_median_error_populations": 0.0, "bump_lost_fraction": 0.91, "cue_population": [0, 1],
+              "last_window_error_per_cue_populations": [None, None], "runs": 2,
+              "lost": [{"population": 0, "lost_at_s": 1.05}, {"population": 1, "lost_at_s": 1.1}]}
+    assert "bump lost on 2 of 2 runs" in "\n".join(chip_runs.PROTOCOLS["drift"].lines(result))
+    why = chip_runs.nothing_measured("drift", result)
+    assert why and "measured no drift" in why
+    held = {**result, "lost": [{"population": 0, "lost_at_s": 4.0}]}
+    assert chip_runs.nothing_measured("drift", held) is None

@@ -111,7 +111,11 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
     errors = [[] for _ in range(n_windows)]
     cued = cued_populations(session)
     jobs = [(q, [], 1000 * q + rep) for q in cued for rep in range(repetitions)]
+    lost = []
     for (q, _, _), (_, trace) in zip(jobs, session.run_many(cue_s + free_s, jobs, cue_s=cue_s)):
+        at = bump_lost_at(trace, cue_s + free_s)
+        if at is not None:
+            lost.append({"population": q, "lost_at_s": round(at, 3)})
         per = int(round(window_s / WINDOW_S))
         for w in range(n_windows):
             rows = slice(int(round(cue_s / WINDOW_S)) + w * per, int(round(cue_s / WINDOW_S)) + (w + 1) * per)
@@ -134,6 +138,7 @@ def drift(session: ChipSession, cue_s: float = 1.0, free_s: float = 5.0, window_
         "pooled_median_error_deg": (float(np.nanmedian(pooled)) * 360.0 / session.populations
                                     if np.isfinite(pooled).any() else None),
         "bump_lost_fraction": float(np.isnan(pooled).mean()),
+        "runs": len(jobs), "lost": lost,      # runs whose bump died before the end, and when
         # the median hides populations that drift: the last window's error for every cue
         "cue_population": cued,
         "last_window_error_per_cue_populations": [

@@ -112,9 +112,13 @@ def _drift_lines(result: dict) -> list[str]:
                                                         result["last_window_error_per_cue_populations"]))
     pooled = result["pooled_median_error_populations"]
     unit = f" (one population = {per:.0f} deg)" if per else ""
-    return [f"drift: median error of the peak population per 0.5 s window after the cue: {med} (pooled {deg(pooled)}; "
-            f"bump lost in {100 * result['bump_lost_fraction']:.0f}% of windows){unit}",
-            f"  last window, error per cued population: {per_cue}"]
+    lines = [f"drift: median error of the peak population per 0.5 s window after the cue: {med} (pooled {deg(pooled)}; "
+             f"bump lost in {100 * result['bump_lost_fraction']:.0f}% of windows){unit}",
+             f"  last window, error per cued population: {per_cue}"]
+    lost = _lost_text(result.get("lost") or [], result.get("runs", 0))
+    if lost:
+        lines.append(f"  {lost}: the errors above are of the windows before")
+    return lines
 
 
 def _phase_lines(name: str, phases, lost_at_s=None) -> list[str]:
@@ -189,9 +193,14 @@ def nothing_measured(name: str, result: dict) -> str | None:
                 "; nothing was written. The ring does not hold a bump on this chip after the cue: raise the "
                 "constant drive (IF_DC_P) or the excitatory weight, or choose typical neurons (`ringc probe`, "
                 "`ringc compile --profile`)")
-    if name == "drift" and result.get("bump_lost_fraction", 0.0) >= 1.0:
-        return ("drift measured nothing: the bump was lost in every window after the cue, on every cued "
-                "population; nothing was written")
+    if name == "drift":
+        first_window_end = result["cue_s"] + result["window_s"]
+        lost = result.get("lost") or []
+        if result.get("bump_lost_fraction", 0.0) >= 1.0 or (
+                len(lost) == result.get("runs") and all(x["lost_at_s"] <= first_window_end for x in lost)):
+            return (f"drift measured no drift: {_lost_text(lost, result.get('runs', 0)) or 'every window was silent'}, "
+                    f"within the first {result['window_s']:g} s window after the cue (what it shows there is the cue's "
+                    "last spikes); nothing was written")
     if name in ("translation", "acceleration"):
         phases = result["phases"].values() if isinstance(result["phases"], dict) else result["phases"]
         if not any(math.isfinite(p["speed_deg_s"]) for p in phases):
