@@ -16,10 +16,10 @@ from ..guard import raise_if_signalled, signal_received
 from .inputs import HostSchedule
 from .kernel import IMEM, QUEUE_ROWS, run_segment, seeded_noise
 from .params import neuron_params, pack, pulse_slots, tile
+from .router import Deliveries, Router
 
 PIECE_STEPS = 5000   # 0.5 s at the 0.1 ms step: the compiled loop returns this often, so a signal stops a run
                      # within a piece (tens of ms for a 1000-neuron batch), whichever thread runs it
-from .router import Deliveries, Router
 
 SPIKE_DTYPE = np.dtype([("chip", np.int16), ("core", np.int16), ("neuron", np.int16), ("t_us", np.int64)])
 MAX_DT_S = 1e-4

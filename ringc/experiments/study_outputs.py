@@ -126,7 +126,7 @@ def summary_lines(result: dict) -> list[str]:
     if name == "ring360":
         m = result["mae_deg"]
         return [f"ring360: MAE {m['mean']:.2f} +- {m['sd']:.2f} deg over {m['n']} trials (paper: < 5 deg): "
-                f"{ring360_verdict(result)}"]
+                f"{_flagged(ring360_verdict(result), name, result)}"]
     if name in ("neck", "neck_paper"):
         lines = []
         for regime, r in result["regimes"].items():
@@ -137,7 +137,7 @@ def summary_lines(result: dict) -> list[str]:
             lines.append(f"neck {regime}{how}: bounded {_stat(b)} deg, unbounded {_stat(u)} deg: "
                          f"{better_by(b, u)}, paired t p = {p['t_test_p']:.3g}"
                          + (f", Wilcoxon p = {p['wilcoxon_p']:.3g}" if name == "neck_paper" else "")
-                         + f"; paper: {paper_claim(paper)}: {neck_verdict(paper, b, u, p)}")
+                         + f"; paper: {paper_claim(paper)}: {_flagged(neck_verdict(paper, b, u, p), name, result)}")
         return lines
     if name == "neck3":
         lines = []

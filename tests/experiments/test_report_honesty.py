@@ -96,6 +96,7 @@ def test_a_short_run_reproduces_nothing_without_saying_so(tmp_path):
     assert main(["report", str(study)]) == 0
     rows = {row[0]: row for row in _table((study / "report.md").read_text())}
     assert rows["neck wide, which ring is better"][3] == "reproduced (short form)"
+    assert _line(summary_lines(short), "wide").endswith(": reproduced (short form)")
 
 
 def test_ring360_is_judged_against_the_papers_bound(tmp_path):
