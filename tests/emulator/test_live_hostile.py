@@ -107,9 +107,9 @@ def test_cue_angle_moves_where_the_ring_starts(placement_path, monkeypatch, caps
 def test_velocity_inside_the_cue_is_not_applied(document):
     """The ring is held at the cue: a velocity line at 0.9 s (inside the 1 s cue) must not drive
     k at the first decision (t = 1 s) when the lines after the cue say 0."""
+    from ringc.backends.dynapse1 import load_board
     from ringc.backends.dynapse1.experiments.live import run_live
     from ringc.backends.dynapse1.experiments.protocols import ChipSession
-    from ringc.backends.dynapse1 import load_board
     from ringc.backends.dynapse1.hardware.placement import Placement
 
     session = ChipSession(Placement(document, load_board()), mismatch_seed=1)
@@ -189,13 +189,16 @@ def test_a_silent_input_ends_and_an_error_says_where_the_stream_stopped(placemen
     line (it waited forever). A bad line after good ones on a stream says how far the answers went."""
     read, write = os.pipe()
     os.write(write, b"0,0\n")
-    stdin = os.fdopen(read, "r")
-    monkeypatch.setattr(sys, "stdin", stdin)
+    monkeypatch.setattr(sys, "stdin", os.fdopen(read, "r"))
+    sender = os.fdopen(write, "w")
+    hang_up = threading.Timer(10, sender.close)        # the sender leaves at last (the loop must not need it)
+    hang_up.start()
     start = time.monotonic()
     try:
         code = main(["live", "--placement", str(placement_path), "--max-gap", "0.5"])
     finally:
-        os.close(write)
+        hang_up.cancel()
+        sender.close()
     captured = capsys.readouterr()
     assert code == 0 and time.monotonic() - start < 8, captured.err
     assert "no input line for 2.5 s: the input is taken as ended" in captured.err
@@ -217,9 +220,9 @@ def test_a_signal_a_finalizer_dropped_still_stops_the_loop(document):
     """Python drops a KeyboardInterrupt raised inside a finalizer; the guard remembers it and the
     loop's checkpoint (raise_if_signalled, every chunk) stops within one chunk, not at the input's end."""
     import ringc.guard as guard
+    from ringc.backends.dynapse1 import load_board
     from ringc.backends.dynapse1.experiments.live import run_live
     from ringc.backends.dynapse1.experiments.protocols import ChipSession
-    from ringc.backends.dynapse1 import load_board
     from ringc.backends.dynapse1.hardware.placement import Placement
     from ringc.errors import Interrupted
 
@@ -254,14 +257,14 @@ def test_calibrations_that_cannot_track_are_refused_naming_the_placement(documen
              "no k moves the bump towards negative angles"),
             ("k up to 999 on 8 slots", _table({str(k): 250.0 * k for k in range(-999, 1000)}), ("-8..8", "-8 to 8")),
             ("not finite", _table({**TABLE, "3": float("nan")}), ("speed_table_deg_s", "expected a finite number")),
-            ("a ring without neurons", _no_ring, "every answer would be NaN")]:
+            ("a ring without neurons", _no_ring, "to name a ring of this placement")]:
         cases.append((Case(name, ["live", "--placement", "{tmp}/p.json"], {"p.json": _variant(document, change)},
                            where), "0,1\n"))
     failures = _run_cases(cases, tmp_path, monkeypatch, capsys)
     assert not failures, "\n".join(failures)
     for name, change, message in [("rev", _table({str(k): -250.0 * k for k in range(-8, 9)}), "reversed in sign"),
                                   ("zero", _table({"0": 0.0, "1": 0.0, "-1": 0.0}), "no k moves the bump"),
-                                  ("empty", _no_ring, "every answer would be NaN")]:
+                                  ("empty", _no_ring, "to name a ring of this placement")]:
         path = tmp_path / f"{name}.json"
         path.write_text(_variant(document, change))
         monkeypatch.setattr(sys, "stdin", io.StringIO("0,1\n"))
