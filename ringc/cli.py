@@ -268,8 +268,13 @@ def _mismatch_seed(given: int | None, spec, placement=None) -> tuple[int, str]:
     user makes by name, and is told that the measurements do not apply to it."""
     measured = (placement.measured_on if placement is not None else {}) or {}
     recorded = measured.get("mismatch_seed")
-    kinds = sorted(measured.get("measurements") or {})
+    seeds = measured.get("measurements") or {}
+    kinds = sorted(k for k, seed in seeds.items() if seed == recorded)
     what = f"{' and '.join(kinds)} {'was' if len(kinds) == 1 else 'were'}" if kinds else "measurements were"
+    others = [f"{k} on mismatch seed {seeds[k]}" for k in sorted(seeds) if seeds[k] != recorded]
+    if others:
+        print(f"warning: this placement's measurements come from different chips: {', '.join(others)}, the "
+              f"{what} on mismatch seed {recorded} (the latest): the older ones do not apply to it", file=sys.stderr)
     if given is not None:
         if recorded is not None and given != recorded:
             print(f"warning: --mismatch-seed {given}: this placement's {what} measured on mismatch seed "
@@ -504,7 +509,7 @@ def cmd_live(args) -> int:
         raise_input("--stats - and --angle-out - both go to stdout; give --stats FILE")
     check_distinct_outputs({"the spec": args.spec, "--placement": args.placement,
                             "--angle-out": None if args.angle_out.startswith("udp://") else args.angle_out,
-                            "--stats": stats_path})
+                            "--stats": None if stats_path is None or stats_path.startswith("udp://") else stats_path})
     cue = live.live_cue(session, args.cue_angle)
     out = live.AngleOutput(args.angle_out, "--angle-out")
     stats_out = live.AngleOutput(stats_path, "--stats") if stats_path else None
@@ -909,7 +914,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "anyway, as the chip would (default: refuse it with the DRC's words)")
     p.add_argument("--seed", type=SEED, help="Brian2: the simulation seed (default: the spec's simulation.seed)")
     p.add_argument("--mismatch-seed", type=SEED, help="dynapse1: which emulated chip, the seed of its frozen "
-                   "mismatch (default: the spec's simulation.seed, 0 for a placement file)")
+                   "mismatch (default: the chip the placement was measured on, its measured_on; "
+                   "else the spec's simulation.seed, 0 for a placement file)")
     p.add_argument("--repetitions", type=REPETITIONS, help="repetitions per population (drift 1, velocity-sweep 10)")
     p.add_argument("--encoding", choices=("dither", "round"), help="dynapse1 tracking (default dither): the "
                    "host's k(t), sigma-delta on the calibrated speed(k) table (default) or round(v / gain)")
@@ -928,7 +934,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--placement", type=Path, help="probe the cores of this placement.json")
     p.add_argument("--unchecked", action="store_true", help="probe a placement that fails the design-rule check")
     p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip, the seed of its frozen mismatch "
-                   "(default: the spec's simulation.seed, 0 for a placement file)")
+                   "(default: the chip the placement was measured on, its measured_on; "
+                   "else the spec's simulation.seed, 0 for a placement file)")
     p.add_argument("--cores", choices=("used", "all"), default="used", help="the placement's cores (default), or "
                    "all cores of its chips (an unconfigured one under the biases of the core with most neurons)")
     p.add_argument("--duration", type=PROBE_SECONDS, default=2.0, help="seconds per level (default 2)")
@@ -952,7 +959,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--repetitions", type=REPETITIONS, help="dynapse1: repetitions per population and k (default 3)")
     p.add_argument("--joint", help="the ring to calibrate, of a spec or placement with several (each stores its own)")
     p.add_argument("--mismatch-seed", type=SEED, help="dynapse1: which emulated chip, the seed of its frozen "
-                   "mismatch (default: the spec's simulation.seed, 0 for a placement file)")
+                   "mismatch (default: the chip the placement was measured on, its measured_on; "
+                   "else the spec's simulation.seed, 0 for a placement file)")
     p.add_argument("--codegen", choices=("auto", "numpy", "cython"), help="brian2: runtime code generation "
                    "(default auto, or RINGC_STUDY_CODEGEN: cython where it compiles here, else numpy)")
     p.add_argument("--allow-nonlinear", action="store_true", help="dynapse1: store a speed(k) table that is not a "
@@ -1065,10 +1073,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-gap", type=_number(float, 0.01, 3600, "seconds, a number from 0.01 to 3600"),
                    default=10.0, help="refuse a line whose time is more than this after the previous line's "
                    "(default 10 s: the loop would hold the last velocity that long)")
-    p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip (default: the spec's simulation.seed, "
-                   "0 for a placement file)")
+    p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip (default: the chip the placement was "
+                   "measured on, its measured_on; else the spec's simulation.seed, 0 for a placement file)")
     p.add_argument("--joint", help="the ring to run, of a placement with several")
-    p.add_argument("--stats", type=Path, help="write the latency and lag summary (JSON) here (a FILE, a FIFO, or -)")
+    p.add_argument("--stats", help="write the latency and lag summary (JSON) here (a FILE, a FIFO, -, or "
+                   "udp://HOST:PORT)")
     p.set_defaults(func=cmd_live)
 
     p = _command(sub, "import-biases", help="turn a dynapse1utils (JSON, text), cAER netparser or CortexControl bias "

@@ -224,3 +224,36 @@ def test_a_drift_whose_bump_died_in_the_first_window_measured_no_drift():
     assert why and "measured no drift" in why
     held = {**result, "lost": [{"population": 0, "lost_at_s": 4.0}]}
     assert chip_runs.nothing_measured("drift", held) is None
+
+
+def test_measurements_from_two_chips_are_named_each_with_its_own_seed(ring40, capsys):
+    """A placement profiled on seed 1 and calibrated on seed 2 said its "calibration and profile were
+    measured on mismatch seed 2", which is false for the profile."""
+    from ringc.cli import _mismatch_seed
+
+    placement = ring40.with_measurement("profile", 1).with_measurement("calibration", 2)
+    seed, origin = _mismatch_seed(None, None, placement)
+    err = capsys.readouterr().err
+    assert seed == 2 and "calibration was measured on" in origin and "profile" not in origin
+    assert "profile on mismatch seed 1" in err and "do not apply" in err, err
+
+
+def test_a_held_out_report_keeps_the_chips_that_held_a_bump(monkeypatch):
+    """One held-out chip without a bump threw away the others ("measured nothing" for every regime)."""
+    from ringc.backends.dynapse1.experiments import tune as chip_tune
+    from ringc.errors import NothingMeasured
+
+    def calibrate(session, repetitions, positions):
+        if session.mismatch_seed == 7:
+            raise NothingMeasured("bump lost on every run")
+        return session.placement.with_velocity(deg_per_s_per_connection=100.0, speed_table_deg_s={
+            str(k): 100.0 * k for k in range(-8, 9)}), {"weighted_fit": None}
+
+    monkeypatch.setattr(chip_tune, "_calibrate", calibrate)
+    monkeypatch.setattr(chip_tune, "track_trajectory", lambda session, traj, seed=0: 10.0 + session.mismatch_seed)
+    monkeypatch.setattr(chip_tune, "trajectories", lambda seeds, regime, duration_s: [object()])
+    lines = []
+    held_out = chip_tune.report_held_out(load_spec(RING40_SPEC), load_board(), mismatch_seeds=(6, 7, 8),
+                                         regimes=("limited",), log=lines.append)
+    assert [row["mismatch_seed"] for row in held_out["limited"]] == [6, 8]
+    assert any("measured nothing on chip 7" in line for line in lines), lines

@@ -372,3 +372,40 @@ def test_a_ring_whose_bump_died_says_when_and_prints_no_nan(placement, run, tmp_
     assert f"translation not measured over 2.5-9 s (the bump was lost at {lost:g} s)" in out, out
     assert "nan" not in out.lower() and ring["speed_deg_s"]["translation"] is None
     assert not math.isnan(ring["speed_deg_s"]["baseline"] or 0.0)
+
+
+# --- the review's findings: metadata fields that crashed or misled, line numbers after blank lines ---
+
+@pytest.mark.parametrize("field, value, expected", [
+    ("ring", ["a"], "ring: expected the name of one of the placement's rings"),
+    ("ring", "another_ring", "ring: expected the name of one of the placement's rings"),
+    ("cue_s", 1e300, "cue_s: expected seconds within the recording"),
+    ("trajectory_start_s", -1.0, "trajectory_start_s: expected seconds within the recording"),
+    ("cue_angle_deg", 1e9, "cue_angle_deg: expected degrees")])
+def test_metadata_fields_decode_would_act_on_are_checked(placement, run, tmp_path, capsys, field, value, expected):
+    """A list as `ring` was a TypeError (exit 3) in --compare; cue_s 1e300 a ValueError in np.arange."""
+    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, {**_meta(placement, "tracking"), field: value})
+    assert main(_decode(tmp_path, placement, "rec.csv", "--compare")) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path / 'rec.csv'}:1:" in err and expected in err and "Traceback" not in err, err
+
+
+def test_an_error_after_blank_lines_names_its_own_line(placement, tmp_path, capsys):
+    """numpy skips blank lines: the line was counted as if they were not there (line 4 for line 6)."""
+    (tmp_path / "rec.csv").write_text(HEADER + "0,0,1,100\n\n\n0,0,1,200\n0,0,1,150\n")
+    assert main(_decode(tmp_path, placement, "rec.csv", "--protocol", "drift")) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path / 'rec.csv'}:6:" in err and "time order" in err, err
+
+
+def test_a_board_recording_names_its_rings_and_another_placement_is_refused(placement, run, tmp_path, capsys):
+    """The bundle's recordings carried no placement_rings, so a board recording decoded against any
+    placement with overlapping ids passed without a word."""
+    from ringc.backends.dynapse1 import samna_loader
+
+    meta = samna_loader.recording_metadata("drift", RECORDED_S, 0, str(tmp_path / "placement.json"),
+                                           str(tmp_path / "rec.csv"), {"rings": [{"name": "another_ring"}]})
+    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, meta)
+    assert main(_decode(tmp_path, placement, "rec.csv")) == 2
+    err = capsys.readouterr().err
+    assert "placement_rings" in err and "another_ring" in err, err

@@ -387,3 +387,24 @@ def test_a_character_device_is_written_not_replaced(placement_path, tmp_path, mo
                            capsys)
     assert code == 0, err
     assert stat.S_ISCHR(os.lstat(device).st_mode) and f"streamed 2 lines to {device}" in err
+
+
+def test_stats_to_udp_is_sent_not_written_as_a_local_file(placement_path, tmp_path, monkeypatch, capsys):
+    """`--stats udp://HOST:PORT` was a Path: it created a folder ./udp: and a file in it."""
+    import socket
+
+    receiver = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    receiver.bind(("127.0.0.1", 0))
+    receiver.settimeout(5)
+    port = receiver.getsockname()[1]
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "stdin", io.StringIO("0,0\n1.5,10\n"))
+    try:
+        code = main(["live", "--placement", str(placement_path), "--angle-out", str(tmp_path / "a.csv"),
+                     "--stats", f"udp://127.0.0.1:{port}"])
+        summary = json.loads(receiver.recv(65536).decode())
+    finally:
+        receiver.close()
+    capsys.readouterr()
+    assert code == 0 and not (tmp_path / "udp:").exists()
+    assert summary["samples"] == 2, summary

@@ -394,16 +394,18 @@ def record(model, state, seconds, k_steps=(), poll_s=0.01):
     return sorted((e for e in events if e[3] <= seconds * 1e6), key=lambda e: e[3])
 
 
-def recording_metadata(protocol, duration_s, k, placement_path, out_path):
+def recording_metadata(protocol, duration_s, k, placement_path, out_path, placement=None):
     """What `ringc decode` needs to know of a recording (its first line): the protocol, its length,
-    the k it ran at, that it is a board's (no mismatch seed) and the placement, relative to the recording."""
+    the k it ran at, that it is a board's (no mismatch seed), the placement, relative to the recording,
+    and its rings' names (decode refuses a recording of other rings)."""
     placement_path, folder = os.path.abspath(placement_path), os.path.dirname(os.path.abspath(out_path))
     try:
         where = os.path.relpath(placement_path, folder)
     except ValueError:                     # another drive (Windows)
         where = placement_path
     return {"protocol": protocol, "duration_s": float(duration_s), "k": int(k), "mismatch_seed": None,
-            "source": "board", "placement": where.replace(os.sep, "/")}
+            "source": "board", "placement": where.replace(os.sep, "/"),
+            **({"placement_rings": [r["name"] for r in placement["rings"]]} if placement else {})}
 
 
 def check_output(path):
@@ -456,7 +458,7 @@ def translation(model, placement=None, out=RECORDING, placement_path=PLACEMENT):
     state = configure(model, placement)
     k_max = translation_k(state["placement"])
     events = record(model, state, 12.0, k_steps=[(2.0, k_max), (9.0, 0)])
-    metadata = recording_metadata("translation", 12.0, k_max, placement_path, out)
+    metadata = recording_metadata("translation", 12.0, k_max, placement_path, out, state["placement"])
     return write_events(out, events, metadata), len(events)
 
 

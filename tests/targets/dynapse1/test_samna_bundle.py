@@ -360,7 +360,7 @@ def test_the_recording_carries_what_decode_needs(samna, tmp_path, monkeypatch):
     k = max(c["rank"] for c in placement["velocity"]["connections"])
     assert json.loads(lines[0][len("# ringc-recording: "):]) == {
         "protocol": "translation", "duration_s": 12.0, "k": k, "mismatch_seed": None, "source": "board",
-        "placement": "../placement.json"}
+        "placement": "../placement.json", "placement_rings": [r["name"] for r in placement["rings"]]}
     assert lines[1:] == ["chip_id [index],core_id [index],neuron_id [index],timestamp [us]",
                          f"{first['chip']},{first['core']},{first['neuron']},1500"]
     assert len(model.applied) == 3 and bias_problems(model, placement) == []     # configure, k = +K, k = 0

@@ -60,8 +60,21 @@ class Recording:
     metadata: dict | None
 
     def line(self, i: int) -> int | None:
-        """The file line of event i (None for an NPZ)."""
-        return None if self.path.suffix == ".npz" else int(i) + self.first_data_line
+        """The file line of event i (None for an NPZ): the numbers reader skips blank lines, so the
+        file is read again, only when an error names a line, to count them."""
+        if self.path.suffix == ".npz":
+            return None
+        wanted = int(i)
+        try:
+            with open(self.path, encoding="utf-8", errors="replace") as handle:
+                for number, text in enumerate(handle, start=1):
+                    if number >= self.first_data_line and text.strip():
+                        if wanted == 0:
+                            return number
+                        wanted -= 1
+        except OSError:
+            pass
+        return int(i) + self.first_data_line
 
     @property
     def first_data_line(self) -> int:
@@ -135,9 +148,14 @@ def check_metadata(path, line: int | None, metadata) -> dict:
     rings = m.get("placement_rings")
     if rings is not None and not (isinstance(rings, list) and all(isinstance(r, str) for r in rings)):
         bad("placement_rings", "a list of ring names", rings)
-    for name in ("cue_s", "trajectory_start_s", "cue_angle_deg", "reanchor_s"):
-        if m.get(name) is not None and not _number(m[name]):
-            bad(name, "a number", m[name])
+    if m.get("ring") is not None and not (isinstance(m["ring"], str) and (rings is None or m["ring"] in rings)):
+        bad("ring", "the name of one of the placement's rings" + (f" ({', '.join(rings)})" if rings else ""), m["ring"])
+    limit = m["duration_s"] if _number(m.get("duration_s")) else MAX_RECORDING_S
+    for name in ("cue_s", "trajectory_start_s", "reanchor_s"):
+        if m.get(name) is not None and not (_number(m[name]) and 0 <= m[name] <= limit):
+            bad(name, f"seconds within the recording (0 to {limit:g})", m[name])
+    if m.get("cue_angle_deg") is not None and not (_number(m["cue_angle_deg"]) and abs(m["cue_angle_deg"]) <= 360):
+        bad("cue_angle_deg", "degrees, from -360 to 360", m["cue_angle_deg"])
     return m
 
 
@@ -215,11 +233,11 @@ def _float_table_to_us(recording: Recording, table: np.ndarray, scale: float) ->
         i = int(bad_id[0])
         raise _fail(recording.path, recording.line(i), f"expected integer chip, core and neuron (got {table[i, :3].tolist()})")
     t_us = table[:, 3] * scale
-    bad_t = np.flatnonzero(~np.isfinite(t_us) | (np.abs(t_us) > MAX_RECORDING_S * 1e6 * 10))
+    bad_t = np.flatnonzero(~np.isfinite(t_us) | (np.abs(t_us) > MAX_RECORDING_S * 1e6))
     if bad_t.size:
         i = int(bad_t[0])
         raise _fail(recording.path, recording.line(i), f"expected a timestamp within {MAX_RECORDING_S:g} s "
-                                                       f"(got {table[i, 3]!r})")
+                                                       f"(got {float(table[i, 3]):g})")
     return np.column_stack([ids, np.rint(t_us)]).astype(np.int64)
 
 
@@ -334,10 +352,10 @@ def check_recording(recording: Recording, placement, placement_path) -> None:
 
 
 def placement_warnings(recording: Recording, placement, placement_path) -> list[str]:
-    """Without metadata, overlapping neuron ids cannot tell two placements apart (a ring40 recording
+    """Without metadata naming its rings, overlapping neuron ids cannot tell two placements apart (a ring40 recording
     decodes "fine" against the ei_pool placement, whose ring sits on the same neurons): a role of
     the placement none of whose neurons fired is the one sign left, said on stderr."""
-    if recording.metadata is not None or not len(recording.events):
+    if (recording.metadata or {}).get("placement_rings") is not None or not len(recording.events):
         return []
     fired = np.zeros(16 * 1024, dtype=bool)
     fired[_address(recording.events["chip"], recording.events["core"], recording.events["neuron"])] = True
@@ -430,12 +448,14 @@ def default_k_steps(protocol: str, placement, metadata) -> list[tuple[float, int
 
 
 def _bump(trace) -> dict:
-    """How much of the run the bump was decoded, and when it was lost (None: it lasted to the end)."""
+    """How much of the run the bump was decoded, and when it was lost (protocols.bump_lost_at, the
+    protocols' rule: silent for good, LOST_AFTER_S or more before the end; None: it held)."""
+    from .protocols import bump_lost_at
+
     decoded = np.isfinite(trace.angle_rad)
     n = len(decoded)
-    last = int(np.flatnonzero(decoded)[-1]) if decoded.any() else None
-    lost = None if last == n - 1 else (0.0 if last is None else round((last + 1) * WINDOW_S, 6))
-    return {"windows": n, "decoded_windows": int(decoded.sum()), "bump_lost_s": lost}
+    lost = bump_lost_at(trace, n * WINDOW_S)
+    return {"windows": n, "decoded_windows": int(decoded.sum()), "bump_lost_s": None if lost is None else round(lost, 6)}
 
 
 def decode_ring(placement, events: np.ndarray, ring: str, duration_s: float, protocol: str | None = None,

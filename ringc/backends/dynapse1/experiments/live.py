@@ -259,7 +259,8 @@ def live_cue(session, angle_deg: float | None = None) -> Cue:
     from ..plan import cue_rates
 
     record = session.record
-    generators = [g for g in session.placement.spike_generators if g.get("role") == "cue" and g.get("ring") == session.ring]
+    generators = [g for g in session.placement.spike_generators if g.get("role") == "cue" and g.get("ring") == session.ring
+                  and g.get("schedule") and g.get("population") is not None]   # a cue generator left idle is not moved
     schedules = [g.get("schedule") or {} for g in generators]
     start = min((float(s.get("start_s", 0.0)) for s in schedules), default=0.0)
     stop = max((float(s.get("stop_s", 0.0)) for s in schedules), default=float(record.get("cue_duration_s", 1.0)))
@@ -633,6 +634,9 @@ class AngleOutput:
         if self.kind == "stdout":
             print(text, end="", flush=True)
             return ""
+        if self.kind == "udp":
+            self.socket.sendto(text.encode(), self.destination)
+            return f"sent {self.option} to {self.text}"
         return f"wrote {write_text(Path(self.text), text, what=self.option)}"
 
     def finish(self) -> str:

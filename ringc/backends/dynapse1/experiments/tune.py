@@ -148,9 +148,11 @@ def track_trajectory(session, traj, seed: int = 0) -> float:
 
 
 def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int = 1,
-             positions: int = CALIBRATION_POSITIONS, progress=None) -> dict:
+             positions: int = CALIBRATION_POSITIONS, progress=None, keep_going: bool = False) -> dict:
     """Compile, calibrate each mismatch seed once, track every trajectory of every set on it.
-    Returns, per set, the MAE per seed (`per_seed`) and their mean (`mean_mae_deg`)."""
+    Returns, per set, the MAE per seed (`per_seed`) and their mean (`mean_mae_deg`). A chip that
+    holds no bump ends a search candidate (`failed`); with keep_going (a held-out report) it is
+    listed in `failed_chips` and the other chips are still measured."""
     from .. import compile_placement
     from .protocols import ChipSession
 
@@ -160,12 +162,17 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
     from ....errors import NothingMeasured
 
     per_set = {name: [] for name in trajs_by_set}
+    failed_chips = []
     for mseed in mismatch_seeds:
         placement = profiled_placement(spec, board, compiled.placement, mseed) if is_pool(spec) else compiled.placement
         try:
             calibrated, sweep = _calibrate(ChipSession(placement, mseed), repetitions, positions)
         except NothingMeasured as exc:       # this candidate holds no bump on this chip: a score, not the end
-            return {"fits": True, "failed": f"chip {mseed}: {str(exc).splitlines()[0]}"}
+            failure = f"chip {mseed}: {str(exc).splitlines()[0]}"
+            if not keep_going:
+                return {"fits": True, "failed": failure}
+            failed_chips.append(failure)
+            continue
         session = ChipSession(calibrated, mseed)
         for name, trajs in trajs_by_set.items():
             per_set[name].append({"mismatch_seed": mseed,
@@ -174,9 +181,9 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
                                   "weighted_fit_all_k": sweep["weighted_fit"]})
         if progress:
             progress()
-    return {"fits": True, "placement": compiled.placement,
-            "sets": {name: {"mean_mae_deg": float(np.mean([m for s in rows for m in s["mae_deg"]])),
-                            "per_seed": rows} for name, rows in per_set.items()}}
+    return {"fits": True, "placement": compiled.placement, "failed_chips": failed_chips,
+            "sets": {name: {"mean_mae_deg": (float(np.mean([m for s in rows for m in s["mae_deg"]])) if rows
+                                             else None), "per_seed": rows} for name, rows in per_set.items()}}
 
 
 def profiled_placement(spec, board, placement, mismatch_seed: int):
@@ -303,17 +310,15 @@ def report_held_out(spec, board, mismatch_seeds=REPORT_MISMATCH_SEEDS, trajector
     (each chip calibrated once, on its own seed, then tracking every regime)."""
     trajs = {regime: trajectories(trajectory_seeds, regime, duration_s) for regime in regimes}
     rec = evaluate(spec, board, mismatch_seeds, trajs, repetitions, positions,
-                   progress=lambda: print(".", end="", file=sys.stderr, flush=True))
+                   progress=lambda: print(".", end="", file=sys.stderr, flush=True), keep_going=True)
     if log:
         print(file=sys.stderr)
-    if "failed" in rec:       # the tuned mapping holds no bump on a held-out chip: say so, score nothing
-        if log:
-            log(f"held-out: measured nothing ({rec['failed']})")
-        return {regime: [] for regime in regimes}
+        for failure in rec.get("failed_chips", []):   # the tuned mapping holds no bump on this held-out chip
+            log(f"held-out: measured nothing on {failure}")
     out = {}
     for regime in regimes:
-        rows = rec["sets"][regime]["per_seed"]
-        if log:
+        rows = rec["sets"][regime]["per_seed"] if "sets" in rec else []
+        if log and rows:
             log(f"held-out {regime}: MAE per chip (seeds {list(mismatch_seeds)}): "
                 + ", ".join(f"{np.mean(x['mae_deg']):.1f}" for x in rows) + " deg")
         out[regime] = [{"mismatch_seed": s["mismatch_seed"], "mean_mae_deg": float(np.mean(s["mae_deg"])),
