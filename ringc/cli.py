@@ -396,6 +396,66 @@ def cmd_probe(args) -> int:
     return EXIT_OK
 
 
+def _chip_host(args, loaded, seed: int):
+    """The host interface (experiments/host.py) to the chip a command measures: the emulated chip of
+    mismatch seed `seed` (--board emulator), or a board through samna and the placement's bundle."""
+    from .backends.dynapse1.experiments.host import EmulatorHost, samna_host
+
+    if args.board == "samna":
+        return samna_host(args.placement, loaded.board)
+    return EmulatorHost(loaded.board, seed)
+
+
+def cmd_characterize(args) -> int:
+    """Every neuron of the cores the ring may use, measured from the host with spikes only
+    (characterize.py): f-I curves, per-type efficacies, trial-to-trial spread."""
+    from . import cost
+    from .backends import EMULATED_TARGET, get_target
+    from .backends.dynapse1.experiments import characterize as ch
+    from .backends.dynapse1.experiments.runs import load_chip
+    from .fileio import check_output_dir, make_dir, write_json
+    from .progress import Progress
+
+    args.target = args.target or EMULATED_TARGET
+    if not get_target(args.target).emulated:
+        raise_input(f"characterize measures a DYNAP-SE1 (emulated, or a board with --board samna): --target "
+                    f"{EMULATED_TARGET} or a board .yaml file")
+    if args.spec is None and args.placement is None:
+        raise_input("give a spec or --placement FILE")
+    _spec_or_placement(args)
+    check_output_dir(args.output)
+    loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
+                       warn=lambda line: print(line, file=sys.stderr))
+    seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec, loaded.placement if args.placement else None)
+    if args.board == "samna" and args.mismatch_seed is not None:
+        raise_input("--mismatch-seed picks an emulated chip; a board through samna is the chip it is")
+    host = _chip_host(args, loaded, seed)
+    print(f"{host.label}" + (f" ({origin})" if args.board == "emulator" else ""))
+    cores = ch.plan_cores(loaded.placement)
+    neurons = len(cores) * loaded.board.neurons_per_core
+    if args.board == "emulator":
+        cost.check(cost.emulator_runs(neurons, ch.RUN_S, ch.run_count()))
+    progress = Progress(f"characterizing {neurons} neurons ({ch.run_count()} records of {ch.RUN_S:g} s)",
+                        total=ch.run_count())
+    document = ch.characterize(host, loaded.placement, progress=progress)
+    progress.close()
+    print("\n".join(ch.characterization_lines(document)))
+    truth = None
+    if args.board == "emulator":
+        truth = ch.emulator_truth(document, loaded.placement, seed)
+        eff = ", ".join(f"{s} {'-' if r is None else format(r, '.3f')}" for s, r in truth["efficacy_correlation"].items())
+        rheobase = truth["rheobase_correlation"]
+        print(f"against the emulator's own values (a board cannot give these; the measurement never read them): "
+              f"rheobase r = {'-' if rheobase is None else format(rheobase, '.3f')} (fitted / true median "
+              f"{truth['rheobase_fitted_over_true_median'] or float('nan'):.3f}); efficacy r: {eff}")
+        document["emulator_truth"] = {k: v for k, v in truth.items() if k not in ("true_A", "fitted_A")}
+    make_dir(args.output)
+    for path in (write_json(args.output / "characterization.json", document, what="the characterization"),
+                 ch.plot_characterization(args.output / "characterization.png", document, truth)):
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
 def cmd_decode(args) -> int:
     """A board's (or the emulator's) recorded events -> each ring's trace, rates, bump and what its
     protocol measures: the protocol from the recording's metadata line, else --protocol (a tracking
@@ -943,6 +1003,21 @@ def build_parser() -> argparse.ArgumentParser:
                    "instead of its own (for layouts without DC drive)")
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-probe"), help="output folder (default ringc-probe)")
     p.set_defaults(func=cmd_probe)
+
+    p = _command(sub, "characterize", help="measure every neuron of the cores a ring may use from the host, "
+                 "spikes only (f-I curve, efficacy per synapse type, trial-to-trial spread); writes "
+                 "characterization.json and a figure")
+    p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
+    p.add_argument("--target", help="dynapse1 (default) or a board .yaml file")
+    p.add_argument("--placement", type=Path, help="characterize the cores of this placement.json")
+    p.add_argument("--unchecked", action="store_true", help="a placement that fails the design-rule check")
+    p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip (default: the chip the placement was "
+                   "measured on, its measured_on; else the spec's simulation.seed, 0 for a placement file)")
+    p.add_argument("--board", choices=("emulator", "samna"), default="emulator", help="the emulated chip (default) "
+                   "or a board through samna and the placement's DIR/samna/load_on_board.py")
+    p.add_argument("-o", "--output", type=Path, default=Path("ringc-characterization"),
+                   help="output folder (default ringc-characterization)")
+    p.set_defaults(func=cmd_characterize)
 
     p = _command(sub, "calibrate", help="fit the kernel gains (Brian2) or deg/s per velocity connection "
                        "(DYNAP-SE1 emulator)")

@@ -236,3 +236,31 @@ def plot_probe(path, result: ProbeResult):
     fig.savefig(buffer, format="png", dpi=120, bbox_inches="tight")
     plt.close(fig)
     return write_bytes(path, buffer.getvalue())
+
+
+def true_dc_rheobase_A(board: Board, addresses: list[tuple[int, int, int]], neuron_biases: list[dict], seed: int,
+                       mismatch=None, points: int = 4000) -> np.ndarray:
+    """The emulator's own answer to what a host's DC sweep measures (characterize.py), for comparison
+    only (the host never reads it): the nominal IF_DC_P current at which each neuron starts to fire,
+    noise-free. The soma (dpi.soma_log_rate, the idle synapses at Io) climbs from Ireset to Ispkthr
+    only if its drift is positive all the way, i.e. if Iin = Idc m_dc + Io exceeds
+    max over Imem of (Ig + (1 + (Io - Ia)/Itau) Imem) / gain_ratio - Ia + Io; divided by the neuron's
+    DC mismatch factor m_dc, that is the onset in nominal amperes."""
+    from .params import mismatch_factors
+
+    p = params_at(board, addresses, neuron_biases, seed, mismatch)
+    if isinstance(mismatch, (int, float)):
+        from ..backends.dynapse1.hardware.board import Mismatch
+
+        mismatch = Mismatch.uniform(float(mismatch))
+    factors = mismatch_factors(board, seed, mismatch)["idc"]
+    chip_row = {c.id: i for i, c in enumerate(board.chips)}
+    m_dc = np.array([factors[chip_row[chip], core, n] for chip, core, n in addresses])
+    gain, th, norm = p.feedback
+    frac = np.linspace(0.0, 1.0, points)[:, None]
+    log_i = np.log(p.ireset) + frac * (np.log(p.ispkthr) - np.log(p.ireset))[None, :]
+    im = np.exp(log_i)
+    ia = gain / (1.0 + np.exp(-(im - th) / norm))
+    ig = p.gain_ratio * p.itau_mem
+    needed = (ig + (1.0 + (p.io - ia) / p.itau_mem) * im) / p.gain_ratio - ia + p.io
+    return (needed.max(axis=0) - p.io) / m_dc

@@ -320,12 +320,35 @@ class Dynapse1Options(Strict):
         if self.pool is not None:
             on_ring |= {t for t, n in self.pool.to_ring.items() if n}
             on_pool = {t for t, n in self.pool.from_ring.items() if n}
+        self._velocity_weight_realisable(on_ring)
         missing = sorted((on_ring - set(self.weights) - self._biased_types("ring"))
                          | (on_pool - set(self.weights) - self._biased_types("inhibitory")))
         if missing:
             raise ValueError(f"expected weights for {', '.join(missing)} (threshold units per CAM entry's pulse): "
                              "the CAM pattern uses them; or set their PS_WEIGHT_* bias under biases")
         return self
+
+    def _velocity_weight_realisable(self, on_ring: set[str]) -> None:
+        """velocity.weight scales the velocity synapse's weight bias, which a core shares by every
+        CAM entry of that type: a type the recurrent pattern, the pool or the cue also uses cannot
+        take another weight (it was ignored without a word: the same spikes at weight 1 and 4)."""
+        v = self.velocity
+        if v.weight == 1.0 or not v.max_connections:
+            return
+        if self.recurrent is not None:
+            others = {t for counts in self.recurrent.values() for t, n in counts.items() if n}
+            others |= {self.cue.synapse} if self.cue.cam_slots else set()
+            others |= {t for t, n in self.pool.to_ring.items() if n} if self.pool is not None else set()
+        else:
+            others = {self.excitatory_synapse, self.inhibitory_synapse} | ({self.cue.synapse} if self.cue.cam_slots
+                                                                         else set())
+        if v.synapse in others:
+            free = sorted({"AMPA", "NMDA"} - others)     # an excitatory type no other entry of the ring uses
+            raise ValueError(
+                f"velocity.weight {v.weight:g}: the velocity synapse {v.synapse} shares its weight bias with the ring's "
+                f"other {v.synapse} entries (a DYNAP-SE1 core has one weight bias per synapse type), so the chip cannot "
+                f"weight it apart; give velocity a synapse type of its own ({' or '.join(free) or 'none is free'}) or "
+                "weight 1")
 
     def _biased_types(self, role: str) -> set[str]:
         """Synapse types whose weight bias the spec sets for `role`."""

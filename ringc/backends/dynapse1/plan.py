@@ -150,8 +150,12 @@ def ring_plan(ring: Ring, options: Dynapse1Options, board: Board, allowed: list[
 def _weight_units(ring: Ring, options: Dynapse1Options) -> dict[str, float]:
     """One CAM entry's pulse per synapse type, in threshold units: the spec's `weights` with an
     explicit pattern; else the quantised kernel's unit weight (velocity: times velocity.weight)."""
-    if options.recurrent is not None:
-        return dict(options.weights)
+    if options.recurrent is not None:     # the spec's weights; velocity.weight scales a velocity type of its own
+        weights = dict(options.weights)
+        v = options.velocity
+        if v.weight != 1.0 and v.synapse in weights:
+            weights[v.synapse] = weights[v.synapse] * v.weight
+        return weights
     span = ring.population.threshold - ring.population.reset
     unit = float(ring.recurrent.spike_scale * ring.require(Quantisation, "bias derivation").unit_weight / span)
     # the velocity type first, so a type it shares with the kernel or the cue keeps the kernel's unit

@@ -1,0 +1,144 @@
+"""The host's view of a DYNAP-SE1 board: the few operations a host computer has on it.
+
+A host writes a configuration (each neuron's CAM entries and SRAM destinations, each core's 25
+biases, the FPGA spike generators' trains) and records the spikes the chip sends back for T
+seconds. That is all a host has on a real board (samna's Dynapse1Model: apply_configuration,
+update_parameter_group, the FPGA spike generator's preload/start, an event sink), so every
+measurement ringc takes of a chip (characterize.py) is written against this interface only:
+
+    host.apply(configuration)          # a Placement: its neurons, cores and spike_generators
+    events = host.record(duration_s)   # SPIKE_DTYPE rows (chip, core, neuron, t_us), the FPGA
+                                       # trains started at t = 0, timestamps from the start
+
+Two implementations:
+- `EmulatorHost`: a seeded emulated chip (ringc/emulator), a new trial (its analog noise and
+  initial membranes) at every record, as a board's runs differ;
+- `SamnaHost`: a board through the bundle's loader (DIR/samna/load_on_board.py, the same file
+  `ringc compile` writes): `configure` (CAM, SRAM, biases, FPGA preload) and `record`.
+Neither exposes anything else to the code that measures; the emulator's true per-neuron values
+stay inside it (a test runs the measurement through a host that has only these two methods)."""
+from __future__ import annotations
+
+from collections import defaultdict
+from typing import Protocol
+
+import numpy as np
+
+from ....emulator import Chip, HostSchedule
+from ....emulator.chip import SPIKE_DTYPE
+from ....emulator.inputs import Train
+from ....errors import BackendError, InputError
+from .. import samna_loader
+from ..hardware.board import Board, Mismatch
+from ..hardware.placement import Placement
+
+
+class ChipHost(Protocol):
+    """What a host can do to a chip (module docstring)."""
+
+    board: Board
+    label: str      # which chip, for the lines a command prints ("emulated chip, mismatch seed 3")
+    chip: dict      # which chip, for the files it writes: {"host", "board", "mismatch_seed" (None: a board)}
+
+    def apply(self, configuration: Placement) -> None: ...
+
+    def record(self, duration_s: float) -> np.ndarray: ...
+
+
+def generator_trains(configuration: Placement) -> list[Train]:
+    """The FPGA trains the configuration's spike generators play from t = 0 (their `schedule`s), as
+    the bundle's loader preloads them (samna_loader.stimulus: the same ticks, the FPGA's event limit)."""
+    try:
+        events = samna_loader.stimulus(configuration.document)
+    except ValueError as exc:
+        raise InputError(f"spike generators: {exc}") from None
+    times = defaultdict(list)
+    for time_s, generator in events:
+        times[generator["id"]].append(time_s)
+    return [Train(g, np.asarray(t)) for g, t in times.items()]
+
+
+def events_array(rows) -> np.ndarray:
+    """(chip, core, neuron, t_us) tuples -> SPIKE_DTYPE rows in time order."""
+    out = np.zeros(len(rows), dtype=SPIKE_DTYPE)
+    if len(rows):
+        table = np.asarray(rows, dtype=np.int64).reshape(-1, 4)
+        out["chip"], out["core"], out["neuron"], out["t_us"] = table.T
+    return out[np.argsort(out["t_us"], kind="stable")]
+
+
+class EmulatorHost:
+    """An emulated chip (mismatch seed `mismatch_seed` of `board`) behind the host interface; each
+    record is a new trial: noise seed first_trial, first_trial + 1, ... and random initial membranes."""
+
+    def __init__(self, board: Board, mismatch_seed: int, mismatch: Mismatch | float | None = None,
+                 first_trial: int = 0):
+        self.board = board
+        self.mismatch_seed, self.mismatch = mismatch_seed, mismatch
+        self.label = f"emulated chip, mismatch seed {mismatch_seed}"
+        self.chip = {"host": "emulator", "board": board.name, "mismatch_seed": int(mismatch_seed)}
+        self.trial = first_trial
+        self._chip: Chip | None = None
+        self._trains: list[Train] = []
+
+    def apply(self, configuration: Placement) -> None:
+        self._chip = Chip(configuration, self.mismatch_seed, self.mismatch)
+        self._trains = generator_trains(configuration)
+
+    def record(self, duration_s: float) -> np.ndarray:
+        if self._chip is None:
+            raise BackendError("record before apply: the host has no configuration on the chip")
+        run = self._chip.run(duration_s, HostSchedule(trains=self._trains), init_seed=self.trial,
+                             noise_seed=self.trial)
+        self.trial += 1
+        return run.events
+
+
+class SamnaHost:
+    """A board through the bundle's loader module (load_on_board.py, imported by the caller) and
+    the samna model it opened: apply = loader.configure (one configuration with CAM, SRAM and biases,
+    the biases sent again, the FPGA preloaded); record = loader.record (the FPGA started, the placed
+    neurons' spikes for duration_s)."""
+
+    def __init__(self, loader, model, board: Board, label: str = "board through samna"):
+        self.loader, self.model, self.board, self.label = loader, model, board, label
+        self.chip = {"host": "samna", "board": board.name, "mismatch_seed": None}
+        self._state = None
+
+    def apply(self, configuration: Placement) -> None:
+        try:
+            self._state = self.loader.configure(self.model, configuration.document)
+        except (RuntimeError, ValueError, IndexError) as exc:
+            raise BackendError(f"samna: {exc}") from None
+
+    def record(self, duration_s: float) -> np.ndarray:
+        if self._state is None:
+            raise BackendError("record before apply: the host has no configuration on the board")
+        return events_array(self.loader.record(self.model, self._state, duration_s))
+
+
+def samna_host(placement_path, board: Board) -> SamnaHost:
+    """The board samna finds, through the loader `ringc compile` wrote beside placement_path
+    (DIR/samna/load_on_board.py); a clear error when samna does not import or the loader is missing."""
+    import importlib.util
+    from pathlib import Path
+
+    try:
+        import samna  # noqa: F401
+    except ImportError:
+        raise InputError("--board samna: samna is not importable here (SynSense's wheels install from their own "
+                         "index; `pip install samna` from PyPI gives a stub); use --board emulator") from None
+    if placement_path is None:
+        raise InputError("--board samna: give --placement DIR/placement.json (its DIR/samna/load_on_board.py "
+                         "programs the board)")
+    loader_path = Path(placement_path).parent / "samna" / "load_on_board.py"
+    if not loader_path.is_file():
+        raise InputError(f"--board samna: expected {loader_path} (written by `ringc compile --target dynapse1`)")
+    spec = importlib.util.spec_from_file_location("load_on_board", loader_path)
+    loader = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(loader)
+    try:
+        model = loader.open_board()
+    except (RuntimeError, ValueError, IndexError, OSError) as exc:
+        raise BackendError(f"--board samna: {exc}") from None
+    return SamnaHost(loader, model, board)
