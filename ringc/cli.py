@@ -52,6 +52,7 @@ def _number(kind, low, high, what: str):
 
 SECONDS = _number(float, 1e-3, 1e6, "seconds, a number from 0.001 to 1e6")
 SEED = _number(int, 0, 2**32 - 1, "a seed, an integer from 0 to 4294967295")
+TRIM_DRIVE = 1.1      # experiments/trim.TRIM_DRIVE (the parser is built without importing the experiments)
 REPETITIONS = _number(int, 1, 1000, "repetitions, an integer from 1 to 1000")
 TRIALS = _number(int, 1, 100_000, "trials, an integer from 1 to 100000")
 WORKERS = _number(int, 1, 1024, "workers, an integer from 1 to 1024")
@@ -453,6 +454,83 @@ def cmd_characterize(args) -> int:
     for path in (write_json(args.output / "characterization.json", document, what="the characterization"),
                  ch.plot_characterization(args.output / "characterization.png", document, truth)):
         print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_trim(args) -> int:
+    """characterize -> choose the ring's neurons -> its operating point from their measured onsets ->
+    speed(k) calibration -> acceptance, on one chip (experiments/trim.py)."""
+    from . import cost
+    from .backends import EMULATED_TARGET, get_target
+    from .backends.dynapse1 import compile_placement
+    from .backends.dynapse1.experiments import characterize as ch
+    from .backends.dynapse1.experiments import trim
+    from .backends.dynapse1.experiments.protocols import ChipSession
+    from .backends.dynapse1.experiments.runs import calibrate, calibration_runs, load_chip, sweep_lines
+    from .backends.dynapse1.hardware.placement import Placement
+    from .fileio import check_output_dir, make_dir, write_json
+    from .progress import Progress
+
+    args.target = args.target or EMULATED_TARGET
+    if not get_target(args.target).emulated:
+        raise_input(f"trim measures a DYNAP-SE1: --target {EMULATED_TARGET} or a board .yaml file")
+    if args.board == "samna":
+        raise_input("trim --board samna: the speed(k) calibration step runs on the emulator only so far; on a board, "
+                    "`ringc characterize --board samna` measures the chip (then trim --characterization FILE on the "
+                    "emulated twin is not the board either): not supported yet")
+    check_output_dir(args.output)
+    loaded = load_chip(args.spec, args.target, None, warn=lambda line: print(line, file=sys.stderr))
+    seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
+    host = _chip_host(args, loaded, seed)
+    print(f"{host.label} ({origin})")
+    if args.characterization is not None:
+        document = ch.read_characterization(args.characterization, loaded.placement, host.chip)
+        print(f"characterization: {args.characterization} (measured on this chip)")
+    else:
+        cores = ch.plan_cores(loaded.placement)
+        cost.check(cost.emulator_runs(len(cores) * loaded.board.neurons_per_core, ch.RUN_S, ch.run_count()))
+        progress = Progress(f"characterizing {len(cores) * loaded.board.neurons_per_core} neurons", total=ch.run_count())
+        document = ch.characterize(host, loaded.placement, progress=progress)
+        progress.close()
+    print("\n".join(ch.characterization_lines(document)))
+    chosen = compile_placement(loaded.spec, loaded.board, profile=trim.excitability_profile(document)).placement
+    point = trim.set_operating_point(chosen, document, args.drive)
+    cv = "-" if point.chosen_rheobase_cv is None else f"{point.chosen_rheobase_cv:.3f}"
+    print(f"chosen: {sum(c['ring_neurons'] for c in point.cores)} ring neurons, fitted onset CV {cv}; operating point: "
+          + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA "
+                      f"({args.drive:g} x their median onset {c['median_rheobase_A'] * 1e12:.1f} pA)" for c in point.cores))
+    session = ChipSession(point.placement, seed)
+    progress = Progress("calibrating speed(k) on this chip", total=calibration_runs(session, args.repetitions))
+    calibrated, sweep = calibrate(session, repetitions=args.repetitions, progress=progress)
+    progress.close()
+    print("\n".join(sweep_lines(sweep)))
+    checks = trim.acceptance(sweep)
+    failures = trim.failed(checks)
+    print("acceptance:" if not failures else f"acceptance: {len(failures)} of {len(checks)} checks failed:")
+    print("\n".join(trim.check_lines(checks)))
+    record = trim.trim_record(point, args.drive, checks)
+    out = calibrated.document_copy()
+    out["trim"] = record
+    result = (Placement(out, loaded.board).with_measurement("characterization", seed).with_measurement("trim", seed)
+              .with_measurement("calibration", seed))
+    report = {"format": "ringc.dynapse1.trim-report", "version": 1, "spec": str(args.spec), "chip": host.chip,
+              "trim": record, "sweep": {k: v for k, v in sweep.items() if k != "speeds_deg_s"}}
+    make_dir(args.output)
+    paths = [write_json(args.output / "trim_report.json", report, what="the trim report")]
+    if args.characterization is None:
+        paths.append(write_json(args.output / "characterization.json", document, what="the characterization"))
+    if not failures or args.keep_failed:
+        paths.append(result.write(args.output / "placement.json"))
+    for path in paths:
+        print(f"wrote {path}")
+    if failures:
+        kept = ("placement.json written anyway (--keep-failed; its trim.accepted is false)" if args.keep_failed
+                else "no placement.json written (--keep-failed writes it anyway)")
+        print(f"trim: this chip was not brought to a ring that integrates ({', '.join(c['check'] for c in failures)}); "
+              f"{kept}", file=sys.stderr)
+        return EXIT_FAILED
+    print(f"next: ringc run {args.spec} --target {args.target} --placement {args.output / 'placement.json'} "
+          f"--velocity velocity.csv --truth truth.csv")
     return EXIT_OK
 
 
@@ -1018,6 +1096,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-characterization"),
                    help="output folder (default ringc-characterization)")
     p.set_defaults(func=cmd_characterize)
+
+    p = _command(sub, "trim", help="compile a chip spec for one chip: characterize it, choose the ring's neurons "
+                 "and operating point from what was measured, calibrate speed(k), accept or say which check failed; "
+                 "writes placement.json, trim_report.json and characterization.json")
+    p.add_argument("spec", type=Path, help="spec YAML (a dynapse1 ring)")
+    p.add_argument("--target", help="dynapse1 (default) or a board .yaml file")
+    p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip (default: the spec's simulation.seed)")
+    p.add_argument("--board", choices=("emulator", "samna"), default="emulator", help="the emulated chip (default); "
+                   "samna: not supported yet (the calibration step)")
+    p.add_argument("--characterization", type=Path, help="a characterization.json of this chip (`ringc "
+                   "characterize`), instead of measuring again")
+    p.add_argument("--drive", type=_number(float, 1.0, 3.0, "a number from 1.0 to 3.0"), default=TRIM_DRIVE,
+                   help=f"the ring's DC over its chosen neurons' measured median onset (default {TRIM_DRIVE:g}: above "
+                   "their own threshold, so the bump does not stand on the analog noise)")
+    p.add_argument("--repetitions", type=REPETITIONS, default=3, help="calibration repetitions per population and k "
+                   "(default 3)")
+    p.add_argument("--keep-failed", action="store_true", help="write placement.json even when an acceptance check "
+                   "fails (its trim.accepted says false)")
+    p.add_argument("-o", "--output", type=Path, default=Path("ringc-trim"), help="output folder (default ringc-trim)")
+    p.set_defaults(func=cmd_trim)
 
     p = _command(sub, "calibrate", help="fit the kernel gains (Brian2) or deg/s per velocity connection "
                        "(DYNAP-SE1 emulator)")

@@ -395,3 +395,66 @@ def emulator_truth(document: dict, placement: Placement, mismatch_seed: int, mis
             else None,
             "efficacy_correlation": efficacy, "true_A": [float(x) for x in true_r],
             "fitted_A": [float(x) for x in fitted]}
+
+
+MAX_CHARACTERIZATION_BYTES = 64 * 2**20
+
+
+def read_characterization(path, placement: Placement, chip: dict) -> dict:
+    """A characterization.json checked against what it is used for: `ringc characterize`'s format
+    and version, measured on `chip` (the same host kind, board and mismatch seed), of exactly the
+    cores this placement's ring may use (plan_cores) with their DC levels, every neuron of them
+    once with finite, positive figures or null. Errors name the file and the field (exit 2)."""
+    from ....errors import DataFileError, Problem
+    from ....readers import read_json
+
+    file = str(path)
+
+    def fail(where: str, message: str) -> DataFileError:
+        return DataFileError([Problem(file, None, None, where, message)])
+
+    data = read_json(path, "a characterization", MAX_CHARACTERIZATION_BYTES, DataFileError)
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise DataFileError([Problem(file, 1, 1, "format", f"expected a {FORMAT!r} file (what `ringc characterize` "
+                                                            "writes)")])
+    if data.get("version") != VERSION:
+        raise fail("version", f"expected version {VERSION} (got {data.get('version')!r:.40})")
+    measured = data.get("chip")
+    if not isinstance(measured, dict) or any(measured.get(k) != chip[k] for k in ("host", "board", "mismatch_seed")):
+        got = {k: measured.get(k) for k in ("host", "board", "mismatch_seed")} if isinstance(measured, dict) else measured
+        raise fail("chip", f"expected a characterization of this chip ({chip['host']}, board {chip['board']}, "
+                           f"mismatch seed {chip['mismatch_seed']}; got {got!r:.120}): another chip's figures do "
+                           "not apply")
+    cores = plan_cores(placement)
+    listed = data.get("cores")
+    want = [(c.chip, c.core, [list(x) for x in c.levels]) for c in cores]
+    got_cores = [(c.get("chip"), c.get("core"), c.get("dc_levels")) for c in listed] \
+        if isinstance(listed, list) and all(isinstance(c, dict) for c in listed) else None
+    if got_cores != want:
+        raise fail("cores", f"expected the cores this placement's ring may use, "
+                            f"{', '.join(f'C{c}c{k}' for c, k, _ in want)}, measured at their DC levels (a "
+                            "characterization of another placement or biases, or an edited file)")
+    neurons = data.get("neurons")
+    addresses = board_addresses(placement.board, [(c.chip, c.core) for c in cores])
+    if not isinstance(neurons, list) or len(neurons) != len(addresses):
+        raise fail("neurons", f"expected {len(addresses)} neurons, every neuron of those cores once")
+    for i, (n, address) in enumerate(zip(neurons, addresses)):
+        if not isinstance(n, dict) or (n.get("chip"), n.get("core"), n.get("neuron")) != address:
+            raise fail(f"neurons[{i}]", f"expected C{address[0]}c{address[1]}n{address[2]} (the neurons in address "
+                                        "order, each once)")
+        for key in ("rheobase_A", "tau_s"):
+            value = n.get(key)
+            if value is not None and not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                                          and np.isfinite(value) and value > 0):
+                raise fail(f"neurons[{i}].{key}", f"expected a positive number or null (got {value!r:.40})")
+        if (n.get("rheobase_A") is None) != (n.get("tau_s") is None):
+            raise fail(f"neurons[{i}]", "expected rheobase_A and tau_s both fitted or both null")
+    for j, c in enumerate(listed):
+        value = c.get("nominal_rheobase_A")
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value)
+                and abs(value / cores[j].nominal_rheobase_A - 1) < 1e-6):
+            raise fail(f"cores[{j}].nominal_rheobase_A", f"expected {cores[j].nominal_rheobase_A:.6g} (these "
+                                                          f"biases' nominal onset; got {value!r:.40})")
+    if not any(n["rheobase_A"] for n in neurons):
+        raise fail("neurons", "expected fitted neurons: none has a rheobase (nothing was characterized)")
+    return data

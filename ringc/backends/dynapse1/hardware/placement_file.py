@@ -199,7 +199,30 @@ class MeasuredOn(_S):
     """The chip (emulator mismatch seed) a placement's profile and calibration were measured on."""
 
     mismatch_seed: int = Field(ge=0, le=2**32 - 1)
-    measurements: dict[Literal["profile", "calibration"], Annotated[int, Field(ge=0, le=2**32 - 1)]] = {}
+    measurements: dict[Literal["profile", "characterization", "trim", "calibration"],
+                       Annotated[int, Field(ge=0, le=2**32 - 1)]] = {}
+
+
+class TrimmedCore(_S):
+    """One ring core's operating point as `ringc trim` set it from the chip's own measurements."""
+
+    chip: int = Field(ge=0, le=15)
+    core: int = Field(ge=0, le=3)
+    ring_neurons: int = Field(ge=1)
+    median_rheobase_A: float = Field(gt=0)
+    dc: tuple[int, int]
+    dc_A: float = Field(ge=0)
+
+
+class TrimRecord(_S):
+    """What `ringc trim` did to the placement (experiments/trim.py): the neurons chosen by the
+    characterization, the DC set at drive x their measured rheobase, and the acceptance checks."""
+
+    drive_over_measured_rheobase: float = Field(gt=0)
+    chosen_rheobase_cv: float | None = Field(None, ge=0)
+    cores: list[TrimmedCore]
+    accepted: bool
+    checks: list[dict] = []
 
 
 class PlacementSchema(_S):
@@ -215,6 +238,7 @@ class PlacementSchema(_S):
     connections: list[Connection]
     unplaced: list[dict] = []
     measured_on: MeasuredOn | None = None
+    trim: TrimRecord | None = None
 
     @model_validator(mode="after")
     def _rings_named_and_speed_tables_within_k(self) -> "PlacementSchema":

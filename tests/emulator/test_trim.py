@@ -1,0 +1,119 @@
+"""`ringc trim` (issue 28): a chip compiled for itself from its own measurements. The neurons are chosen
+by the characterization, the operating point set from their measured onsets (not the nominal one),
+speed(k) calibrated on the same chip, and a chip that does not pass the acceptance checks is exit 1
+naming them, with no placement written unless asked; a characterization of another chip, a
+truncated or a forged one is refused by name."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from helpers import RING40_SPEC
+
+from ringc.backends.dynapse1 import compile_placement, load_board
+from ringc.backends.dynapse1.experiments import characterize as ch
+from ringc.backends.dynapse1.experiments import trim
+from ringc.backends.dynapse1.experiments.host import EmulatorHost
+from ringc.backends.dynapse1.hardware.placement_file import load_placement
+from ringc.cli import TRIM_DRIVE, main
+from ringc.spec import load_spec
+
+
+@pytest.fixture(scope="module")
+def placement():
+    return compile_placement(load_spec(RING40_SPEC), load_board()).placement
+
+
+@pytest.fixture(scope="module")
+def characterization(placement, tmp_path_factory):
+    document = ch.characterize(EmulatorHost(load_board(), 1), placement)
+    path = tmp_path_factory.mktemp("char") / "characterization.json"
+    path.write_text(json.dumps(document))
+    return document, path
+
+
+def _sweep(table: dict[int, float]) -> dict:
+    from ringc.analysis.populations import weighted_fit
+
+    ks = sorted(k for k in table if k >= 0)
+    fit = weighted_fit(ks, [table[k] for k in ks], [1.0] * len(ks))
+    return {"per_k": [{"k": k, "mean_deg_s": v, "n": 3} for k, v in table.items()],
+            "weighted_fit": {"r_squared": fit.r_squared}}
+
+
+def test_a_gentle_line_passes_and_the_issues_table_fails_by_name():
+    line = {k: 19.0 * k for k in range(-8, 9)}
+    assert trim.failed(trim.acceptance(_sweep(line))) == []
+    issue = {0: 0.3, 1: 250.0, 2: 0.5, 3: 0.2, 4: 0.4, 5: 0.1, 6: 1036.0, 7: 1397.0, 8: 1809.0}
+    issue.update({-k: -v for k, v in issue.items()})
+    names = {c["check"] for c in trim.failed(trim.acceptance(_sweep(issue)))}
+    assert names == {"monotone, k > 0", "monotone, k < 0", "no step above 20 deg/s, k > 0",
+                     "no step above 20 deg/s, k < 0", "weighted line R^2, k = 0..K"}, names
+    drifting = {**line, 0: 3.0}
+    assert [c["check"] for c in trim.failed(trim.acceptance(_sweep(drifting)))][0] == "still at k = 0"
+
+
+def test_the_operating_point_is_drive_times_the_chosen_neurons_measured_onset(placement, characterization):
+    document, _ = characterization
+    chosen = compile_placement(load_spec(RING40_SPEC), load_board(), profile=trim.excitability_profile(document)).placement
+    point = trim.set_operating_point(chosen, document, 1.1)
+    onset = {(n["chip"], n["core"], n["neuron"]): n["rheobase_A"] for n in document["neurons"]}
+    ring = [onset[r["chip"], r["core"], r["neuron"]] for r in chosen.neurons if r["role"] == "ring"]
+    [core] = point.cores
+    assert core["ring_neurons"] == 40 and core["median_rheobase_A"] == pytest.approx(float(np.median(ring)))
+    assert abs(core["dc_A"] / (1.1 * core["median_rheobase_A"]) - 1) < 0.03     # one fine step of IF_DC_P
+    # the chosen neurons are the core's typical ones: their onsets spread far less than the core's
+    every = np.array([v for (c, k, _), v in onset.items() if (c, k) == (core["chip"], core["core"]) and v])
+    assert point.chosen_rheobase_cv < 0.25 * float(np.std(every) / np.mean(every))
+
+
+def _trim(tmp_path, *extra, seed="1"):
+    return main(["trim", str(RING40_SPEC), "--mismatch-seed", seed, "--repetitions", "1", "-o", str(tmp_path / "t"),
+                 *extra])
+
+
+def test_a_characterization_of_another_chip_a_truncated_or_a_forged_one_is_refused(characterization, tmp_path, capsys):
+    document, path = characterization
+    assert _trim(tmp_path, "--characterization", str(path), seed="2") == 2
+    assert "expected a characterization of this chip" in capsys.readouterr().err
+    (tmp_path / "cut.json").write_text(path.read_text()[: len(path.read_text()) // 2])
+    forged = json.loads(path.read_text())
+    forged["neurons"][7]["rheobase_A"] = -1.0
+    (tmp_path / "forged.json").write_text(json.dumps(forged))
+    swapped = json.loads(path.read_text())
+    swapped["neurons"][3], swapped["neurons"][4] = swapped["neurons"][4], swapped["neurons"][3]
+    (tmp_path / "swapped.json").write_text(json.dumps(swapped))
+    levels = json.loads(path.read_text())
+    levels["cores"][0]["dc_levels"][0] = [0, 1]
+    (tmp_path / "levels.json").write_text(json.dumps(levels))
+    for name, words in [("cut.json", "cut.json"), ("forged.json", "neurons[7].rheobase_A"),
+                        ("swapped.json", "neurons[3]"), ("levels.json", "cores")]:
+        assert _trim(tmp_path, "--characterization", str(tmp_path / name)) == 2, name
+        err = capsys.readouterr().err
+        assert words in err and "Traceback" not in err, (name, err)
+        assert not (tmp_path / "t").exists()
+
+
+def test_the_cli_default_drive_is_the_trims():
+    assert TRIM_DRIVE == trim.TRIM_DRIVE
+
+
+@pytest.mark.long
+def test_a_chip_that_fails_acceptance_is_exit_1_naming_the_checks_and_writes_no_placement(characterization, tmp_path,
+                                                                                        capsys):
+    _, path = characterization
+    code = _trim(tmp_path, "--characterization", str(path))
+    captured = capsys.readouterr()
+    report = json.loads((tmp_path / "t" / "trim_report.json").read_text())
+    failures = [c["check"] for c in report["trim"]["checks"] if not c["ok"]]
+    if code == 0:       # the day a trimmed ring40 integrates, the placement is written and says so
+        assert not failures and report["trim"]["accepted"] and (tmp_path / "t" / "placement.json").exists()
+        return
+    assert code == 1 and failures and not (tmp_path / "t" / "placement.json").exists()
+    assert "this chip was not brought to a ring that integrates" in captured.err
+    assert all(name in captured.err for name in failures)
+    assert _trim(tmp_path, "--characterization", str(path), "--keep-failed") == 1
+    kept = load_placement(tmp_path / "t" / "placement.json")
+    assert kept.document["trim"]["accepted"] is False
+    assert kept.measured_on["measurements"] == {"characterization": 1, "trim": 1, "calibration": 1}
