@@ -52,7 +52,7 @@ def _number(kind, low, high, what: str):
 
 SECONDS = _number(float, 1e-3, 1e6, "seconds, a number from 0.001 to 1e6")
 SEED = _number(int, 0, 2**32 - 1, "a seed, an integer from 0 to 4294967295")
-TRIM_DRIVE = 1.1      # experiments/trim.TRIM_DRIVE (the parser is built without importing the experiments)
+TRIM_RATE_HZ = 20.0   # experiments/trim.TRIM_RATE_HZ (the parser is built without importing the experiments)
 REPETITIONS = _number(int, 1, 1000, "repetitions, an integer from 1 to 1000")
 TRIALS = _number(int, 1, 100_000, "trials, an integer from 1 to 100000")
 WORKERS = _number(int, 1, 1024, "workers, an integer from 1 to 1024")
@@ -468,6 +468,7 @@ def cmd_trim(args) -> int:
     from .backends.dynapse1.experiments.protocols import ChipSession
     from .backends.dynapse1.experiments.runs import calibrate, calibration_runs, load_chip, sweep_lines
     from .backends.dynapse1.hardware.placement import Placement
+    from .errors import NothingMeasured
     from .fileio import check_output_dir, make_dir, write_json
     from .progress import Progress
 
@@ -493,12 +494,17 @@ def cmd_trim(args) -> int:
         document = ch.characterize(host, loaded.placement, progress=progress)
         progress.close()
     print("\n".join(ch.characterization_lines(document)))
-    chosen = compile_placement(loaded.spec, loaded.board, profile=trim.excitability_profile(document)).placement
-    point = trim.set_operating_point(chosen, document, args.drive)
-    cv = "-" if point.chosen_rheobase_cv is None else f"{point.chosen_rheobase_cv:.3f}"
-    print(f"chosen: {sum(c['ring_neurons'] for c in point.cores)} ring neurons, fitted onset CV {cv}; operating point: "
-          + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA "
-                      f"({args.drive:g} x their median onset {c['median_rheobase_A'] * 1e12:.1f} pA)" for c in point.cores))
+    chosen = compile_placement(loaded.spec, loaded.board,
+                               profile=trim.excitability_profile(document, args.rate)).placement
+    try:
+        point = trim.set_operating_point(chosen, document, args.rate)
+    except ValueError as exc:
+        raise NothingMeasured(f"trim: {exc}") from None
+    cv = "-" if point.chosen_dc_cv is None else f"{point.chosen_dc_cv:.3f}"
+    print(f"chosen: {sum(c['ring_neurons'] for c in point.cores)} ring neurons, their DC for {args.rate:g} Hz alone "
+          f"spreads with CV {cv}; operating point: "
+          + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA (their median "
+                      f"DC for {args.rate:g} Hz alone, {c['median_dc_for_rate_A'] * 1e12:.1f} pA)" for c in point.cores))
     session = ChipSession(point.placement, seed)
     progress = Progress("calibrating speed(k) on this chip", total=calibration_runs(session, args.repetitions))
     calibrated, sweep = calibrate(session, repetitions=args.repetitions, progress=progress)
@@ -508,7 +514,7 @@ def cmd_trim(args) -> int:
     failures = trim.failed(checks)
     print("acceptance:" if not failures else f"acceptance: {len(failures)} of {len(checks)} checks failed:")
     print("\n".join(trim.check_lines(checks)))
-    record = trim.trim_record(point, args.drive, checks)
+    record = trim.trim_record(point, args.rate, checks)
     out = calibrated.document_copy()
     out["trim"] = record
     result = (Placement(out, loaded.board).with_measurement("characterization", seed).with_measurement("trim", seed)
@@ -1107,9 +1113,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "samna: not supported yet (the calibration step)")
     p.add_argument("--characterization", type=Path, help="a characterization.json of this chip (`ringc "
                    "characterize`), instead of measuring again")
-    p.add_argument("--drive", type=_number(float, 1.0, 3.0, "a number from 1.0 to 3.0"), default=TRIM_DRIVE,
-                   help=f"the ring's DC over its chosen neurons' measured median onset (default {TRIM_DRIVE:g}: above "
-                   "their own threshold, so the bump does not stand on the analog noise)")
+    p.add_argument("--rate", type=_number(float, 2.0, 200.0, "Hz, a number from 2 to 200"), default=TRIM_RATE_HZ,
+                   help=f"the operating point: the ring's DC where its chosen neurons fire this rate alone (median; "
+                   f"default {TRIM_RATE_HZ:g} Hz, about 1.1 x their own onset: the bump does not stand on the noise)")
     p.add_argument("--repetitions", type=REPETITIONS, default=3, help="calibration repetitions per population and k "
                    "(default 3)")
     p.add_argument("--keep-failed", action="store_true", help="write placement.json even when an acceptance check "

@@ -9,14 +9,14 @@ import json
 
 import numpy as np
 import pytest
-from helpers import RING40_SPEC
+from helpers import RING40_SPEC, ROOT
 
 from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.experiments import characterize as ch
 from ringc.backends.dynapse1.experiments import trim
 from ringc.backends.dynapse1.experiments.host import EmulatorHost
 from ringc.backends.dynapse1.hardware.placement_file import load_placement
-from ringc.cli import TRIM_DRIVE, main
+from ringc.cli import TRIM_RATE_HZ, main
 from ringc.spec import load_spec
 
 
@@ -54,18 +54,35 @@ def test_a_gentle_line_passes_and_the_issues_table_fails_by_name():
     assert [c["check"] for c in trim.failed(trim.acceptance(_sweep(drifting)))][0] == "still at k = 0"
 
 
-def test_the_operating_point_is_drive_times_the_chosen_neurons_measured_onset(placement, characterization):
+def test_the_dc_for_a_rate_is_read_off_the_measured_points():
+    """Log-linear between the two levels around the crossing: 10 Hz at 100 pA, 30 Hz at 200 pA ->
+    20 Hz at sqrt(100 * 200) pA; above the rate at the lowest level, or never reaching it: None."""
+    document = {"cores": [{"chip": 0, "core": 0, "dc_levels_A": [50e-12, 100e-12, 200e-12]}],
+                "neurons": [{"chip": 0, "core": 0, "neuron": 0, "rates_hz": [0.0, 10.0, 30.0]},
+                            {"chip": 0, "core": 0, "neuron": 1, "rates_hz": [25.0, 40.0, 60.0]},
+                            {"chip": 0, "core": 0, "neuron": 2, "rates_hz": [0.0, 0.0, 5.0]}]}
+    found = trim.dc_for_rate(document, 20.0)
+    assert found[0, 0, 0] == pytest.approx(np.sqrt(100e-12 * 200e-12)) and found[0, 0, 1] is None
+    assert found[0, 0, 2] is None
+
+
+def test_the_operating_point_is_where_the_chosen_neurons_fire_the_rate_alone(placement, characterization):
     document, _ = characterization
-    chosen = compile_placement(load_spec(RING40_SPEC), load_board(), profile=trim.excitability_profile(document)).placement
-    point = trim.set_operating_point(chosen, document, 1.1)
-    onset = {(n["chip"], n["core"], n["neuron"]): n["rheobase_A"] for n in document["neurons"]}
-    ring = [onset[r["chip"], r["core"], r["neuron"]] for r in chosen.neurons if r["role"] == "ring"]
+    chosen = compile_placement(load_spec(RING40_SPEC), load_board(),
+                               profile=trim.excitability_profile(document, 20.0)).placement
+    point = trim.set_operating_point(chosen, document, 20.0)
+    needed = trim.dc_for_rate(document, 20.0)
+    ring = [needed[r["chip"], r["core"], r["neuron"]] for r in chosen.neurons if r["role"] == "ring"]
     [core] = point.cores
-    assert core["ring_neurons"] == 40 and core["median_rheobase_A"] == pytest.approx(float(np.median(ring)))
-    assert abs(core["dc_A"] / (1.1 * core["median_rheobase_A"]) - 1) < 0.03     # one fine step of IF_DC_P
-    # the chosen neurons are the core's typical ones: their onsets spread far less than the core's
-    every = np.array([v for (c, k, _), v in onset.items() if (c, k) == (core["chip"], core["core"]) and v])
-    assert point.chosen_rheobase_cv < 0.25 * float(np.std(every) / np.mean(every))
+    assert core["ring_neurons"] == 40 and core["median_dc_for_rate_A"] == pytest.approx(float(np.median(ring)))
+    assert abs(core["dc_A"] / core["median_dc_for_rate_A"] - 1) < 0.03     # one fine step of IF_DC_P
+    # the chosen neurons are the core's typical ones: they spread far less than the core's neurons
+    every = np.array([v for (c, k, _), v in needed.items() if (c, k) == (core["chip"], core["core"]) and v])
+    assert point.chosen_dc_cv < 0.25 * float(np.std(every) / np.mean(every))
+    # at this chip's low noise the rate sits just above the chosen neurons' own fitted onset
+    onset = np.median([n["rheobase_A"] for n in document["neurons"] if n["rheobase_A"]
+                       and needed[n["chip"], n["core"], n["neuron"]] in ring])
+    assert 1.0 < core["median_dc_for_rate_A"] / onset < 1.3
 
 
 def _trim(tmp_path, *extra, seed="1"):
@@ -95,8 +112,8 @@ def test_a_characterization_of_another_chip_a_truncated_or_a_forged_one_is_refus
         assert not (tmp_path / "t").exists()
 
 
-def test_the_cli_default_drive_is_the_trims():
-    assert TRIM_DRIVE == trim.TRIM_DRIVE
+def test_the_cli_default_rate_is_the_trims():
+    assert TRIM_RATE_HZ == trim.TRIM_RATE_HZ
 
 
 @pytest.mark.long
@@ -117,3 +134,33 @@ def test_a_chip_that_fails_acceptance_is_exit_1_naming_the_checks_and_writes_no_
     kept = load_placement(tmp_path / "t" / "placement.json")
     assert kept.document["trim"]["accepted"] is False
     assert kept.measured_on["measurements"] == {"characterization": 1, "trim": 1, "calibration": 1}
+
+
+@pytest.mark.long
+@pytest.mark.parametrize("noise_A, mismatch", [(0.0, 0.0), (0.0, None), (3e-10, None)])
+def test_a_trimmed_ring_holds_its_bump_without_the_analog_noise_and_with_three_times_it(noise_A, mismatch, tmp_path):
+    """dynapse1_neck_tuned's DC is 0.9 of the nominal onset: without noise and mismatch its bump dies
+    when the cue ends (1.05-1.1 s). Trimmed (the DC where the chosen neurons fire 20 Hz alone, from
+    the chip's own f-I points) it holds at noise 0 (without and with the board's mismatch) and at
+    3 x the default 1e-10 A."""
+    import yaml
+
+    from ringc.backends.dynapse1.experiments.protocols import ChipSession, bump_lost_at, cued_populations
+    from ringc.backends.dynapse1.hardware.board import load_board as load_board_file
+
+    document = yaml.safe_load((ROOT / "targets" / "dynapse1.yaml").read_text())
+    document["layout"]["membrane_noise_A"] = noise_A
+    (tmp_path / "board.yaml").write_text(yaml.safe_dump(document))
+    board = load_board_file(tmp_path / "board.yaml")
+    spec = load_spec(ROOT / "specs" / "dynapse1_neck_tuned.yaml")
+    plain = compile_placement(spec, board).placement
+    if mismatch == 0.0:
+        untrimmed = ChipSession(plain, 3, mismatch=mismatch)
+        assert all(bump_lost_at(untrimmed.run(6.0, q, seed=q)[1], 6.0) is not None
+                   for q in cued_populations(untrimmed, 3))
+    measured = ch.characterize(EmulatorHost(board, 3, mismatch), plain)
+    chosen = compile_placement(spec, board, profile=trim.excitability_profile(measured)).placement
+    session = ChipSession(trim.set_operating_point(chosen, measured).placement, 3, mismatch=mismatch)
+    for q in cued_populations(session, 3):
+        _, trace = session.run(6.0, q, seed=q)
+        assert bump_lost_at(trace, 6.0) is None, (noise_A, q)

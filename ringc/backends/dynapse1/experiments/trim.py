@@ -8,11 +8,15 @@ Why each step (measured on ringc's emulator, docs/chip-calibration.md and the is
   placer takes, per core, the neurons whose fitted onset is nearest the core's median first and
   deals them to the populations in snake order of excitability (profile.typical_first,
   deal_by_rate), so each population's summed excitability is about the same. Chosen this way the
-  ring's true onsets spread with a CV of about 0.06.
+  ring's true onsets spread with a CV of about 0.06. The neurons are ranked by the DC at which each
+  fires TRIM_RATE_HZ alone (the operating point, below).
 - **Operating point**: the spec's `drive` is in units of the *nominal* rheobase; a chip's neurons
   sit elsewhere (median fitted / nominal 0.9-1.05), and a drive below their own onset holds a bump
   only through the emulator's analog noise (silent after the cue at noise 0). The ring's DC is set
-  to `drive` x the chosen neurons' measured median onset, above 1 by default (TRIM_DRIVE).
+  where the chosen neurons, alone, fire at TRIM_RATE_HZ (median; read off their measured f-I
+  points): 20 Hz is an LIF's rate (tau 20 ms, t_ref 2 ms) at 1.1 x its onset, 1 / (2 ms + 20 ms
+  ln 11), so at low noise this is just above their own threshold; unlike the fitted onset it still
+  exists when the analog noise makes every neuron fire at every level.
 - **Calibrate** and **accept**: the speed(k) sweep of `ringc calibrate` on the same chip, then the
   checks of ACCEPTANCE; a chip that fails one is exit 1 with the figures.
 
@@ -28,38 +32,53 @@ import numpy as np
 from ..biases import bias_current_A, current_to_bias
 from ..hardware.placement import Placement
 
-TRIM_DRIVE = 1.1
+TRIM_RATE_HZ = 20.0   # the chosen neurons' median rate alone at the ring's DC (the operating point)
 ACCEPTANCE = {"still_deg_s": 1.0, "r_squared": 0.95, "max_step_deg_s": 20.0, "top_deg_s": 150.0}
 
 
-def excitability_profile(document: dict) -> dict[tuple[int, int, int], float]:
-    """(chip, core, neuron) -> the core's nominal rheobase / the neuron's fitted one (1 = nominal;
-    0 for a neuron that could not be fitted, which the placer takes last)."""
+def dc_for_rate(document: dict, rate_hz: float) -> dict[tuple[int, int, int], float | None]:
+    """(chip, core, neuron) -> the DC current at which the neuron, alone, fires at rate_hz: read off
+    its measured f-I points (log-linear between the two levels around the crossing; no model), None
+    where it never reaches the rate or is above it at the lowest level. Unlike the fitted onset this
+    exists when the analog noise makes every neuron fire at every level (3x the default noise)."""
+    levels = {(c["chip"], c["core"]): np.log(np.array(c["dc_levels_A"])) for c in document["cores"]}
+    out = {}
+    for n in document["neurons"]:
+        log_i, rates = levels[n["chip"], n["core"]], np.array(n["rates_hz"])
+        above = np.flatnonzero(rates >= rate_hz)
+        if not len(above) or above[0] == 0:
+            out[n["chip"], n["core"], n["neuron"]] = None
+            continue
+        j = int(above[0])
+        frac = (rate_hz - rates[j - 1]) / (rates[j] - rates[j - 1])
+        out[n["chip"], n["core"], n["neuron"]] = float(np.exp(log_i[j - 1] + frac * (log_i[j] - log_i[j - 1])))
+    return out
+
+
+def excitability_profile(document: dict, rate_hz: float = TRIM_RATE_HZ) -> dict[tuple[int, int, int], float]:
+    """(chip, core, neuron) -> the core's nominal rheobase / the DC at which the neuron fires rate_hz
+    alone (higher: more excitable; 0 where it was not measured, which the placer takes last)."""
     nominal = {(c["chip"], c["core"]): c["nominal_rheobase_A"] for c in document["cores"]}
-    return {(n["chip"], n["core"], n["neuron"]): (nominal[n["chip"], n["core"]] / n["rheobase_A"]
-                                                  if n["rheobase_A"] else 0.0) for n in document["neurons"]}
-
-
-def fitted_rheobase(document: dict) -> dict[tuple[int, int, int], float | None]:
-    return {(n["chip"], n["core"], n["neuron"]): n["rheobase_A"] for n in document["neurons"]}
+    return {a: (nominal[a[0], a[1]] / value if value else 0.0) for a, value in dc_for_rate(document, rate_hz).items()}
 
 
 @dataclass(frozen=True)
 class OperatingPoint:
     placement: Placement
     cores: list[dict]                 # TrimmedCore records (placement_file.py)
-    chosen_rheobase_cv: float | None
+    chosen_dc_cv: float | None        # the spread of the chosen neurons' DC-for-the-rate
 
 
-def set_operating_point(placement: Placement, document: dict, drive: float, roles=("ring", "unstable")) -> OperatingPoint:
-    """Each core holding ring neurons: IF_DC_P at `drive` x the median fitted onset of its ring
-    neurons (the nearest coarse/fine value)."""
+def set_operating_point(placement: Placement, document: dict, rate_hz: float = TRIM_RATE_HZ,
+                        roles=("ring", "unstable")) -> OperatingPoint:
+    """Each core holding ring neurons: IF_DC_P at the median over its ring neurons of the DC at which
+    each fires rate_hz alone (dc_for_rate; the nearest coarse/fine value)."""
     board = placement.board
-    onset = fitted_rheobase(document)
+    needed = dc_for_rate(document, rate_hz)
     by_core: dict[tuple[int, int], list[float]] = {}
     for r in placement.neurons:
         if r.get("role") in roles:
-            value = onset.get((r["chip"], r["core"], r["neuron"]))
+            value = needed.get((r["chip"], r["core"], r["neuron"]))
             by_core.setdefault((r["chip"], r["core"]), []).append(np.nan if value is None else value)
     document_out = placement.document_copy()
     cores, chosen = [], []
@@ -68,14 +87,17 @@ def set_operating_point(placement: Placement, document: dict, drive: float, role
         if not len(values):
             continue
         known = values[np.isfinite(values)]
-        if not len(known):
-            raise ValueError(f"C{c['chip']}c{c['core']}: none of its ring neurons has a fitted onset")
+        if len(known) < len(values) / 2:
+            raise ValueError(f"C{c['chip']}c{c['core']}: only {len(known)} of its {len(values)} ring neurons reach "
+                             f"{rate_hz:g} Hz alone within the measured DC levels (none below the lowest): no "
+                             "operating point to set from them")
         chosen += list(known)
         median = float(np.median(known))
-        dc = current_to_bias(board, "IF_DC_P", drive * median)
+        dc = current_to_bias(board, "IF_DC_P", median)
         c["biases"] = {**c["biases"], "IF_DC_P": list(dc)}
         cores.append({"chip": c["chip"], "core": c["core"], "ring_neurons": int(len(values)),
-                      "median_rheobase_A": median, "dc": list(dc), "dc_A": bias_current_A(board, c["biases"], "IF_DC_P")})
+                      "median_dc_for_rate_A": median, "dc": list(dc),
+                      "dc_A": bias_current_A(board, c["biases"], "IF_DC_P")})
     chosen_arr = np.array(chosen)
     cv = float(chosen_arr.std() / chosen_arr.mean()) if len(chosen_arr) > 1 else None
     return OperatingPoint(Placement(document_out, board), cores, cv)
@@ -132,6 +154,6 @@ def check_lines(checks: list[dict]) -> list[str]:
             + ("" if c["ok"] else f"; {c['what_to_change']}") for c in checks]
 
 
-def trim_record(point: OperatingPoint, drive: float, checks: list[dict]) -> dict:
-    return {"drive_over_measured_rheobase": drive, "chosen_rheobase_cv": point.chosen_rheobase_cv,
+def trim_record(point: OperatingPoint, rate_hz: float, checks: list[dict]) -> dict:
+    return {"rate_alone_hz": rate_hz, "chosen_dc_cv": point.chosen_dc_cv,
             "cores": point.cores, "accepted": not failed(checks), "checks": checks}

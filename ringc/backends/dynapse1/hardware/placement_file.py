@@ -209,17 +209,17 @@ class TrimmedCore(_S):
     chip: int = Field(ge=0, le=15)
     core: int = Field(ge=0, le=3)
     ring_neurons: int = Field(ge=1)
-    median_rheobase_A: float = Field(gt=0)
+    median_dc_for_rate_A: float = Field(gt=0)
     dc: tuple[int, int]
     dc_A: float = Field(ge=0)
 
 
 class TrimRecord(_S):
     """What `ringc trim` did to the placement (experiments/trim.py): the neurons chosen by the
-    characterization, the DC set at drive x their measured rheobase, and the acceptance checks."""
+    characterization, the DC set where they fire rate_alone_hz alone, and the acceptance checks."""
 
-    drive_over_measured_rheobase: float = Field(gt=0)
-    chosen_rheobase_cv: float | None = Field(None, ge=0)
+    rate_alone_hz: float = Field(gt=0)
+    chosen_dc_cv: float | None = Field(None, ge=0)
     cores: list[TrimmedCore]
     accepted: bool
     checks: list[dict] = []
