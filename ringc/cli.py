@@ -52,6 +52,7 @@ def _number(kind, low, high, what: str):
 
 SECONDS = _number(float, 1e-3, 1e6, "seconds, a number from 0.001 to 1e6")
 SEED = _number(int, 0, 2**32 - 1, "a seed, an integer from 0 to 4294967295")
+HELD_OUT_NOISE_OFFSET = 1000   # tune --mismatch-seed: held-out tracking runs take noise seeds from here
 TRIM_RATE_HZ = 20.0   # experiments/trim.TRIM_RATE_HZ (the parser is built without importing the experiments)
 REPETITIONS = _number(int, 1, 1000, "repetitions, an integer from 1 to 1000")
 TRIALS = _number(int, 1, 100_000, "trials, an integer from 1 to 100000")
@@ -823,13 +824,23 @@ def cmd_tune(args) -> int:
     board = load_board(args.target)
     from .experiments.distributed import scheduler
 
+    if args.mismatch_seed is not None:
+        seeds, held_out_seeds, offset = (args.mismatch_seed,), (args.mismatch_seed,), HELD_OUT_NOISE_OFFSET
+        print(f"tuning on the chip it will run on: mismatch seed {args.mismatch_seed}; held out: the same chip with "
+              f"other trajectories (seeds {list(chip_tune.REPORT_TRAJECTORY_SEEDS)}) and other noise seeds")
+    else:
+        seeds, held_out_seeds, offset = chip_tune.TUNE_MISMATCH_SEEDS, chip_tune.REPORT_MISMATCH_SEEDS, 0
+        print(f"transfer mode: searching on chips {list(seeds)}, held out on chips {list(held_out_seeds)} (a mapping "
+              "tuned on other chips; --mismatch-seed S tunes on the chip it will run on)")
     with scheduler(args.scheduler):
-        found = chip_tune.search(spec, board, args.budget * 60.0, log=lambda line: print(line, flush=True))
+        found = chip_tune.search(spec, board, args.budget * 60.0, log=lambda line: print(line, flush=True),
+                                 mismatch_seeds=seeds)
     best = found["best"]
     tuned = chip_tune.apply(spec, chip_tune.candidate_of(spec, best["candidate"]))
     out = Path(args.output or "ringc-tune")
     print(f"best: {best['label']}: MAE {best['mean_mae_deg']:.2f} deg on the tuning set")
-    held_out = chip_tune.report_held_out(tuned, board, log=print) if args.report else None
+    held_out = chip_tune.report_held_out(tuned, board, mismatch_seeds=held_out_seeds, log=print,
+                                         noise_offset=offset) if args.report else None
     record = dict(chip_tune.public_record(found), held_out=held_out)
     paths = [write_text(out / f"{spec.name}.tuned.yaml", chip_tune.tuned_yaml(tuned, found, str(args.spec), held_out)),
              write_json(out / "tune.json", record)]
@@ -1151,6 +1162,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", type=Path)
     p.add_argument("--target", help="dynapse1 (default) or a board .yaml file")
     p.add_argument("-o", "--output", type=Path, help="output folder (default ringc-tune)")
+    p.add_argument("--mismatch-seed", type=SEED, help="tune on this chip, the one the spec will run on (held out: "
+                   "other trajectories and noise seeds on it); without it, the transfer mode: search on chips "
+                   "100-101, report on chips 1-5")
     p.add_argument("--budget", type=MINUTES, default=15.0, help="minutes to spend searching (default 15); the "
                    "candidate under way finishes")
     p.add_argument("--no-report", dest="report", action="store_false", help="skip the report on held-out chips "

@@ -257,3 +257,33 @@ def test_a_held_out_report_keeps_the_chips_that_held_a_bump(monkeypatch):
                                          regimes=("limited",), log=lines.append)
     assert [row["mismatch_seed"] for row in held_out["limited"]] == [6, 8]
     assert any("measured nothing on chip 7" in line for line in lines), lines
+
+
+def test_tune_on_one_chip_searches_and_holds_out_on_that_chip(monkeypatch, tmp_path, capsys):
+    """Issue 28: `tune --mismatch-seed S` searches on chip S and holds out other trajectories and noise
+    seeds on the same chip; without it the transfer mode (chips 100-101, report on 1-5) says so."""
+    from ringc.backends.dynapse1.experiments import tune as chip_tune
+
+    calls = []
+
+    def search(spec, board, budget_s, log=print, pool=None, trajectory_s=12.0, mismatch_seeds=None):
+        calls.append(("search", tuple(mismatch_seeds)))
+        cand = chip_tune.candidates()[0]
+        return {"best": {"candidate": chip_tune.asdict(cand), "label": cand.label(), "mean_mae_deg": 5.0},
+                "tried": [], "elapsed_s": 1.0, "trajectory_s": trajectory_s,
+                "tune_mismatch_seeds": list(mismatch_seeds)}
+
+    def report(spec, board, mismatch_seeds=(), log=None, noise_offset=0, **_):
+        calls.append(("report", tuple(mismatch_seeds), noise_offset))
+        return {"limited": []}
+
+    monkeypatch.setattr(chip_tune, "search", search)
+    monkeypatch.setattr(chip_tune, "report_held_out", report)
+    assert main(["tune", str(RING40_SPEC), "--mismatch-seed", "7", "--budget", "0.01", "-o", str(tmp_path / "a")]) == 0
+    assert "tuning on the chip it will run on: mismatch seed 7" in capsys.readouterr().out
+    assert calls == [("search", (7,)), ("report", (7,), 1000)]
+    calls.clear()
+    assert main(["tune", str(RING40_SPEC), "--budget", "0.01", "-o", str(tmp_path / "b")]) == 0
+    assert "transfer mode: searching on chips [100, 101]" in capsys.readouterr().out
+    assert calls == [("search", (100, 101)), ("report", (1, 2, 3, 4, 5), 0)]
+    assert json.loads((tmp_path / "a" / "tune.json").read_text())["tune_mismatch_seeds"] == [7]

@@ -148,7 +148,8 @@ def track_trajectory(session, traj, seed: int = 0) -> float:
 
 
 def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int = 1,
-             positions: int = CALIBRATION_POSITIONS, progress=None, keep_going: bool = False) -> dict:
+             positions: int = CALIBRATION_POSITIONS, progress=None, keep_going: bool = False,
+             noise_offset: int = 0) -> dict:
     """Compile, calibrate each mismatch seed once, track every trajectory of every set on it.
     Returns, per set, the MAE per seed (`per_seed`) and their mean (`mean_mae_deg`). A chip that
     holds no bump ends a search candidate (`failed`); with keep_going (a held-out report) it is
@@ -176,7 +177,8 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
         session = ChipSession(calibrated, mseed)
         for name, trajs in trajs_by_set.items():
             per_set[name].append({"mismatch_seed": mseed,
-                                  "mae_deg": [track_trajectory(session, t, seed=i) for i, t in enumerate(trajs)],
+                                  "mae_deg": [track_trajectory(session, t, seed=noise_offset + i)
+                                              for i, t in enumerate(trajs)],
                                   "speed_table_deg_s": calibrated.ring_calibration(session.ring)["speed_table_deg_s"],
                                   "weighted_fit_all_k": sweep["weighted_fit"]})
         if progress:
@@ -205,8 +207,11 @@ def _calibrate(session, repetitions, positions):
 
 
 def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None = None,
-           trajectory_s: float = 12.0) -> dict:
-    """Evaluate candidates in order until the budget is spent; the best (lowest MAE) wins."""
+           trajectory_s: float = 12.0, mismatch_seeds: tuple[int, ...] | None = None) -> dict:
+    """Evaluate candidates in order until the budget is spent; the best (lowest MAE) wins.
+    mismatch_seeds: the chips searched on (the transfer mode's 100-101 by default; one chip, the one
+    the spec will run on, with `ringc tune --mismatch-seed S`)."""
+    mismatch_seeds = TUNE_MISMATCH_SEEDS if mismatch_seeds is None else tuple(mismatch_seeds)
     start = time.monotonic()
     trajs = trajectories(TUNE_TRAJECTORY_SEEDS, duration_s=trajectory_s)
     tried = []
@@ -218,19 +223,19 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
         from ....experiments.study import pool_map
 
         log(f"evaluating all {len(pool)} candidates as Dask tasks on {SCHEDULER.get()}")
-        jobs = [(spec, board, c, trajs, TUNE_MISMATCH_SEEDS) for c in pool]
+        jobs = [(spec, board, c, trajs, mismatch_seeds) for c in pool]
         for cand, (record, seconds) in zip(pool, pool_map(_scored, jobs)):
             tried.append(_tried(cand, record, seconds))
             log(f"{cand.label()}: {_score(record)} ({seconds:g} s)")
-        return _best(tried, start, trajectory_s)
+        return {**_best(tried, start, trajectory_s), "tune_mismatch_seeds": list(mismatch_seeds)}
     for i, cand in enumerate(pool, start=1):
         if tried and time.monotonic() - start > budget_s:
             log(f"budget of {budget_s / 60:.1f} min spent after {len(tried)} candidates")
             break
-        record, seconds = _scored((spec, board, cand, trajs, TUNE_MISMATCH_SEEDS))
+        record, seconds = _scored((spec, board, cand, trajs, mismatch_seeds))
         tried.append(_tried(cand, record, seconds))
         log(f"[{i}/{len(pool)}] {cand.label()}: {_score(record)} ({seconds:g} s)")
-    return _best(tried, start, trajectory_s)
+    return {**_best(tried, start, trajectory_s), "tune_mismatch_seeds": list(mismatch_seeds)}
 
 
 def _scored(job) -> tuple[dict, float]:
@@ -273,7 +278,7 @@ def _best(tried: list[dict], start: float, trajectory_s: float) -> dict:
 def public_record(found: dict) -> dict:
     """The search without placements (tune.json)."""
     return {"best": public(found["best"]), "tried": public(found["tried"]),
-            "elapsed_s": found["elapsed_s"], "tune_mismatch_seeds": list(TUNE_MISMATCH_SEEDS),
+            "elapsed_s": found["elapsed_s"], "tune_mismatch_seeds": found["tune_mismatch_seeds"],
             "tune_trajectory_seeds": list(TUNE_TRAJECTORY_SEEDS), "trajectory_s": found["trajectory_s"]}
 
 
@@ -287,7 +292,7 @@ def tuned_yaml(spec, found: dict, origin: str, held_out: dict | None = None) -> 
                               f"all cores at IF_DC_P {PROBE_DC} on each chip;" if is_pool(spec) else
                               "(populations x neurons, velocity.reach, velocity.weight, velocity.max_connections);"),
              f"# each candidate compiled, calibrated (speed(k), k = -K..K, {CALIBRATION_POSITIONS} cued populations) "
-             f"on mismatch seed(s) {list(TUNE_MISMATCH_SEEDS)},",
+             f"on mismatch seed(s) {found['tune_mismatch_seeds']},",
              f"# then tracked neck trajectories (limited, seeds {list(TUNE_TRAJECTORY_SEEDS)}, "
              f"{found['trajectory_s']:g} s) with the dithering host; MAE in deg:"]
     for t in found["tried"]:
@@ -305,12 +310,15 @@ def tuned_yaml(spec, found: dict, origin: str, held_out: dict | None = None) -> 
 
 def report_held_out(spec, board, mismatch_seeds=REPORT_MISMATCH_SEEDS, trajectory_seeds=REPORT_TRAJECTORY_SEEDS,
                     regimes=("limited", "wide"), duration_s: float = 12.0, repetitions: int = 1,
-                    positions: int = CALIBRATION_POSITIONS, log=None) -> dict:
+                    positions: int = CALIBRATION_POSITIONS, log=None, noise_offset: int = 0) -> dict:
     """The tuned mapping on held-out chips and trajectories: per regime, MAE per mismatch seed
-    (each chip calibrated once, on its own seed, then tracking every regime)."""
+    (each chip calibrated once, on its own seed, then tracking every regime). noise_offset: the
+    tracking runs' noise seeds start there (held out on the chip the search ran on: other trajectories
+    and other noise)."""
     trajs = {regime: trajectories(trajectory_seeds, regime, duration_s) for regime in regimes}
     rec = evaluate(spec, board, mismatch_seeds, trajs, repetitions, positions,
-                   progress=lambda: print(".", end="", file=sys.stderr, flush=True), keep_going=True)
+                   progress=lambda: print(".", end="", file=sys.stderr, flush=True), keep_going=True,
+                   noise_offset=noise_offset)
     if log:
         print(file=sys.stderr)
         for failure in rec.get("failed_chips", []):   # the tuned mapping holds no bump on this held-out chip
