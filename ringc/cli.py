@@ -408,15 +408,31 @@ def _chip_host(args, loaded, seed: int):
     return EmulatorHost(loaded.board, seed)
 
 
+def _characterized(host, loaded, emulated: bool) -> dict:
+    """The characterization of the chip behind `host` (its cost checked first on the emulator), with
+    progress, and its lines printed."""
+    from . import cost
+    from .backends.dynapse1.experiments import characterize as ch
+    from .progress import Progress
+
+    neurons = len(ch.plan_cores(loaded.placement)) * loaded.board.neurons_per_core
+    if emulated:
+        cost.check(cost.emulator_runs(neurons, ch.RUN_S, ch.run_count()))
+    progress = Progress(f"characterizing {neurons} neurons ({ch.run_count()} records of {ch.RUN_S:g} s)",
+                        total=ch.run_count())
+    document = ch.characterize(host, loaded.placement, progress=progress)
+    progress.close()
+    print("\n".join(ch.characterization_lines(document)))
+    return document
+
+
 def cmd_characterize(args) -> int:
     """Every neuron of the cores the ring may use, measured from the host with spikes only
     (characterize.py): f-I curves, per-type efficacies, trial-to-trial spread."""
-    from . import cost
     from .backends import EMULATED_TARGET, get_target
     from .backends.dynapse1.experiments import characterize as ch
     from .backends.dynapse1.experiments.runs import load_chip
     from .fileio import check_output_dir, make_dir, write_json
-    from .progress import Progress
 
     args.target = args.target or EMULATED_TARGET
     if not get_target(args.target).emulated:
@@ -433,15 +449,7 @@ def cmd_characterize(args) -> int:
         raise_input("--mismatch-seed picks an emulated chip; a board through samna is the chip it is")
     host = _chip_host(args, loaded, seed)
     print(f"{host.label}" + (f" ({origin})" if args.board == "emulator" else ""))
-    cores = ch.plan_cores(loaded.placement)
-    neurons = len(cores) * loaded.board.neurons_per_core
-    if args.board == "emulator":
-        cost.check(cost.emulator_runs(neurons, ch.RUN_S, ch.run_count()))
-    progress = Progress(f"characterizing {neurons} neurons ({ch.run_count()} records of {ch.RUN_S:g} s)",
-                        total=ch.run_count())
-    document = ch.characterize(host, loaded.placement, progress=progress)
-    progress.close()
-    print("\n".join(ch.characterization_lines(document)))
+    document = _characterized(host, loaded, emulated=args.board == "emulator")
     truth = None
     if args.board == "emulator":
         truth = ch.emulator_truth(document, loaded.placement, seed)
@@ -461,7 +469,6 @@ def cmd_characterize(args) -> int:
 def cmd_trim(args) -> int:
     """characterize -> choose the ring's neurons -> its operating point from their measured onsets ->
     speed(k) calibration -> acceptance, on one chip (experiments/trim.py)."""
-    from . import cost
     from .backends import EMULATED_TARGET, get_target
     from .backends.dynapse1 import compile_placement
     from .backends.dynapse1.experiments import characterize as ch
@@ -488,13 +495,9 @@ def cmd_trim(args) -> int:
     if args.characterization is not None:
         document = ch.read_characterization(args.characterization, loaded.placement, host.chip)
         print(f"characterization: {args.characterization} (measured on this chip)")
+        print("\n".join(ch.characterization_lines(document)))
     else:
-        cores = ch.plan_cores(loaded.placement)
-        cost.check(cost.emulator_runs(len(cores) * loaded.board.neurons_per_core, ch.RUN_S, ch.run_count()))
-        progress = Progress(f"characterizing {len(cores) * loaded.board.neurons_per_core} neurons", total=ch.run_count())
-        document = ch.characterize(host, loaded.placement, progress=progress)
-        progress.close()
-    print("\n".join(ch.characterization_lines(document)))
+        document = _characterized(host, loaded, emulated=True)
     chosen = compile_placement(loaded.spec, loaded.board,
                                profile=trim.excitability_profile(document, args.rate)).placement
     try:

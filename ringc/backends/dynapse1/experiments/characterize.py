@@ -207,7 +207,7 @@ def _finite(x) -> float | None:
     return float(x) if x is not None and np.isfinite(x) else None
 
 
-def run_count(cores: list[ProbedCore] | None = None) -> int:
+def run_count() -> int:
     """Records a characterization takes: the levels, REPEATS - 1 more at the base, 3 per synapse type."""
     return len(LEVELS) + REPEATS - 1 + len(SYNAPSES) * len(MULTIPLICITIES)
 
@@ -258,7 +258,8 @@ def characterize(host: ChipHost, placement: Placement, progress=None) -> dict:
             "fit_rms_hz": _finite(fit["fit_rms_hz"][i]), "range": str(fit["range"][i]),
             "base_rates_hz": [float(r) for r in repeats[i]], "spread_cv": _finite(spread_cv[i]),
             "efficacy_A": {s: _finite(efficacy[s][i]) for s in SYNAPSES},
-            "efficacy_rates_hz": {s: [float(r) for r in by_entries[s][i]] for s in SYNAPSES}})
+            "efficacy_rates_hz": {s: [float(r) for r in by_entries[s][i]] for s in SYNAPSES},
+            "efficacy_by_entries_A": {s: [_finite(x) for x in equivalent[s][i]] for s in SYNAPSES}})
     core_lines = []
     for j, c in enumerate(cores):
         mine = core_of == j

@@ -117,9 +117,9 @@ class SamnaHost:
         return events_array(self.loader.record(self.model, self._state, duration_s))
 
 
-def samna_host(placement_path, board: Board) -> SamnaHost:
-    """The board samna finds, through the loader `ringc compile` wrote beside placement_path
-    (DIR/samna/load_on_board.py); a clear error when samna does not import or the loader is missing."""
+def bundle_loader(placement_path):
+    """The loader module `ringc compile` wrote beside placement_path (DIR/samna/load_on_board.py),
+    imported; a clear error when samna does not import or the loader is missing."""
     import importlib.util
     from pathlib import Path
 
@@ -137,6 +137,12 @@ def samna_host(placement_path, board: Board) -> SamnaHost:
     spec = importlib.util.spec_from_file_location("load_on_board", loader_path)
     loader = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(loader)
+    return loader
+
+
+def samna_host(placement_path, board: Board) -> SamnaHost:
+    """The board samna finds, through the bundle's loader (bundle_loader)."""
+    loader = bundle_loader(placement_path)
     try:
         model = loader.open_board()
     except (RuntimeError, ValueError, IndexError, OSError) as exc:

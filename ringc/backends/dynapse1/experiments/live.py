@@ -323,22 +323,10 @@ class SamnaBoard:
     """A board through DIR/samna/load_on_board.py (imported from the placement's folder)."""
 
     def __init__(self, session, placement_path, cue: Cue | None = None):
-        import importlib.util
-        from pathlib import Path
-
         from ....errors import BackendError
+        from .host import bundle_loader
 
-        try:
-            import samna  # noqa: F401
-        except ImportError:
-            raise InputError("--board samna: samna is not importable here (SynSense's wheels install from their "
-                             "own index; `pip install samna` from PyPI gives a stub); use --board emulator") from None
-        loader_path = Path(placement_path).parent / "samna" / "load_on_board.py"
-        if not loader_path.is_file():
-            raise InputError(f"--board samna: expected {loader_path} (written by `ringc compile --target dynapse1`)")
-        spec = importlib.util.spec_from_file_location("load_on_board", loader_path)
-        self.loader = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(self.loader)
+        self.loader = bundle_loader(placement_path)
         self.graph = None
         try:
             self.model = self.loader.open_board()
