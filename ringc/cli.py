@@ -473,8 +473,8 @@ def cmd_trim(args) -> int:
     from .backends.dynapse1 import compile_placement
     from .backends.dynapse1.experiments import characterize as ch
     from .backends.dynapse1.experiments import trim
-    from .backends.dynapse1.experiments.protocols import ChipSession
-    from .backends.dynapse1.experiments.runs import calibrate, calibration_runs, load_chip, sweep_lines
+    from .backends.dynapse1.experiments.protocols import SWEEP_RUN_S, ChipSession, cued_populations
+    from .backends.dynapse1.experiments.runs import calibrate, load_chip, sweep_lines
     from .backends.dynapse1.hardware.placement import Placement
     from .errors import NothingMeasured
     from .fileio import check_output_dir, make_dir, write_json
@@ -510,8 +510,14 @@ def cmd_trim(args) -> int:
           + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA (their median "
                       f"DC for {args.rate:g} Hz alone, {c['median_dc_for_rate_A'] * 1e12:.1f} pA)" for c in point.cores))
     session = ChipSession(point.placement, seed)
-    progress = Progress("calibrating speed(k) on this chip", total=calibration_runs(session, args.repetitions))
-    calibrated, sweep = calibrate(session, repetitions=args.repetitions, progress=progress)
+    populations = cued_populations(session, args.positions)
+    runs = (2 * session.max_k + 1) * len(populations) * args.repetitions
+    chip_s = ch.run_count() * ch.RUN_S * (args.characterization is None) + runs * SWEEP_RUN_S
+    print(f"chip time: {chip_s / 60:.1f} min (a board runs these one after another: "
+          f"{'characterization ' + format(ch.run_count() * ch.RUN_S, 'g') + ' s + ' if args.characterization is None else ''}"
+          f"{runs} calibration runs of {SWEEP_RUN_S:g} s)")
+    progress = Progress("calibrating speed(k) on this chip", total=runs)
+    calibrated, sweep = calibrate(session, repetitions=args.repetitions, progress=progress, populations=populations)
     progress.close()
     print("\n".join(sweep_lines(sweep)))
     checks = trim.acceptance(sweep)
@@ -1130,8 +1136,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rate", type=_number(float, 2.0, 200.0, "Hz, a number from 2 to 200"), default=TRIM_RATE_HZ,
                    help=f"the operating point: the ring's DC where its chosen neurons fire this rate alone (median; "
                    f"default {TRIM_RATE_HZ:g} Hz, about 1.1 x their own onset: the bump does not stand on the noise)")
-    p.add_argument("--repetitions", type=REPETITIONS, default=3, help="calibration repetitions per population and k "
-                   "(default 3)")
+    p.add_argument("--repetitions", type=REPETITIONS, default=1, help="calibration repetitions per population and k "
+                   "(default 1)")
+    p.add_argument("--positions", type=_number(int, 1, 1000, "an integer from 1 to 1000"), default=3,
+                   help="cued populations per k in the calibration (default 3: with 1 repetition 51 runs of 9 s, "
+                   "7.7 min of a board's time for K = 8)")
     p.add_argument("--keep-failed", action="store_true", help="write placement.json even when an acceptance check "
                    "fails (its trim.accepted says false)")
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-trim"), help="output folder (default ringc-trim)")
