@@ -59,11 +59,19 @@ def chip_row(spec, board, chip: int, repetitions: int, trajs: dict) -> dict:
     document = ch.characterize(EmulatorHost(board, chip), plain)
     truth = ch.emulator_truth(document, plain, chip)
     chosen = compile_placement(spec, board, profile=trim.excitability_profile(document)).placement
-    point = trim.set_operating_point(chosen, document)
-    return {"chip": chip, "rheobase_r": round(truth["rheobase_correlation"], 3),
-            "chosen_dc_cv": round(point.chosen_dc_cv, 3),
-            "untrimmed": measured(plain, chip, repetitions, trajs),
+    row = {"chip": chip, "rheobase_r": _rounded(truth["rheobase_correlation"]),
+           "efficacy_r": {s: _rounded(r) for s, r in truth["efficacy_correlation"].items()},
+           "untrimmed": measured(plain, chip, repetitions, trajs)}
+    try:
+        point = trim.set_operating_point(chosen, document)
+    except ValueError as exc:           # no operating point to set from this chip's measurements
+        return {**row, "chosen_dc_cv": None, "trimmed": {"measured": False, "why": str(exc)}}
+    return {**row, "chosen_dc_cv": _rounded(point.chosen_dc_cv),
             "trimmed": measured(point.placement, chip, repetitions, trajs)}
+
+
+def _rounded(x):
+    return None if x is None else round(x, 3)
 
 
 def table(rows: list[dict]) -> list[str]:

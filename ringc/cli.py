@@ -467,7 +467,7 @@ def cmd_characterize(args) -> int:
 
 
 def cmd_trim(args) -> int:
-    """characterize -> choose the ring's neurons -> its operating point from their measured onsets ->
+    """characterize -> choose the ring's neurons -> its operating point where they fire --rate alone ->
     speed(k) calibration -> acceptance, on one chip (experiments/trim.py)."""
     from .backends import EMULATED_TARGET, get_target
     from .backends.dynapse1 import compile_placement
@@ -494,8 +494,8 @@ def cmd_trim(args) -> int:
     print(f"{host.label} ({origin})")
     if args.characterization is not None:
         document = ch.read_characterization(args.characterization, loaded.placement, host.chip)
-        print(f"characterization: {args.characterization} (measured on this chip)")
-        print("\n".join(ch.characterization_lines(document)))
+        print(f"characterization: {args.characterization} ({len(document['neurons'])} neurons, measured on this "
+              "chip)")
     else:
         document = _characterized(host, loaded, emulated=True)
     chosen = compile_placement(loaded.spec, loaded.board,
@@ -512,10 +512,10 @@ def cmd_trim(args) -> int:
     session = ChipSession(point.placement, seed)
     populations = cued_populations(session, args.positions)
     runs = (2 * session.max_k + 1) * len(populations) * args.repetitions
-    chip_s = ch.run_count() * ch.RUN_S * (args.characterization is None) + runs * SWEEP_RUN_S
-    print(f"chip time: {chip_s / 60:.1f} min (a board runs these one after another: "
-          f"{'characterization ' + format(ch.run_count() * ch.RUN_S, 'g') + ' s + ' if args.characterization is None else ''}"
-          f"{runs} calibration runs of {SWEEP_RUN_S:g} s)")
+    measured_s = 0.0 if args.characterization is not None else document["design"]["chip_time_s"]
+    print(f"chip time: {(measured_s + runs * SWEEP_RUN_S) / 60:.1f} min (a board runs these one after another: "
+          + (f"characterization {measured_s:g} s + " if measured_s else "") + f"{runs} calibration runs of "
+          f"{SWEEP_RUN_S:g} s)")
     progress = Progress("calibrating speed(k) on this chip", total=runs)
     calibrated, sweep = calibrate(session, repetitions=args.repetitions, progress=progress, populations=populations)
     progress.close()
@@ -1180,7 +1180,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=MINUTES, default=15.0, help="minutes to spend searching (default 15); the "
                    "candidate under way finishes")
     p.add_argument("--no-report", dest="report", action="store_false", help="skip the report on held-out chips "
-                   "(seeds 1-5) and trajectories (seeds 0-9), limited and wide: about 2 min for a 40-neuron ring")
+                   "(seeds 1-5; with --mismatch-seed: that chip, other noise) and trajectories (seeds 0-9), limited and "
+                   "wide: about 2 min for a 40-neuron ring")
     p.add_argument("--scheduler", type=_scheduler_address, help="evaluate every candidate as a Dask task: "
                    "'local' or tcp://HOST:PORT (then --budget does not apply)")
     p.set_defaults(func=cmd_tune)

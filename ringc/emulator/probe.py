@@ -246,16 +246,8 @@ def true_dc_rheobase_A(board: Board, addresses: list[tuple[int, int, int]], neur
     only if its drift is positive all the way, i.e. if Iin = Idc m_dc + Io exceeds
     max over Imem of (Ig + (1 + (Io - Ia)/Itau) Imem) / gain_ratio - Ia + Io; divided by the neuron's
     DC mismatch factor m_dc, that is the onset in nominal amperes."""
-    from .params import mismatch_factors
-
     p = params_at(board, addresses, neuron_biases, seed, mismatch)
-    if isinstance(mismatch, (int, float)):
-        from ..backends.dynapse1.hardware.board import Mismatch
-
-        mismatch = Mismatch.uniform(float(mismatch))
-    factors = mismatch_factors(board, seed, mismatch)["idc"]
-    chip_row = {c.id: i for i, c in enumerate(board.chips)}
-    m_dc = np.array([factors[chip_row[chip], core, n] for chip, core, n in addresses])
+    m_dc = dc_mismatch(board, addresses, seed, mismatch)
     gain, th, norm = p.feedback
     frac = np.linspace(0.0, 1.0, points)[:, None]
     log_i = np.log(p.ireset) + frac * (np.log(p.ispkthr) - np.log(p.ireset))[None, :]
@@ -264,3 +256,15 @@ def true_dc_rheobase_A(board: Board, addresses: list[tuple[int, int, int]], neur
     ig = p.gain_ratio * p.itau_mem
     needed = (ig + (1.0 + (p.io - ia) / p.itau_mem) * im) / p.gain_ratio - ia + p.io
     return (needed.max(axis=0) - p.io) / m_dc
+
+
+def dc_mismatch(board: Board, addresses: list[tuple[int, int, int]], seed: int, mismatch=None) -> np.ndarray:
+    """Each neuron's IF_DC_P mismatch factor (params.mismatch_factors' `idc`) on the chip of `seed`."""
+    from ..backends.dynapse1.hardware.board import Mismatch
+    from .params import mismatch_factors
+
+    if isinstance(mismatch, (int, float)):
+        mismatch = Mismatch.uniform(float(mismatch))
+    factors = mismatch_factors(board, seed, mismatch)["idc"]
+    chip_row = {c.id: i for i, c in enumerate(board.chips)}
+    return np.array([factors[chip_row[chip], core, n] for chip, core, n in addresses])

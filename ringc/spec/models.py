@@ -342,6 +342,12 @@ class Dynapse1Options(Strict):
         else:
             others = {self.excitatory_synapse, self.inhibitory_synapse} | ({self.cue.synapse} if self.cue.cam_slots
                                                                          else set())
+        if self.recurrent is None and v.synapse in self.weights:
+            raise ValueError(f"velocity.weight {v.weight:g}: weights.{v.synapse} already sets the velocity synapse's "
+                             f"weight (a kernel-derived mapping takes `weights` as given); give one of the two")
+        if v.synapse in self._biased_types("ring"):
+            raise ValueError(f"velocity.weight {v.weight:g}: biases.ring sets the velocity synapse {v.synapse}'s weight "
+                             "bias directly, so there is nothing to scale; give one of the two")
         if v.synapse in others:
             free = sorted({"AMPA", "NMDA"} - others)     # an excitatory type no other entry of the ring uses
             raise ValueError(

@@ -56,14 +56,18 @@ def test_a_gentle_line_passes_and_the_issues_table_fails_by_name():
 
 def test_the_dc_for_a_rate_is_read_off_the_measured_points():
     """Log-linear between the two levels around the crossing: 10 Hz at 100 pA, 30 Hz at 200 pA ->
-    20 Hz at sqrt(100 * 200) pA; above the rate at the lowest level, or never reaching it: None."""
+    20 Hz at sqrt(100 * 200) pA; above the rate at the lowest level: that level, ranked the most
+    excitable (it was ranked the least); never reaching it: None."""
     document = {"cores": [{"chip": 0, "core": 0, "dc_levels_A": [50e-12, 100e-12, 200e-12]}],
                 "neurons": [{"chip": 0, "core": 0, "neuron": 0, "rates_hz": [0.0, 10.0, 30.0]},
                             {"chip": 0, "core": 0, "neuron": 1, "rates_hz": [25.0, 40.0, 60.0]},
                             {"chip": 0, "core": 0, "neuron": 2, "rates_hz": [0.0, 0.0, 5.0]}]}
     found = trim.dc_for_rate(document, 20.0)
-    assert found[0, 0, 0] == pytest.approx(np.sqrt(100e-12 * 200e-12)) and found[0, 0, 1] is None
-    assert found[0, 0, 2] is None
+    assert found[0, 0, 0] == pytest.approx(np.sqrt(100e-12 * 200e-12))
+    assert found[0, 0, 1] == pytest.approx(50e-12)   # already above the rate at the lowest level: at most that DC
+    assert found[0, 0, 2] is None            # never reaches it
+    profile = trim.excitability_profile({**document, "cores": [{**document["cores"][0], "nominal_rheobase_A": 1e-10}]})
+    assert profile[0, 0, 1] > profile[0, 0, 0] > profile[0, 0, 2] == 0.0
 
 
 def test_the_operating_point_is_where_the_chosen_neurons_fire_the_rate_alone(placement, characterization):
@@ -164,3 +168,34 @@ def test_a_trimmed_ring_holds_its_bump_without_the_analog_noise_and_with_three_t
     for q in cued_populations(session, 3):
         _, trace = session.run(6.0, q, seed=q)
         assert bump_lost_at(trace, 6.0) is None, (noise_A, q)
+
+
+def test_every_field_trim_reads_is_checked(characterization, tmp_path, capsys):
+    """A rate that was text, a level list cut short or a missing field was a TypeError or KeyError
+    (exit 3); a rates list of 2 instead of 16 was taken and gave a wrong operating point."""
+    _, path = characterization
+    for name, change, field in [
+            ("text_rate", lambda d: d["neurons"][5]["rates_hz"].__setitem__(0, "x"), "neurons[5].rates_hz"),
+            ("short_rates", lambda d: d["neurons"][9].__setitem__("rates_hz", [0.0, 1.0]), "neurons[9].rates_hz"),
+            ("levels_text", lambda d: d["cores"][1].__setitem__("dc_levels_A", "abc"), "cores[1].dc_levels_A"),
+            ("no_rates", lambda d: d["neurons"][2].pop("rates_hz"), "neurons[2].rates_hz")]:
+        document = json.loads(path.read_text())
+        change(document)
+        (tmp_path / f"{name}.json").write_text(json.dumps(document))
+        assert _trim(tmp_path, "--characterization", str(tmp_path / f"{name}.json")) == 2, name
+        err = capsys.readouterr().err
+        assert field in err and "Traceback" not in err, (name, err)
+
+
+def test_a_placement_that_failed_its_trim_is_named_whenever_it_is_run(placement, tmp_path, capsys):
+    from ringc.backends.dynapse1.experiments.runs import load_chip
+
+    document = placement.document_copy()
+    document["trim"] = {"rate_alone_hz": 20.0, "chosen_dc_cv": 0.03, "accepted": False,
+                        "cores": [{"chip": 0, "core": 0, "ring_neurons": 40, "median_dc_for_rate_A": 1.5e-10,
+                                   "dc": [2, 48], "dc_A": 1.5e-10}],
+                        "checks": [{"check": "still at k = 0", "ok": False}]}
+    (tmp_path / "p.json").write_text(json.dumps(document))
+    lines = []
+    load_chip(None, "dynapse1", tmp_path / "p.json", warn=lines.append)
+    assert any("failed the acceptance checks (still at k = 0)" in line for line in lines), lines

@@ -149,7 +149,9 @@ def ring_plan(ring: Ring, options: Dynapse1Options, board: Board, allowed: list[
 
 def _weight_units(ring: Ring, options: Dynapse1Options) -> dict[str, float]:
     """One CAM entry's pulse per synapse type, in threshold units: the spec's `weights` with an
-    explicit pattern; else the quantised kernel's unit weight (velocity: times velocity.weight)."""
+    explicit pattern (the velocity type's times velocity.weight); else the quantised kernel's unit
+    weight (velocity: times velocity.weight). The spec model refuses a velocity.weight that would
+    be lost (a type shared with other entries, or set by `weights` or a weight bias)."""
     if options.recurrent is not None:     # the spec's weights; velocity.weight scales a velocity type of its own
         weights = dict(options.weights)
         v = options.velocity

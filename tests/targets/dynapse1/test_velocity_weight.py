@@ -42,3 +42,19 @@ def test_a_velocity_weight_on_its_own_synapse_type_sets_that_types_weight(tmp_pa
 
     one, half = velocity_weight_A(1.0), velocity_weight_A(0.5)
     assert 0.4 < half / one < 0.6, (one, half)
+
+
+def test_a_velocity_weight_that_weights_or_a_weight_bias_would_override_is_refused(tmp_path, capsys):
+    """Two more shapes in which velocity.weight was lost: `weights.NMDA` on the kernel path (it
+    overrides the scaled unit), and the velocity type's weight bias set under biases.ring."""
+    document = yaml.safe_load(RING40_SPEC.read_text())
+    document["targets"]["dynapse1"]["velocity"]["weight"] = 4.0
+    document["targets"]["dynapse1"]["weights"] = {"NMDA": 0.5}
+    (tmp_path / "a.yaml").write_text(yaml.safe_dump(document))
+    assert main(["check", str(tmp_path / "a.yaml"), "--target", "dynapse1"]) == 2
+    assert "weights.NMDA already sets the velocity synapse's weight" in capsys.readouterr().err
+    document["targets"]["dynapse1"]["weights"] = {}
+    document["targets"]["dynapse1"]["biases"] = {"ring": {"PS_WEIGHT_EXC_S_N": [5, 100]}}
+    (tmp_path / "b.yaml").write_text(yaml.safe_dump(document))
+    assert main(["check", str(tmp_path / "b.yaml"), "--target", "dynapse1"]) == 2
+    assert "biases.ring sets the velocity synapse NMDA's weight bias directly" in capsys.readouterr().err

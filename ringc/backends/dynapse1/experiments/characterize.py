@@ -369,8 +369,8 @@ def emulator_truth(document: dict, placement: Placement, mismatch_seed: int, mis
     (emulator.probe.true_dc_rheobase_A), and of each synapse type's efficacy with its true charge
     per pulse in DC units (Igain Iw / Itau of the type, over the neuron's DC mismatch factor; the
     nominal pulse width is common to a core), over the neurons where both exist."""
-    from ....emulator.params import mismatch_factors, params_at
-    from ....emulator.probe import true_dc_rheobase_A
+    from ....emulator.params import params_at
+    from ....emulator.probe import dc_mismatch, true_dc_rheobase_A
 
     board = placement.board
     biases = {(c.chip, c.core): c.biases for c in plan_cores(placement)}
@@ -379,13 +379,7 @@ def emulator_truth(document: dict, placement: Placement, mismatch_seed: int, mis
     true_r = true_dc_rheobase_A(board, addresses, per_neuron, mismatch_seed, mismatch)
     fitted = np.array([np.nan if n["rheobase_A"] is None else n["rheobase_A"] for n in document["neurons"]])
     p = params_at(board, addresses, per_neuron, mismatch_seed, mismatch)
-    if isinstance(mismatch, (int, float)):
-        from ..hardware.board import Mismatch
-
-        mismatch = Mismatch.uniform(float(mismatch))
-    rows = {c.id: i for i, c in enumerate(board.chips)}
-    idc = mismatch_factors(board, mismatch_seed, mismatch)["idc"]
-    m_dc = np.array([idc[rows[chip], core, n] for chip, core, n in addresses])
+    m_dc = dc_mismatch(board, addresses, mismatch_seed, mismatch)
     efficacy = {}
     for k, syn in enumerate(SYNAPSES):
         measured = np.array([np.nan if n["efficacy_A"][syn] is None else n["efficacy_A"][syn]
@@ -439,10 +433,23 @@ def read_characterization(path, placement: Placement, chip: dict) -> dict:
     addresses = board_addresses(placement.board, [(c.chip, c.core) for c in cores])
     if not isinstance(neurons, list) or len(neurons) != len(addresses):
         raise fail("neurons", f"expected {len(addresses)} neurons, every neuron of those cores once")
+    def number(value, low: float = 0.0) -> bool:
+        return isinstance(value, (int, float)) and not isinstance(value, bool) and bool(np.isfinite(value)) \
+            and value >= low
+
+    for j, c in enumerate(listed):
+        levels_A = c.get("dc_levels_A")
+        if not (isinstance(levels_A, list) and len(levels_A) == len(cores[j].levels_A)
+                and all(number(x) and abs(x / want_x - 1) < 1e-6 for x, want_x in zip(levels_A, cores[j].levels_A))):
+            raise fail(f"cores[{j}].dc_levels_A", f"expected the {len(cores[j].levels_A)} currents of its DC levels "
+                                                   f"(these biases' nominal ones)")
     for i, (n, address) in enumerate(zip(neurons, addresses)):
         if not isinstance(n, dict) or (n.get("chip"), n.get("core"), n.get("neuron")) != address:
             raise fail(f"neurons[{i}]", f"expected C{address[0]}c{address[1]}n{address[2]} (the neurons in address "
                                         "order, each once)")
+        rates = n.get("rates_hz")
+        if not (isinstance(rates, list) and len(rates) == len(LEVELS) and all(number(r) for r in rates)):
+            raise fail(f"neurons[{i}].rates_hz", f"expected {len(LEVELS)} rates (Hz, finite, >= 0), one per DC level")
         for key in ("rheobase_A", "tau_s"):
             value = n.get(key)
             if value is not None and not (isinstance(value, (int, float)) and not isinstance(value, bool)

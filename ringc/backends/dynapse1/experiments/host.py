@@ -114,7 +114,10 @@ class SamnaHost:
     def record(self, duration_s: float) -> np.ndarray:
         if self._state is None:
             raise BackendError("record before apply: the host has no configuration on the board")
-        return events_array(self.loader.record(self.model, self._state, duration_s))
+        try:
+            return events_array(self.loader.record(self.model, self._state, duration_s))
+        except (RuntimeError, ValueError, IndexError, OSError) as exc:
+            raise BackendError(f"samna: recording failed: {exc}") from None
 
 
 def bundle_loader(placement_path):

@@ -66,6 +66,11 @@ def load_chip(spec_path: str | Path | None, target: str, placement_path: str | P
             raise DesignRuleError(f"{placement_path} fails the design-rule check ({len(errors)} errors):\n  "
                                   + "\n  ".join(lines) + f"\n`ringc check {placement_path}` prints the whole report; "
                                   "--unchecked runs it anyway, as the chip would")
+        trim = placement.document.get("trim") or {}
+        if trim and not trim.get("accepted", True):
+            failed = [c.get("check") for c in trim.get("checks", []) if not c.get("ok")]
+            warn(f"warning: {placement_path} was written by `ringc trim --keep-failed`: its chip failed the acceptance "
+                 f"checks ({', '.join(map(str, failed)) or 'see trim.checks'}); it may not integrate velocity")
         if errors:
             placement, dropped = on_board_only(placement)
             warn(f"warning: running a placement with {len(errors)} design-rule errors (--unchecked)"

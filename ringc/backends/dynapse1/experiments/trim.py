@@ -1,11 +1,11 @@
 """Trim a chip on itself: characterize it, choose the ring's neurons from what was measured, set the
-ring's operating point from their measured onsets, calibrate speed(k) on the same chip, and accept
-the result or say which check failed.
+ring's operating point where they fire a chosen rate alone, calibrate speed(k) on the same chip, and
+accept the result or say which check failed.
 
 Why each step (measured on ringc's emulator, docs/chip-calibration.md and the issue 28 note):
 - **Choose**: at the board's mismatch (CV 0.2 per current family) the onset a DC sweep measures
   spreads with a CV of 0.35-0.39 over a core; a bump then sits on the most excitable neurons. The
-  placer takes, per core, the neurons whose fitted onset is nearest the core's median first and
+  placer takes, per core, the neurons whose measured DC for the rate is nearest the core's median first and
   deals them to the populations in snake order of excitability (profile.typical_first,
   deal_by_rate), so each population's summed excitability is about the same. Chosen this way the
   ring's true onsets spread with a CV of about 0.06. The neurons are ranked by the DC at which each
@@ -38,16 +38,17 @@ ACCEPTANCE = {"still_deg_s": 1.0, "r_squared": 0.95, "max_step_deg_s": 20.0, "to
 
 def dc_for_rate(document: dict, rate_hz: float) -> dict[tuple[int, int, int], float | None]:
     """(chip, core, neuron) -> the DC current at which the neuron, alone, fires at rate_hz: read off
-    its measured f-I points (log-linear between the two levels around the crossing; no model), None
-    where it never reaches the rate or is above it at the lowest level. Unlike the fitted onset this
-    exists when the analog noise makes every neuron fire at every level (3x the default noise)."""
+    its measured f-I points (log-linear between the two levels around the crossing; no model); the
+    lowest level for a neuron already at the rate there (it needs at most that: the most excitable);
+    None where it never reaches the rate. Unlike the fitted onset this exists when the analog noise
+    makes every neuron fire at every level (3x the default noise)."""
     levels = {(c["chip"], c["core"]): np.log(np.array(c["dc_levels_A"])) for c in document["cores"]}
     out = {}
     for n in document["neurons"]:
         log_i, rates = levels[n["chip"], n["core"]], np.array(n["rates_hz"])
         above = np.flatnonzero(rates >= rate_hz)
         if not len(above) or above[0] == 0:
-            out[n["chip"], n["core"], n["neuron"]] = None
+            out[n["chip"], n["core"], n["neuron"]] = float(np.exp(log_i[0])) if len(above) else None
             continue
         j = int(above[0])
         frac = (rate_hz - rates[j - 1]) / (rates[j] - rates[j - 1])
@@ -66,7 +67,7 @@ def excitability_profile(document: dict, rate_hz: float = TRIM_RATE_HZ) -> dict[
 class OperatingPoint:
     placement: Placement
     cores: list[dict]                 # TrimmedCore records (placement_file.py)
-    chosen_dc_cv: float | None        # the spread of the chosen neurons' DC-for-the-rate
+    chosen_dc_cv: float | None        # the spread of the chosen neurons' DC-for-the-rate, each over its core's median
 
 
 def set_operating_point(placement: Placement, document: dict, rate_hz: float = TRIM_RATE_HZ,
@@ -91,8 +92,8 @@ def set_operating_point(placement: Placement, document: dict, rate_hz: float = T
             raise ValueError(f"C{c['chip']}c{c['core']}: only {len(known)} of its {len(values)} ring neurons reach "
                              f"{rate_hz:g} Hz alone within the measured DC levels (none below the lowest): no "
                              "operating point to set from them")
-        chosen += list(known)
         median = float(np.median(known))
+        chosen += list(known / median)          # relative to their core's: cores may sit at other levels
         dc = current_to_bias(board, "IF_DC_P", median)
         c["biases"] = {**c["biases"], "IF_DC_P": list(dc)}
         cores.append({"chip": c["chip"], "core": c["core"], "ring_neurons": int(len(values)),

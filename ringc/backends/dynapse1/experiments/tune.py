@@ -327,7 +327,7 @@ def report_held_out(spec, board, mismatch_seeds=REPORT_MISMATCH_SEEDS, trajector
     for regime in regimes:
         rows = rec["sets"][regime]["per_seed"] if "sets" in rec else []
         if log and rows:
-            log(f"held-out {regime}: MAE per chip (seeds {list(mismatch_seeds)}): "
+            log(f"held-out {regime}: MAE per chip (seeds {[x['mismatch_seed'] for x in rows]}): "
                 + ", ".join(f"{np.mean(x['mae_deg']):.1f}" for x in rows) + " deg")
         out[regime] = [{"mismatch_seed": s["mismatch_seed"], "mean_mae_deg": float(np.mean(s["mae_deg"])),
                         "sd_mae_deg": float(np.std(s["mae_deg"])), "trials": len(s["mae_deg"])} for s in rows]

@@ -196,7 +196,8 @@ class Connection(_S):
 
 
 class MeasuredOn(_S):
-    """The chip (emulator mismatch seed) a placement's profile and calibration were measured on."""
+    """The chip (emulator mismatch seed) a placement's measurements (profile, characterization, trim,
+    calibration) were taken on, each with its own seed."""
 
     mismatch_seed: int = Field(ge=0, le=2**32 - 1)
     measurements: dict[Literal["profile", "characterization", "trim", "calibration"],
