@@ -104,6 +104,14 @@ def test_a_host_with_only_apply_and_record_measures_the_chip(placement):
     assert document["design"]["records"] == ch.run_count() and len(document["neurons"]) == 4 * 256
 
 
+@pytest.mark.long
+def test_the_emulator_host_records_on_every_core_what_one_after_another_gives(placement):
+    """EmulatorHost.record_each spreads independent records over every core: the same trials."""
+    one_by_one = ch.characterize(OnlyTheHost(EmulatorHost(load_board(), 6)), placement)
+    on_every_core = ch.characterize(EmulatorHost(load_board(), 6), placement)
+    assert json.dumps(on_every_core["neurons"]) == json.dumps(one_by_one["neurons"])
+
+
 class SilentBoard:
     board = load_board()
     label = "a board that sends nothing"

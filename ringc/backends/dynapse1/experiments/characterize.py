@@ -34,7 +34,7 @@ from ....emulator.probe import board_addresses, probe_cores
 from ....errors import InputError, NothingMeasured
 from ..biases import SYNAPSE_BIASES, bias_current_A, current_to_bias, rheobase_input_A
 from ..hardware.placement import Placement
-from .host import ChipHost
+from .host import ChipHost, record_each
 
 FORMAT = "ringc.dynapse1.characterization"
 VERSION = 1
@@ -222,14 +222,10 @@ def characterize(host: ChipHost, placement: Placement, progress=None) -> dict:
     levels_A = np.array([c.levels_A for c in cores])[core_of]
     t_ref = np.array([c.t_ref_s for c in cores])[core_of]
 
-    def measure(config: Placement) -> np.ndarray:
-        host.apply(config)
-        out = rates_hz(host.record(RUN_S), addresses)
-        if progress is not None:
-            progress(1)
-        return out
+    def measure(configurations: list[Placement]) -> list[np.ndarray]:
+        return [rates_hz(events, addresses) for events in record_each(host, configurations, RUN_S, progress)]
 
-    f_i = np.stack([measure(configuration(placement, cores, [j] * len(cores))) for j in range(len(LEVELS))], axis=1)
+    f_i = np.stack(measure([configuration(placement, cores, [j] * len(cores)) for j in range(len(LEVELS))]), axis=1)
     if not f_i.any():
         top = max(max(c.levels_A) for c in cores)
         raise NothingMeasured(f"{host.label}: none of the {len(addresses)} neurons sent a spike at any of the "
@@ -239,13 +235,15 @@ def characterize(host: ChipHost, placement: Placement, progress=None) -> dict:
     fit = fit_f_i(levels_A, f_i, t_ref)
     base = [int(np.argmin([abs(np.median(f_i[core_of == j, lv]) - BASE_RATE_HZ) for lv in range(len(LEVELS))]))
             for j in range(len(cores))]
-    base_config = configuration(placement, cores, base)
-    repeats = np.stack([f_i[np.arange(len(addresses)), np.array(base)[core_of]]]
-                       + [measure(base_config) for _ in range(REPEATS - 1)], axis=1)
+    # the repeats at the base level and every efficacy configuration: independent records, one call
+    later = measure([configuration(placement, cores, base)] * (REPEATS - 1)
+                    + [configuration(placement, cores, base, syn, m) for syn in SYNAPSES for m in MULTIPLICITIES])
+    repeats = np.stack([f_i[np.arange(len(addresses)), np.array(base)[core_of]], *later[:REPEATS - 1]], axis=1)
     base_A = np.array([c.levels_A[b] for c, b in zip(cores, base)])[core_of]
     efficacy, equivalent, by_entries = {}, {}, {}
-    for syn in SYNAPSES:
-        rates = np.stack([measure(configuration(placement, cores, base, syn, m)) for m in MULTIPLICITIES], axis=1)
+    for s, syn in enumerate(SYNAPSES):
+        first = REPEATS - 1 + s * len(MULTIPLICITIES)
+        rates = np.stack(later[first:first + len(MULTIPLICITIES)], axis=1)
         efficacy[syn], equivalent[syn] = efficacy_per_entry_A(rates, base_A, fit, t_ref)
         by_entries[syn] = rates
     mean = repeats.mean(axis=1)

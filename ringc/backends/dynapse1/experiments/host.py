@@ -58,6 +58,25 @@ def generator_trains(configuration: Placement) -> list[Train]:
     return [Train(g, np.asarray(t)) for g, t in times.items()]
 
 
+def record_each(host: ChipHost, configurations: list[Placement], duration_s: float, progress=None) -> list[np.ndarray]:
+    """Each configuration applied and recorded for duration_s: by the host's own record_each where it
+    has one (the emulator: every core at once), else one after another (a board); progress(1) per
+    record."""
+    batch = getattr(host, "record_each", None)
+    if batch is not None:
+        out = batch(configurations, duration_s)
+        if progress is not None:
+            progress(len(out))
+        return out
+    out = []
+    for configuration in configurations:
+        host.apply(configuration)
+        out.append(host.record(duration_s))
+        if progress is not None:
+            progress(1)
+    return out
+
+
 def events_array(rows) -> np.ndarray:
     """(chip, core, neuron, t_us) tuples -> SPIKE_DTYPE rows in time order."""
     out = np.zeros(len(rows), dtype=SPIKE_DTYPE)
@@ -92,6 +111,28 @@ class EmulatorHost:
                              noise_seed=self.trial)
         self.trial += 1
         return run.events
+
+    def record_each(self, configurations: list[Placement], duration_s: float) -> list[np.ndarray]:
+        """What apply + record of each configuration in turn gives (the same trials, so the same
+        spikes), the runs spread over every core (threads: the step loop releases the GIL). A
+        board cannot do this; record_each() below falls back to one after another there."""
+        from concurrent.futures import ThreadPoolExecutor
+
+        from .protocols import THREADS
+
+        first, self.trial = self.trial, self.trial + len(configurations)
+
+        def one(j: int) -> np.ndarray:
+            chip = Chip(configurations[j], self.mismatch_seed, self.mismatch)
+            trains = generator_trains(configurations[j])
+            return chip.run(duration_s, HostSchedule(trains=trains), init_seed=first + j, noise_seed=first + j).events
+
+        with ThreadPoolExecutor(max_workers=max(1, min(THREADS, len(configurations)))) as pool:
+            out = list(pool.map(one, range(len(configurations))))
+        if configurations:      # the chip holds the last configuration, as after apply + record
+            self._chip, self._trains = Chip(configurations[-1], self.mismatch_seed, self.mismatch), \
+                generator_trains(configurations[-1])
+        return out
 
 
 class SamnaHost:
