@@ -100,6 +100,7 @@ def main() -> None:
     if args.against:
         say(f"the emulator of {args.against} (a git worktree)")
     baseline = baseline_rates(args.against, args.duration) if args.against else None
+    print(f"this machine: {os.cpu_count()} cores")
     print(f"{'case':<26}{'emulator sim s/wall s':>22}{'linear synapse':>15}{'full cost':>10}"
           f"{'Brian2 sim s/wall s':>21}{'ratio':>8}{'spikes':>9}")
     cases = (("paper ring 10 x 4 = 40", spec_for(10, 4)), ("full chip 255 x 4 = 1020", spec_for(255, 4)))
@@ -114,6 +115,29 @@ def main() -> None:
             print(f"{'':<26}{args.against} emulator: {baseline[j]:.1f} sim s/wall s, this one costs "
                   f"{baseline[j] / emu:.2f}x its time")
     print(f"(first emulator call, incl. compiling or loading the step loop: {first:.2f} s)")
+    say("independent runs: one thread, then every core")
+    one, every = independent_runs(board, 1), independent_runs(board, os.cpu_count() or 1)
+    print(f"independent runs (12 runs of the paper ring, 3 s, ChipSession.run_many): {one:.2f} s on one thread, "
+          f"{every:.2f} s on {os.cpu_count()} cores: {one / every:.2f}x (goal 1.8x on 2 cores)")
+
+
+def independent_runs(board, threads: int) -> float:
+    """Wall seconds of 12 independent runs (batches of chip copies) on `threads` threads."""
+    from ringc.backends.dynapse1.experiments import protocols
+
+    session = protocols.ChipSession(compile_placement(spec_for(10, 4), board).placement, 1)
+    jobs = [(q % 10, [(1.5, 4)], q) for q in range(12)]
+    saved = (protocols.THREADS, protocols.BATCH_NEURONS)
+    protocols.THREADS, protocols.BATCH_NEURONS = threads, 44 * 3     # 4 batches of 3 copies: work for every core
+    try:
+        best = math.inf
+        for _ in range(REPEATS):
+            start = time.perf_counter()
+            session.run_many(3.0, jobs)
+            best = min(best, time.perf_counter() - start)
+        return best
+    finally:
+        protocols.THREADS, protocols.BATCH_NEURONS = saved
 
 
 if __name__ == "__main__":
