@@ -473,6 +473,7 @@ def cmd_trim(args) -> int:
     from .backends.dynapse1 import compile_placement
     from .backends.dynapse1.experiments import characterize as ch
     from .backends.dynapse1.experiments import trim
+    from .backends.dynapse1.experiments.host_sweep import sweep_through_host
     from .backends.dynapse1.experiments.protocols import SWEEP_RUN_S, ChipSession, cued_populations
     from .backends.dynapse1.experiments.runs import calibrate, load_chip, sweep_lines
     from .backends.dynapse1.hardware.placement import Placement
@@ -483,15 +484,14 @@ def cmd_trim(args) -> int:
     args.target = args.target or EMULATED_TARGET
     if not get_target(args.target).emulated:
         raise_input(f"trim measures a DYNAP-SE1: --target {EMULATED_TARGET} or a board .yaml file")
-    if args.board == "samna":
-        raise_input("trim --board samna: the speed(k) calibration step runs on the emulator only so far; on a board, "
-                    "`ringc characterize --board samna` measures the chip (then trim --characterization FILE on the "
-                    "emulated twin is not the board either): not supported yet")
+    board = args.board == "samna"
+    if board and args.mismatch_seed is not None:
+        raise_input("--mismatch-seed picks an emulated chip; a board through samna is the chip it is")
     check_output_dir(args.output)
     loaded = load_chip(args.spec, args.target, None, warn=lambda line: print(line, file=sys.stderr))
     seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
     host = _chip_host(args, loaded, seed)
-    print(f"{host.label} ({origin})")
+    print(host.label if board else f"{host.label} ({origin})")
     if args.characterization is not None:
         document = ch.read_characterization(args.characterization, loaded.placement, host.chip)
         print(f"characterization: {args.characterization} ({len(document['neurons'])} neurons, measured on this "
@@ -517,7 +517,12 @@ def cmd_trim(args) -> int:
           + (f"characterization {measured_s:g} s + " if measured_s else "") + f"{runs} calibration runs of "
           f"{SWEEP_RUN_S:g} s)")
     progress = Progress("calibrating speed(k) on this chip", total=runs)
-    calibrated, sweep = calibrate(session, repetitions=args.repetitions, progress=progress, populations=populations)
+
+    def through_host(ks, repetitions, progress, populations):
+        return sweep_through_host(host, point.placement, session.ring, ks, populations, repetitions, progress)
+
+    calibrated, sweep = calibrate(session, repetitions=args.repetitions, progress=progress, populations=populations,
+                                  measure=through_host, board=board)
     progress.close()
     print("\n".join(sweep_lines(sweep)))
     checks = trim.acceptance(sweep)
@@ -527,8 +532,10 @@ def cmd_trim(args) -> int:
     record = trim.trim_record(point, args.rate, checks)
     out = calibrated.document_copy()
     out["trim"] = record
-    result = (Placement(out, loaded.board).with_measurement("characterization", seed).with_measurement("trim", seed)
-              .with_measurement("calibration", seed))
+    result = Placement(out, loaded.board)
+    if not board:           # a board has no mismatch seed: the placement is for the board it was trimmed on
+        result = result.with_measurement("characterization", seed).with_measurement("trim", seed) \
+            .with_measurement("calibration", seed)
     report = {"format": "ringc.dynapse1.trim-report", "version": 1, "spec": str(args.spec), "chip": host.chip,
               "trim": record, "sweep": {k: v for k, v in sweep.items() if k != "speeds_deg_s"}}
     make_dir(args.output)
@@ -1129,8 +1136,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("spec", type=Path, help="spec YAML (a dynapse1 ring)")
     p.add_argument("--target", help="dynapse1 (default) or a board .yaml file")
     p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip (default: the spec's simulation.seed)")
-    p.add_argument("--board", choices=("emulator", "samna"), default="emulator", help="the emulated chip (default); "
-                   "samna: not supported yet (the calibration step)")
+    p.add_argument("--board", choices=("emulator", "samna"), default="emulator", help="the emulated chip (default) "
+                   "or the board samna finds (every step through the host interface, as on the emulator)")
     p.add_argument("--characterization", type=Path, help="a characterization.json of this chip (`ringc "
                    "characterize`), instead of measuring again")
     p.add_argument("--rate", type=_number(float, 2.0, 200.0, "Hz, a number from 2 to 200"), default=TRIM_RATE_HZ,

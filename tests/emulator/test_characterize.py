@@ -46,8 +46,8 @@ class OnlyTheHost:
     def apply(self, configuration):
         self._apply(configuration)
 
-    def record(self, duration_s):
-        return self._record(duration_s)
+    def record(self, duration_s, k_steps=()):
+        return self._record(duration_s, k_steps)
 
 
 def test_the_fit_recovers_an_lif_neurons_onset_and_time_constant():
@@ -120,7 +120,7 @@ class SilentBoard:
     def apply(self, configuration):
         pass
 
-    def record(self, duration_s):
+    def record(self, duration_s, k_steps=()):
         return np.zeros(0, dtype=SPIKE_DTYPE)
 
 
@@ -131,7 +131,7 @@ def test_a_board_that_sends_nothing_is_nothing_measured_not_a_flat_chip(placemen
 
 def test_spikes_of_a_neuron_that_was_not_configured_are_refused(placement):
     class Stray(SilentBoard):
-        def record(self, duration_s):
+        def record(self, duration_s, k_steps=()):
             events = super().record(duration_s)
             return np.concatenate([events, np.array([(1, 0, 3, 500_000)], dtype=events.dtype)])
 
@@ -205,7 +205,7 @@ class EmulatedBoardThroughSamna(SamnaHost):
         super().__init__(loader, model, placement.board)
         self.placement, self.seed, self.trial = placement, seed, 0
 
-    def record(self, duration_s):
+    def record(self, duration_s, k_steps=()):
         import samna
 
         from ringc.emulator import Chip, HostSchedule
@@ -213,12 +213,12 @@ class EmulatedBoardThroughSamna(SamnaHost):
 
         told = _what_samna_was_told(self.model, self.placement)
         trains = [Train(g["id"], np.asarray(g["times"])) for g in told.spike_generators]
-        run = Chip(told, self.seed).run(duration_s, HostSchedule(trains=trains), init_seed=self.trial,
+        run = Chip(told, self.seed).run(duration_s, HostSchedule(list(k_steps), trains), init_seed=self.trial,
                                         noise_seed=self.trial)
         self.trial += 1
         self.model.script(after_cue=[samna.dynapse1.Spike(int(e["chip"]), int(e["core"]), int(e["neuron"]),
                                                           int(e["t_us"])) for e in run.events])
-        return super().record(duration_s)
+        return super().record(duration_s, k_steps)
 
 
 @pytest.mark.long

@@ -199,3 +199,47 @@ def test_a_placement_that_failed_its_trim_is_named_whenever_it_is_run(placement,
     lines = []
     load_chip(None, "dynapse1", tmp_path / "p.json", warn=lines.append)
     assert any("failed the acceptance checks (still at k = 0)" in line for line in lines), lines
+
+
+def test_the_calibration_through_the_host_is_the_same_one_record_at_a_time_or_on_every_core(placement):
+    """trim's speed(k) runs through the host interface (as on a board: apply, record with k(t)); the
+    emulator host spreads the records over every core with the same trials."""
+    from ringc.backends.dynapse1.experiments.host_sweep import sweep_through_host
+
+    class OneAtATime:
+        def __init__(self, inner):
+            self._inner, self.board, self.label, self.chip = inner, inner.board, inner.label, inner.chip
+
+        def apply(self, configuration):
+            self._inner.apply(configuration)
+
+        def record(self, duration_s, k_steps=()):
+            return self._inner.record(duration_s, k_steps)
+
+    ring = placement.rings[0]["name"]
+    args = (placement, ring, [0, 4, -8], [0, 5], 1)
+    sequential = sweep_through_host(OneAtATime(EmulatorHost(load_board(), 2)), *args)
+    batched = sweep_through_host(EmulatorHost(load_board(), 2), *args)
+    assert sequential == batched
+    speeds, _ = batched
+    assert abs(np.mean(speeds[-8])) > 50 > abs(np.mean(speeds[0])), speeds     # k moves the bump, both ways
+
+
+def test_a_board_host_passes_k_of_t_to_the_loaders_record():
+    from ringc.backends.dynapse1.experiments.host import SamnaHost
+
+    calls = []
+
+    class Loader:
+        def configure(self, model, document):
+            return {"placement": document}
+
+        def record(self, model, state, seconds, k_steps=()):
+            calls.append((seconds, list(k_steps)))
+            return [(0, 0, 5, 1200), (0, 0, 4, 800)]
+
+    host = SamnaHost(Loader(), object(), load_board())
+    host.apply(compile_placement(load_spec(RING40_SPEC), load_board()).placement)
+    events = host.record(9.05, [(2.0, 3), (9.0, 0)])
+    assert calls == [(9.05, [(2.0, 3), (9.0, 0)])]
+    assert events["t_us"].tolist() == [800, 1200] and host.chip["mismatch_seed"] is None

@@ -7,8 +7,9 @@ update_parameter_group, the FPGA spike generator's preload/start, an event sink)
 measurement ringc takes of a chip (characterize.py) is written against this interface only:
 
     host.apply(configuration)          # a Placement: its neurons, cores and spike_generators
-    events = host.record(duration_s)   # SPIKE_DTYPE rows (chip, core, neuron, t_us), the FPGA
-                                       # trains started at t = 0, timestamps from the start
+    events = host.record(duration_s, k_steps)   # SPIKE_DTYPE rows (chip, core, neuron, t_us), the
+                                       # FPGA trains started at t = 0, timestamps from the start;
+                                       # k_steps [(t_s, k)]: the velocity CAM slots rewritten then
 
 Two implementations:
 - `EmulatorHost`: a seeded emulated chip (ringc/emulator), a new trial (its analog noise and
@@ -42,7 +43,7 @@ class ChipHost(Protocol):
 
     def apply(self, configuration: Placement) -> None: ...
 
-    def record(self, duration_s: float) -> np.ndarray: ...
+    def record(self, duration_s: float, k_steps=()) -> np.ndarray: ...
 
 
 def generator_trains(configuration: Placement) -> list[Train]:
@@ -58,20 +59,22 @@ def generator_trains(configuration: Placement) -> list[Train]:
     return [Train(g, np.asarray(t)) for g, t in times.items()]
 
 
-def record_each(host: ChipHost, configurations: list[Placement], duration_s: float, progress=None) -> list[np.ndarray]:
-    """Each configuration applied and recorded for duration_s: by the host's own record_each where it
-    has one (the emulator: every core at once), else one after another (a board); progress(1) per
-    record."""
+def record_each(host: ChipHost, configurations: list[Placement], duration_s: float, progress=None,
+                k_steps_each=None) -> list[np.ndarray]:
+    """Each configuration applied and recorded for duration_s (with k_steps_each[j] its k(t)): by the
+    host's own record_each where it has one (the emulator: every core at once), else one after
+    another (a board); progress(1) per record."""
+    steps = k_steps_each or [()] * len(configurations)
     batch = getattr(host, "record_each", None)
     if batch is not None:
-        out = batch(configurations, duration_s)
+        out = batch(configurations, duration_s, steps)
         if progress is not None:
             progress(len(out))
         return out
     out = []
-    for configuration in configurations:
+    for configuration, k_steps in zip(configurations, steps):
         host.apply(configuration)
-        out.append(host.record(duration_s))
+        out.append(host.record(duration_s, k_steps))
         if progress is not None:
             progress(1)
     return out
@@ -104,15 +107,15 @@ class EmulatorHost:
         self._chip = Chip(configuration, self.mismatch_seed, self.mismatch)
         self._trains = generator_trains(configuration)
 
-    def record(self, duration_s: float) -> np.ndarray:
+    def record(self, duration_s: float, k_steps=()) -> np.ndarray:
         if self._chip is None:
             raise BackendError("record before apply: the host has no configuration on the chip")
-        run = self._chip.run(duration_s, HostSchedule(trains=self._trains), init_seed=self.trial,
+        run = self._chip.run(duration_s, HostSchedule(list(k_steps), self._trains), init_seed=self.trial,
                              noise_seed=self.trial)
         self.trial += 1
         return run.events
 
-    def record_each(self, configurations: list[Placement], duration_s: float) -> list[np.ndarray]:
+    def record_each(self, configurations: list[Placement], duration_s: float, k_steps_each=None) -> list[np.ndarray]:
         """What apply + record of each configuration in turn gives (the same trials, so the same
         spikes), the runs spread over every core (threads: the step loop releases the GIL). A
         board cannot do this; record_each() below falls back to one after another there."""
@@ -122,10 +125,12 @@ class EmulatorHost:
 
         first, self.trial = self.trial, self.trial + len(configurations)
 
+        steps = k_steps_each or [()] * len(configurations)
+
         def one(j: int) -> np.ndarray:
             chip = Chip(configurations[j], self.mismatch_seed, self.mismatch)
-            trains = generator_trains(configurations[j])
-            return chip.run(duration_s, HostSchedule(trains=trains), init_seed=first + j, noise_seed=first + j).events
+            schedule = HostSchedule(list(steps[j]), generator_trains(configurations[j]))
+            return chip.run(duration_s, schedule, init_seed=first + j, noise_seed=first + j).events
 
         with ThreadPoolExecutor(max_workers=max(1, min(THREADS, len(configurations)))) as pool:
             out = list(pool.map(one, range(len(configurations))))
@@ -152,11 +157,11 @@ class SamnaHost:
         except (RuntimeError, ValueError, IndexError) as exc:
             raise BackendError(f"samna: {exc}") from None
 
-    def record(self, duration_s: float) -> np.ndarray:
+    def record(self, duration_s: float, k_steps=()) -> np.ndarray:
         if self._state is None:
             raise BackendError("record before apply: the host has no configuration on the board")
         try:
-            return events_array(self.loader.record(self.model, self._state, duration_s))
+            return events_array(self.loader.record(self.model, self._state, duration_s, k_steps=list(k_steps)))
         except (RuntimeError, ValueError, IndexError, OSError) as exc:
             raise BackendError(f"samna: recording failed: {exc}") from None
 
@@ -172,9 +177,6 @@ def bundle_loader(placement_path):
     except ImportError:
         raise InputError("--board samna: samna is not importable here (SynSense's wheels install from their own "
                          "index; `pip install samna` from PyPI gives a stub); use --board emulator") from None
-    if placement_path is None:
-        raise InputError("--board samna: give --placement DIR/placement.json (its DIR/samna/load_on_board.py "
-                         "programs the board)")
     loader_path = Path(placement_path).parent / "samna" / "load_on_board.py"
     if not loader_path.is_file():
         raise InputError(f"--board samna: expected {loader_path} (written by `ringc compile --target dynapse1`)")
@@ -185,8 +187,17 @@ def bundle_loader(placement_path):
 
 
 def samna_host(placement_path, board: Board) -> SamnaHost:
-    """The board samna finds, through the bundle's loader (bundle_loader)."""
-    loader = bundle_loader(placement_path)
+    """The board samna finds, through the bundle's loader beside placement_path (bundle_loader), or
+    with no placement file ringc's own copy of it (samna_loader.py: the file every bundle holds)."""
+    if placement_path is None:
+        try:
+            import samna  # noqa: F401
+        except ImportError:
+            raise InputError("--board samna: samna is not importable here (SynSense's wheels install from their own "
+                             "index; `pip install samna` from PyPI gives a stub); use --board emulator") from None
+        loader = samna_loader
+    else:
+        loader = bundle_loader(placement_path)
     try:
         model = loader.open_board()
     except (RuntimeError, ValueError, IndexError, OSError) as exc:

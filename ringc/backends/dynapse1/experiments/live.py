@@ -244,35 +244,18 @@ class Cue:
     moved: bool                  # --cue-angle (else the placement's own cue)
 
 
-def _moved_schedule(generator: dict, rate_hz: float, peak_hz: float, tick_s: float, isi_max_ticks: int) -> dict:
-    """A cue generator's schedule at another rate, by the compiler's rule (route._cue_generators):
-    a rate below 1% of the peak or the FPGA's slowest ISI stays silent."""
-    if rate_hz < max(0.01 * peak_hz, 1.0 / (isi_max_ticks * tick_s)):
-        rate_hz = 0.0
-    ticks = int(round(1.0 / (rate_hz * tick_s))) if rate_hz > 0 else 0
-    return {**generator, "schedule": {**generator["schedule"], "rate_hz": round(rate_hz, 6), "isi_ticks": ticks}}
-
-
 def live_cue(session, angle_deg: float | None = None) -> Cue:
     """The placement's cue, or (angle_deg given) the same generators and schedule with the
-    Gaussian rates recentred at angle_deg (plan.cue_rates: the compiler's)."""
-    from ..plan import cue_rates
+    Gaussian rates recentred at angle_deg (cue.cue_generators_at)."""
+    from .cue import cue_generators_at, ring_cue_generators
 
     record = session.record
-    generators = [g for g in session.placement.spike_generators if g.get("role") == "cue" and g.get("ring") == session.ring
-                  and g.get("schedule") and g.get("population") is not None]   # a cue generator left idle is not moved
-    schedules = [g.get("schedule") or {} for g in generators]
+    schedules = [g["schedule"] for g in ring_cue_generators(session.placement, session.ring)]
     start = min((float(s.get("start_s", 0.0)) for s in schedules), default=0.0)
     stop = max((float(s.get("stop_s", 0.0)) for s in schedules), default=float(record.get("cue_duration_s", 1.0)))
     if angle_deg is None:
         return Cue(float(record.get("cue_angle_deg", 0.0)), start, stop, tuple(session.placement.spike_generators), False)
-    fpga = session.placement.board.fpga
-    peak = float(record["cue_peak_rate_hz"])
-    rates = cue_rates(np.asarray(record["population_angle_deg"]), math.radians(angle_deg), peak,
-                      math.radians(record["cue_width_deg"]))
-    moved = [_moved_schedule(g, float(rates[g["population"]]), peak, fpga.tick_s, fpga.isi_max_ticks)
-             if g in generators else g for g in session.placement.spike_generators]
-    return Cue(float(angle_deg), start, stop, tuple(moved), True)
+    return Cue(float(angle_deg), start, stop, tuple(cue_generators_at(session.placement, session.ring, angle_deg)), True)
 
 
 def cue_line(session, cue: Cue) -> str:

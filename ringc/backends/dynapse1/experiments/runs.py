@@ -315,23 +315,29 @@ def velocity_connections_of(session: ChipSession) -> int:
     return sum(1 for c in session.placement.velocity_connections if tuple(c["neuron"]) in ring_neurons)
 
 
-def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populations=None) -> tuple[Placement, dict]:
+def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populations=None, measure=None,
+              board: bool = False) -> tuple[Placement, dict]:
     """(calibrated placement, sweep result): the speed(k) table for k = -K..K and the
     deg/s per connection of the weighted fit where the bump moves (all k if it never
     stops), written into `velocity` with the mismatch seed of this chip, and whether
     that table is a line (`calibration.linear`, `calibration.problems`: transfer.py).
     Refused before any run when the ring has no velocity connections (nothing to measure);
-    NothingMeasured when no run gave a speed."""
+    NothingMeasured when no run gave a speed. measure(ks, repetitions, progress, populations)
+    -> (speeds, lost): the runs (default: the session's batched emulator runs, sweep_measure;
+    trim: host_sweep.sweep_through_host); board: measured on a board (no mismatch seed recorded)."""
     from ....errors import NothingMeasured
 
     if session.max_k < 1 or velocity_connections_of(session) == 0:
         raise InputError(f"ring {session.ring}: the placement has no velocity connections (velocity.connections "
                          f"lists none for its neurons; velocity_max_connections {session.max_k}): there is no k to "
                          "calibrate; compile the spec again (`ringc compile ... --target dynapse1`)")
-    _emulator_cost(session, calibration_runs(session, repetitions), SWEEP_RUN_S)
     populations = cued_populations(session) if populations is None else populations
+    if not board:
+        _emulator_cost(session, (2 * session.max_k + 1) * len(populations) * repetitions, SWEEP_RUN_S)
+    ks = range(-session.max_k, session.max_k + 1)
     # every k's runs in one batch of batches, so the threads stay busy to the end
-    speeds, lost = sweep_measure(session, range(-session.max_k, session.max_k + 1), repetitions, progress, populations)
+    speeds, lost = (sweep_measure(session, ks, repetitions, progress, populations) if measure is None
+                    else measure(ks, repetitions, progress, populations))
     sweep = sweep_summary(session, list(range(0, session.max_k + 1)), repetitions, populations, speeds, lost)
     every_k = sweep_summary(session, list(range(-session.max_k, session.max_k + 1)), repetitions, populations, speeds,
                             lost)
@@ -357,11 +363,11 @@ def calibrate(session: ChipSession, repetitions: int = 3, progress=None, populat
                       "weighted line fit where the bump moves", "ks": fit["ks"],
             "intercept_deg_s": fit["intercept_deg_s"], "r_squared": fit["r_squared"],
             "repetitions_per_population": repetitions, "cued_populations": sweep["cued_populations"],
-            "mismatch_seed": session.mismatch_seed, "onset_k": fit["ks"][0],
+            "mismatch_seed": None if board else session.mismatch_seed, "onset_k": fit["ks"][0],
             "linear": not problems, "problems": problems,
             "unmeasured_ks": sorted(set(range(-session.max_k, session.max_k + 1)) - set(table)),
-        }).with_measurement("calibration", session.mismatch_seed)
-    return placement, sweep
+        })
+    return (placement if board else placement.with_measurement("calibration", session.mismatch_seed)), sweep
 
 
 def calibration_hint(origin: str) -> str:

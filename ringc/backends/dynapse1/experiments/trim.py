@@ -20,9 +20,9 @@ Why each step (measured on ringc's emulator, docs/chip-calibration.md and the is
 - **Calibrate** and **accept**: the speed(k) sweep of `ringc calibrate` on the same chip, then the
   checks of ACCEPTANCE; a chip that fails one is exit 1 with the figures.
 
-What it does not do yet: per-neuron correction of the remaining offset and gain with CAM entries
-(tonic sources, multiplicities); the calibration step runs on the emulator only (characterize runs
-through the host interface on a board too)."""
+Every step runs through the host interface (host.py; the calibration: host_sweep.py), so the same
+code trims the emulator and a board. What it does not do yet: per-neuron correction of the
+remaining offset and gain with CAM entries (tonic sources, multiplicities)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
