@@ -404,7 +404,7 @@ def _chip_host(args, loaded, seed: int):
     from .backends.dynapse1.experiments.host import EmulatorHost, samna_host
 
     if args.board == "samna":
-        return samna_host(args.placement, loaded.board)
+        return samna_host(getattr(args, "placement", None), loaded.board)
     return EmulatorHost(loaded.board, seed)
 
 
@@ -489,6 +489,10 @@ def cmd_trim(args) -> int:
         raise_input("--mismatch-seed picks an emulated chip; a board through samna is the chip it is")
     check_output_dir(args.output)
     loaded = load_chip(args.spec, args.target, None, warn=lambda line: print(line, file=sys.stderr))
+    if len(loaded.placement.rings) != 1:
+        names = ", ".join(r["name"] for r in loaded.placement.rings)
+        raise_input(f"{args.spec} has {len(loaded.placement.rings)} rings ({names}); `ringc trim` trims one ring: give "
+                    "a spec of one joint")
     seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
     host = _chip_host(args, loaded, seed)
     print(host.label if board else f"{host.label} ({origin})")

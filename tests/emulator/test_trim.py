@@ -243,3 +243,13 @@ def test_a_board_host_passes_k_of_t_to_the_loaders_record():
     events = host.record(9.05, [(2.0, 3), (9.0, 0)])
     assert calls == [(9.05, [(2.0, 3), (9.0, 0)])]
     assert events["t_us"].tolist() == [800, 1200] and host.chip["mismatch_seed"] is None
+
+
+def test_trim_refuses_what_it_cannot_trim_by_name(tmp_path, capsys):
+    """--board samna without samna was an AttributeError (exit 3); a spec of three joints was trimmed
+    on its first ring without a word."""
+    assert main(["trim", str(RING40_SPEC), "--board", "samna", "-o", str(tmp_path / "a")]) == 2
+    assert "samna is not importable here" in capsys.readouterr().err
+    assert main(["trim", str(ROOT / "specs" / "icub_neck3.yaml"), "-o", str(tmp_path / "b")]) == 2
+    assert "has 3 rings (neck_pitch, neck_roll, neck_yaw)" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
