@@ -1026,6 +1026,18 @@ def _command(sub, name: str, help: str, costly: bool = True, **kwargs) -> argpar
     return p
 
 
+def _chip_input_options(p: argparse.ArgumentParser, verb: str) -> None:
+    """The chip a measuring command (probe, characterize) works on: a spec or a placement file, the
+    board and the emulated chip."""
+    p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
+    p.add_argument("--target", help="dynapse1 (default) or a board .yaml file")
+    p.add_argument("--placement", type=Path, help=f"{verb} the cores of this placement.json")
+    p.add_argument("--unchecked", action="store_true", help=f"{verb} a placement that fails the design-rule check")
+    p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip, the seed of its frozen mismatch "
+                   "(default: the chip the placement was measured on, its measured_on; "
+                   "else the spec's simulation.seed, 0 for a placement file)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ringc", description="Compile spiking ring attractors for joint-angle "
                                      "estimation from a YAML spec (targets: Brian2, DYNAP-SE1).")
@@ -1104,13 +1116,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _command(sub, "probe", help="chip bring-up: every neuron's rate alone under its core's biases (and at "
                        "0.6 x its DC) on the emulated DYNAP-SE1; writes probe.json and a histogram")
-    p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
-    p.add_argument("--target", help="dynapse1 (default) or a board .yaml file")
-    p.add_argument("--placement", type=Path, help="probe the cores of this placement.json")
-    p.add_argument("--unchecked", action="store_true", help="probe a placement that fails the design-rule check")
-    p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip, the seed of its frozen mismatch "
-                   "(default: the chip the placement was measured on, its measured_on; "
-                   "else the spec's simulation.seed, 0 for a placement file)")
+    _chip_input_options(p, "probe")
     p.add_argument("--cores", choices=("used", "all"), default="used", help="the placement's cores (default), or "
                    "all cores of its chips (an unconfigured one under the biases of the core with most neurons)")
     p.add_argument("--duration", type=PROBE_SECONDS, default=2.0, help="seconds per level (default 2)")
@@ -1122,12 +1128,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _command(sub, "characterize", help="measure every neuron of the cores a ring may use from the host, "
                  "spikes only (f-I curve, efficacy per synapse type, trial-to-trial spread); writes "
                  "characterization.json and a figure")
-    p.add_argument("spec", type=Path, nargs="?", help="spec YAML (optional with --placement)")
-    p.add_argument("--target", help="dynapse1 (default) or a board .yaml file")
-    p.add_argument("--placement", type=Path, help="characterize the cores of this placement.json")
-    p.add_argument("--unchecked", action="store_true", help="a placement that fails the design-rule check")
-    p.add_argument("--mismatch-seed", type=SEED, help="which emulated chip (default: the chip the placement was "
-                   "measured on, its measured_on; else the spec's simulation.seed, 0 for a placement file)")
+    _chip_input_options(p, "characterize")
     p.add_argument("--board", choices=("emulator", "samna"), default="emulator", help="the emulated chip (default) "
                    "or a board through samna and the placement's DIR/samna/load_on_board.py")
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-characterization"),

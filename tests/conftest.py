@@ -34,3 +34,22 @@ def ring40_spec():
     from ringc.spec import load_spec
 
     return load_spec(RING40_SPEC)
+
+
+@pytest.fixture
+def samna(monkeypatch):
+    """The strict samna stand-in (tests/samna_standin) importable as `samna`, dropped again after."""
+    import sys
+
+    from helpers import STANDIN
+
+    def drop():
+        for name in [m for m in sys.modules if m == "samna" or m.startswith("samna.")]:
+            sys.modules.pop(name, None)
+
+    monkeypatch.syspath_prepend(str(STANDIN))
+    drop()
+    import samna as standin
+
+    yield standin
+    drop()

@@ -12,6 +12,20 @@ PAPER_SPEC = SPECS / "paper_ring120.yaml"
 NECK_SPEC = SPECS / "icub_neck_yaw.yaml"
 RING40_SPEC = SPECS / "dynapse1_ring40.yaml"
 DATA = ROOT / "tests" / "data"
+STANDIN = ROOT / "tests" / "samna_standin"      # the strict samna stand-in (the `samna` fixture, conftest.py)
+
+
+class FakeClock:
+    """time.monotonic / time.sleep for the bundle's loader: a recording of T s takes no wall time."""
+
+    def __init__(self):
+        self.now = 0.0
+
+    def monotonic(self):
+        return self.now
+
+    def sleep(self, seconds):
+        self.now += seconds
 
 
 def dynapse1_spec(name: str, joint_limits=None, **dynapse1):

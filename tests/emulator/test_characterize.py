@@ -7,12 +7,10 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import RING40_SPEC
+from helpers import RING40_SPEC, FakeClock
 
 from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.experiments import characterize as ch
@@ -24,8 +22,6 @@ from ringc.emulator.params import params_at
 from ringc.emulator.probe import rate_estimate_hz, true_dc_rheobase_A
 from ringc.errors import NothingMeasured
 from ringc.spec import load_spec
-
-STANDIN = Path(__file__).parents[1] / "samna_standin"
 
 
 @pytest.fixture(scope="module")
@@ -140,29 +136,6 @@ def test_spikes_of_a_neuron_that_was_not_configured_are_refused(placement):
 
 
 # --- the same code through samna ---------------------------------------------------------------------
-
-@pytest.fixture
-def samna(monkeypatch):
-    monkeypatch.syspath_prepend(str(STANDIN))
-    for name in [m for m in sys.modules if m == "samna" or m.startswith("samna.")]:
-        sys.modules.pop(name, None)
-    import samna as standin
-
-    yield standin
-    for name in [m for m in sys.modules if m == "samna" or m.startswith("samna.")]:
-        sys.modules.pop(name, None)
-
-
-class FakeClock:
-    def __init__(self):
-        self.now = 0.0
-
-    def monotonic(self):
-        return self.now
-
-    def sleep(self, seconds):
-        self.now += seconds
-
 
 def _loader(tmp_path, placement):
     from ringc.backends.dynapse1.emit import emit_placement

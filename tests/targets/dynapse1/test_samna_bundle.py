@@ -15,28 +15,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import RING40_SPEC, SPECS, dynapse1_spec
+from helpers import RING40_SPEC, SPECS, STANDIN, FakeClock, dynapse1_spec
 
 from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.emit import emit_placement
 from ringc.spec import load_spec
-
-STANDIN = Path(__file__).parents[2] / "samna_standin"
-
-
-def _drop_samna():
-    for name in [m for m in sys.modules if m == "samna" or m.startswith("samna.")]:
-        sys.modules.pop(name, None)
-
-
-@pytest.fixture
-def samna(monkeypatch):
-    monkeypatch.syspath_prepend(str(STANDIN))
-    _drop_samna()
-    import samna as standin
-
-    yield standin
-    _drop_samna()
 
 
 def import_loader(path: Path):
@@ -332,19 +315,6 @@ def test_the_version_check_says_what_it_compares_against(samna, ring40_bundle):
     assert loader.version_warning("0.17.4") is None and loader.require_samna() is None   # the stand-in says 0.17.0
     assert "written against samna 0.17" in loader.version_warning("0.36.1")
     assert "no __version__" in loader.version_warning(None)
-
-
-class FakeClock:
-    """time.monotonic / time.sleep for the loader's 12 s protocol, advanced by its own sleeps."""
-
-    def __init__(self):
-        self.now = 0.0
-
-    def monotonic(self):
-        return self.now
-
-    def sleep(self, seconds):
-        self.now += seconds
 
 
 def test_the_recording_carries_what_decode_needs(samna, tmp_path, monkeypatch):
