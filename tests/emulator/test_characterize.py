@@ -100,14 +100,6 @@ def test_a_host_with_only_apply_and_record_measures_the_chip(placement):
     assert document["design"]["records"] == ch.run_count() and len(document["neurons"]) == 4 * 256
 
 
-@pytest.mark.long
-def test_the_emulator_host_records_on_every_core_what_one_after_another_gives(placement):
-    """EmulatorHost.record_each spreads independent records over every core: the same trials."""
-    one_by_one = ch.characterize(OnlyTheHost(EmulatorHost(load_board(), 6)), placement)
-    on_every_core = ch.characterize(EmulatorHost(load_board(), 6), placement)
-    assert json.dumps(on_every_core["neurons"]) == json.dumps(one_by_one["neurons"])
-
-
 class SilentBoard:
     board = load_board()
     label = "a board that sends nothing"
@@ -197,7 +189,9 @@ class EmulatedBoardThroughSamna(SamnaHost):
 @pytest.mark.long
 def test_characterize_through_samna_gives_what_the_emulator_host_gives(samna, placement, tmp_path, monkeypatch):
     """The bundle's loader writes each configuration into samna (the strict stand-in refuses what samna
-    refuses), the spikes come back through samna's sink: the document is the emulator host's."""
+    refuses), the spikes come back through samna's sink: the document is the emulator host's. (The
+    samna host records one configuration after another; the emulator host spreads them over every
+    core with the same trials: this also shows the two give the same spikes.)"""
     loader = _loader(tmp_path, placement)
     monkeypatch.setattr(loader, "time", FakeClock())
     through_samna = ch.characterize(EmulatedBoardThroughSamna(loader, loader.open_board(), placement, 2), placement)
