@@ -501,7 +501,7 @@ def cmd_trim(args) -> int:
         print(f"characterization: {args.characterization} ({len(document['neurons'])} neurons, measured on this "
               "chip)")
     else:
-        document = _characterized(host, loaded, emulated=True)
+        document = _characterized(host, loaded, emulated=not board)
     chosen = compile_placement(loaded.spec, loaded.board,
                                profile=trim.excitability_profile(document, args.rate)).placement
     try:
