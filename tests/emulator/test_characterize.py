@@ -181,8 +181,9 @@ class EmulatedBoardThroughSamna(SamnaHost):
         run = Chip(told, self.seed).run(duration_s, HostSchedule(list(k_steps), trains), init_seed=self.trial,
                                         noise_seed=self.trial)
         self.trial += 1
-        self.model.script(after_cue=[samna.dynapse1.Spike(int(e["chip"]), int(e["core"]), int(e["neuron"]),
-                                                          int(e["t_us"])) for e in run.events])
+        e = run.events
+        self.model.script(after_cue=[samna.dynapse1.Spike(*fields) for fields in zip(
+            e["chip"].tolist(), e["core"].tolist(), e["neuron"].tolist(), e["t_us"].tolist())])
         return super().record(duration_s, k_steps)
 
 

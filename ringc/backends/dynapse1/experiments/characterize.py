@@ -117,16 +117,18 @@ def configuration(placement: Placement, cores: list[ProbedCore], dc_level: list[
 def rates_hz(events: np.ndarray, addresses: list[tuple[int, int, int]]) -> np.ndarray:
     """Each address's spikes in [SETTLE_S, RUN_S) per second; events from any other address are
     refused (a board sending what was not configured is not characterised)."""
-    index = {a: i for i, a in enumerate(addresses)}
+    index = np.full(16 * 4 * 256, -1, dtype=np.int64)          # (chip, core, neuron) fields: 4, 2 and 8 bits
+    table = np.asarray(addresses, dtype=np.int64).reshape(-1, 3)
+    index[(table[:, 0] * 4 + table[:, 1]) * 256 + table[:, 2]] = np.arange(len(table))
     counted = (events["t_us"] >= SETTLE_S * 1e6) & (events["t_us"] < RUN_S * 1e6)
-    keys = list(zip(events["chip"][counted].tolist(), events["core"][counted].tolist(),
-                    events["neuron"][counted].tolist()))
-    where = [index.get(k) for k in keys]
-    if any(w is None for w in where):
-        stray = next(k for k, w in zip(keys, where) if w is None)
-        raise InputError(f"the chip sent spikes of C{stray[0]}c{stray[1]}n{stray[2]}, a neuron the characterization "
+    chip, core, neuron = (events[f][counted].astype(np.int64) for f in ("chip", "core", "neuron"))
+    valid = (chip >= 0) & (chip < 16) & (core >= 0) & (core < 4) & (neuron >= 0) & (neuron < 256)
+    where = np.where(valid, index[np.where(valid, (chip * 4 + core) * 256 + neuron, 0)], -1)
+    if (where < 0).any():
+        i = int(np.flatnonzero(where < 0)[0])
+        raise InputError(f"the chip sent spikes of C{chip[i]}c{core[i]}n{neuron[i]}, a neuron the characterization "
                          "did not configure: is another network running on it?")
-    return np.bincount(np.asarray(where, dtype=np.int64), minlength=len(addresses)) / COUNT_S
+    return np.bincount(where, minlength=len(addresses)) / COUNT_S
 
 
 def lif_rate_hz(current_A, rheobase_A, tau_s, t_ref_s):
