@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -119,6 +120,7 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=1.0, help="emulated seconds per run (default 1)")
     args = parser.parse_args()
     board = load_board()
+    print(f"this machine: {os.cpu_count()} cores; the step loop runs one chip copy on one core")
     print(f"{'case':<26}{'variant':<30}{'ns/neuron-step':>15}{'share':>8}{'Hz/neuron':>11}", flush=True)
     for label, spec in (("paper ring 10 x 4 = 40", spec_for(10, 4)), ("full chip 255 x 4 = 1020", spec_for(255, 4))):
         placement = compile_placement(spec, board).placement
@@ -137,8 +139,11 @@ def main() -> None:
         for name, ns, share, hz in rows:
             print(f"{label:<26}{name:<30}{ns:>15.1f}{share:>7.0%}{hz:>11.1f}", flush=True)
         emulated = chip.dt_s / (full * 1e-9 * chip.router.n_neurons)      # emulated s per wall s
+        at_limit = chip.dt_s / (limit * 1e-9 * chip.router.n_neurons)
         print(f"{label:<26}{'limit estimate (minimal loop)':<30}{limit:>15.1f}   the step loop takes "
-              f"{full / limit:.1f}x the limit; {emulated:.1f} emulated s per wall s", flush=True)
+              f"{full / limit:.1f}x the limit; {emulated:.1f} emulated s per wall s (at the limit {at_limit:.1f}) "
+              f"on one core; independent runs on all {os.cpu_count()} cores at most {os.cpu_count()}x that",
+              flush=True)
 
 if __name__ == "__main__":
     main()
