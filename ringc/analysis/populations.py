@@ -81,11 +81,12 @@ def mean_ci(values, confidence: float = 0.95) -> MeanCI:
     n = len(v)
     if n == 0:
         return MeanCI(float("nan"), float("nan"), float("nan"), 0)
-    # imported here, not at the top: importing scipy.stats takes 1-1.5 s of every chip command
-    from scipy import stats
+    # Student's t quantile from scipy.special (the same function scipy.stats.t.ppf calls), imported
+    # here: scipy.stats takes 1-1.5 s to import in every chip command, scipy.special about 0.3 s
+    from scipy.special import stdtrit
 
     sem = float(v.std(ddof=1) / np.sqrt(n)) if n > 1 else 0.0
-    t = float(stats.t.ppf(0.5 + confidence / 2, n - 1)) if n > 1 else 0.0
+    t = float(stdtrit(n - 1, 0.5 + confidence / 2)) if n > 1 else 0.0
     return MeanCI(float(v.mean()), sem, t * sem, n)
 
 
