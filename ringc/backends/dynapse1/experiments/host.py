@@ -29,6 +29,7 @@ from ....emulator import Chip, HostSchedule
 from ....emulator.chip import SPIKE_DTYPE
 from ....emulator.inputs import Train
 from ....errors import BackendError, InputError
+from ....guard import raise_if_signalled
 from .. import samna_loader
 from ..hardware.board import Board, Mismatch
 from ..hardware.placement import Placement
@@ -128,6 +129,7 @@ class EmulatorHost:
         steps = k_steps_each or [()] * len(configurations)
 
         def one(j: int) -> np.ndarray:
+            raise_if_signalled()       # a signal: the queued records end at once, not after building their chips
             chip = Chip(configurations[j], self.mismatch_seed, self.mismatch)
             schedule = HostSchedule(list(steps[j]), generator_trains(configurations[j]))
             return chip.run(duration_s, schedule, init_seed=first + j, noise_seed=first + j).events
