@@ -215,3 +215,24 @@ def test_characterize_needs_samna_for_a_board_and_refuses_a_file_as_its_folder(t
     assert "samna is not importable here" in err and not (tmp_path / "c").exists()
     assert main(["characterize", "--placement", str(compiled / "placement.json"), "--board", "samna",
                  "--mismatch-seed", "3", "-o", str(tmp_path / "c")]) == 2
+
+
+def test_a_characterization_stops_within_a_second_of_sigterm_and_writes_nothing(tmp_path):
+    """Its records run in threads (record_each): a signal ends the running ones within a piece and the
+    queued ones before they start."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    process = subprocess.Popen([sys.executable, "-m", "ringc.cli", "characterize", str(RING40_SPEC), "-o",
+                                str(tmp_path / "c")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and "emulated chip" not in (process.stdout.readline() or ""):
+        pass
+    time.sleep(1.5)          # inside the first batch of records
+    process.send_signal(signal.SIGTERM)
+    sent = time.monotonic()
+    _, err = process.communicate(timeout=30)
+    assert time.monotonic() - sent < 1.5 and process.returncode == 143, err
+    assert "nothing was written" in err and not (tmp_path / "c").exists()
