@@ -98,6 +98,8 @@ def test_a_host_with_only_apply_and_record_measures_the_chip(placement):
     assert document["chip"] == {"host": "emulator", "board": "dynapse1", "mismatch_seed": 5,
                                 "label": "emulated chip, mismatch seed 5"}
     assert document["design"]["records"] == ch.run_count() and len(document["neurons"]) == 4 * 256
+    # a type with no weight on these cores printed "+0.5 pA", the trial noise, as if it were an efficacy
+    assert "GABA_A none (its weight bias is 0)" in "\n".join(ch.characterization_lines(document))
 
 
 class SilentBoard:

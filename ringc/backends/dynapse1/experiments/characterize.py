@@ -272,7 +272,10 @@ def characterize(host: ChipHost, placement: Placement, progress=None) -> dict:
             "rheobase_cv": _finite(np.nanstd(r) / np.nanmean(r)) if np.isfinite(r).sum() > 1 else None,
             "efficacy_median_A": {s: (_finite(np.nanmedian(efficacy[s][mine])) if np.isfinite(efficacy[s][mine]).any()
                                       else None) for s in SYNAPSES},
-            "spread_cv_median": _finite(np.nanmedian(spread_cv[mine])) if np.isfinite(spread_cv[mine]).any() else None})
+            "spread_cv_median": _finite(np.nanmedian(spread_cv[mine])) if np.isfinite(spread_cv[mine]).any() else None,
+            # a type whose weight bias is 0 delivers nothing: its "efficacy" is the trial noise, not a measurement
+            "weighted": {syn: bias_current_A(placement.board, c.biases, placement.board.weight_bias[syn]) > 0
+                         for syn in SYNAPSES}})
     return {"format": FORMAT, "version": VERSION, "chip": {**host.chip, "label": host.label},
             "placement": {"spec": placement.spec, "board": placement.board.name},
             "design": {"settle_s": SETTLE_S, "count_s": COUNT_S, "levels_x_nominal_rheobase": list(LEVELS),
@@ -300,11 +303,17 @@ def characterization_lines(document: dict) -> list[str]:
                     f"rheobase median {median * 1e12:.1f} pA (nominal {c['nominal_rheobase_A'] * 1e12:.1f}), "
                     f"CV {c['rheobase_cv']:.3f}" if c["rheobase_cv"] is not None else
                     f"rheobase {median * 1e12:.1f} pA")
-        eff = ", ".join(f"{s} {v * 1e12:+.1f} pA" if v is not None else f"{s} not measured"
+        weighted = c.get("weighted", {})
+        eff = ", ".join(f"{s} none (its weight bias is 0)" if not weighted.get(s, True) else
+                        f"{s} {v * 1e12:+.1f} pA" if v is not None else f"{s} not measured"
                         for s, v in c["efficacy_median_A"].items())
         spread = "-" if c["spread_cv_median"] is None else f"{c['spread_cv_median']:.3f}"
+        driven = below > len(mine) / 2
         extra = "".join([f"; {unfitted} not fitted (fired at fewer than two levels)" if unfitted else "",
-                         f"; {below} fire at every level (R extrapolated)" if below else ""])
+                         f"; {below} fire at every level (R extrapolated)" if below and not driven else "",
+                         f"; {below} of {len(mine)} fire at every level, the lowest included: no onset is left to "
+                         "fit (the analog noise drives them), so these onsets are extrapolations, not measurements"
+                         if driven else ""])
         lines.append(f"  C{c['chip']}c{c['core']}: {rheobase}{extra}; efficacy per entry {eff}; "
                      f"trial-to-trial rate CV median {spread}")
     return lines
