@@ -339,8 +339,8 @@ def check_recording(recording: Recording, placement, placement_path) -> None:
                     f"{placement_path} has rings {', '.join(mine)}: decode it with the placement it was recorded with")
     events = recording.events
     placed = np.zeros(16 * 1024, dtype=bool)
-    placed[[_address(r["chip"], r["core"], r["neuron"]) for r in placement.neurons]] = True
-    stray = np.flatnonzero(~placed[_address(events["chip"], events["core"], events["neuron"])])
+    placed[[address_code(r["chip"], r["core"], r["neuron"]) for r in placement.neurons]] = True
+    stray = np.flatnonzero(~placed[address_code(events["chip"], events["core"], events["neuron"])])
     if stray.size:
         i = int(stray[0])
         e = events[i]
@@ -358,10 +358,10 @@ def placement_warnings(recording: Recording, placement, placement_path) -> list[
     if (recording.metadata or {}).get("placement_rings") is not None or not len(recording.events):
         return []
     fired = np.zeros(16 * 1024, dtype=bool)
-    fired[_address(recording.events["chip"], recording.events["core"], recording.events["neuron"])] = True
+    fired[address_code(recording.events["chip"], recording.events["core"], recording.events["neuron"])] = True
     roles: dict[str, list[bool]] = {}
     for r in placement.neurons:
-        roles.setdefault(str(r.get("role")), []).append(bool(fired[_address(r["chip"], r["core"], r["neuron"])]))
+        roles.setdefault(str(r.get("role")), []).append(bool(fired[address_code(r["chip"], r["core"], r["neuron"])]))
     silent = [f"{len(v)} {role}" for role, v in roles.items() if not any(v)]
     if not silent:
         return []
@@ -387,7 +387,8 @@ def recorded_protocol(recording: Recording, given: str | None) -> tuple[str | No
     return None, "unknown"
 
 
-def _address(chip, core, neuron):
+def address_code(chip, core, neuron):
+    """(chip, core, neuron) as one integer below 16 * 1024 (their 4, 2 and 8 bits): an index for lookup tables."""
     return (np.asarray(chip, dtype=np.int64) * 4 + core) * 256 + neuron
 
 
@@ -458,16 +459,30 @@ def _bump(trace) -> dict:
     return {"windows": n, "decoded_windows": int(decoded.sum()), "bump_lost_s": None if lost is None else round(lost, 6)}
 
 
+def event_populations(placement, events: np.ndarray, ring: str) -> np.ndarray:
+    """Each event's population in `ring`, -1 for a neuron of another ring, of none, or not placed."""
+    lookup = np.full(16 * 1024, -1, dtype=np.int64)        # (chip, core, neuron) -> population
+    for r in placement.neurons:
+        if r.get("ring") == ring and r.get("population") is not None:
+            lookup[address_code(r["chip"], r["core"], r["neuron"])] = r["population"]
+    return lookup[address_code(events["chip"], events["core"], events["neuron"])]
+
+
+def ring_trace(placement, events: np.ndarray, ring: str, duration_s: float):
+    """The ring's PVA trace (WINDOW_S windows) from a recording: its populations' neurons only."""
+    population = event_populations(placement, events, ring)
+    mine = population >= 0
+    return events_trace(events["t_us"][mine], population[mine],
+                        np.radians(placement.ring(ring)["population_angle_deg"]), duration_s, WINDOW_S)
+
+
 def decode_ring(placement, events: np.ndarray, ring: str, duration_s: float, protocol: str | None = None,
                 metadata: dict | None = None) -> dict:
     """One ring's populations, trace and metrics from events in [0, duration_s) (neurons of other
     rings, or not placed, are counted, not decoded)."""
     record = placement.ring(ring)
-    lookup = np.full(16 * 1024, -1, dtype=np.int64)        # (chip, core, neuron) -> population, -1: not this ring's
     members = [r for r in placement.neurons if r.get("ring") == ring and r.get("population") is not None]
-    for r in members:
-        lookup[_address(r["chip"], r["core"], r["neuron"])] = r["population"]
-    population = lookup[_address(events["chip"], events["core"], events["neuron"])]
+    population = event_populations(placement, events, ring)
     mine = population >= 0
     angles = np.radians(record["population_angle_deg"])
     trace = events_trace(events["t_us"][mine], population[mine], angles, duration_s, WINDOW_S)

@@ -117,13 +117,15 @@ def configuration(placement: Placement, cores: list[ProbedCore], dc_level: list[
 def rates_hz(events: np.ndarray, addresses: list[tuple[int, int, int]]) -> np.ndarray:
     """Each address's spikes in [SETTLE_S, RUN_S) per second; events from any other address are
     refused (a board sending what was not configured is not characterised)."""
+    from .board_decode import address_code
+
     index = np.full(16 * 4 * 256, -1, dtype=np.int64)          # (chip, core, neuron) fields: 4, 2 and 8 bits
     table = np.asarray(addresses, dtype=np.int64).reshape(-1, 3)
-    index[(table[:, 0] * 4 + table[:, 1]) * 256 + table[:, 2]] = np.arange(len(table))
+    index[address_code(table[:, 0], table[:, 1], table[:, 2])] = np.arange(len(table))
     counted = (events["t_us"] >= SETTLE_S * 1e6) & (events["t_us"] < RUN_S * 1e6)
     chip, core, neuron = (events[f][counted].astype(np.int64) for f in ("chip", "core", "neuron"))
     valid = (chip >= 0) & (chip < 16) & (core >= 0) & (core < 4) & (neuron >= 0) & (neuron < 256)
-    where = np.where(valid, index[np.where(valid, (chip * 4 + core) * 256 + neuron, 0)], -1)
+    where = np.where(valid, index[np.where(valid, address_code(chip, core, neuron), 0)], -1)
     if (where < 0).any():
         i = int(np.flatnonzero(where < 0)[0])
         raise InputError(f"the chip sent spikes of C{chip[i]}c{core[i]}n{neuron[i]}, a neuron the characterization "

@@ -13,13 +13,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from ....analysis.populations import angular_speed, events_trace
+from ....analysis.populations import angular_speed
 from ..hardware.placement import Placement
+from .board_decode import ring_trace
 from .cue import cue_generators_at
 from .host import ChipHost, record_each
-from .protocols import SWEEP_FIT_S, SWEEP_RUN_S, WINDOW_S, bump_lost_at
+from .protocols import SWEEP_FIT_S, SWEEP_RUN_S, bump_lost_at
 
 
 def cued_configuration(placement: Placement, ring: str, population: int) -> Placement:
@@ -28,18 +27,6 @@ def cued_configuration(placement: Placement, ring: str, population: int) -> Plac
     document = placement.document_copy()
     document["spike_generators"] = cue_generators_at(placement, ring, angle)
     return Placement(document, placement.board)
-
-
-def ring_trace(placement: Placement, ring: str, events: np.ndarray, duration_s: float):
-    """The ring's PVA trace from a recording (the neurons of its populations only)."""
-    record = placement.ring(ring)
-    population_of = {(r["chip"], r["core"], r["neuron"]): r["population"] for r in placement.neurons
-                     if r.get("ring") == ring and r.get("population") is not None}
-    keys = zip(events["chip"].tolist(), events["core"].tolist(), events["neuron"].tolist())
-    pops = np.array([population_of.get(k, -1) for k in keys], dtype=np.int64)
-    mine = pops >= 0
-    return events_trace(events["t_us"][mine], pops[mine], np.radians(record["population_angle_deg"]), duration_s,
-                        WINDOW_S)
 
 
 def sweep_through_host(host: ChipHost, placement: Placement, ring: str, ks, populations: list[int],
@@ -52,7 +39,7 @@ def sweep_through_host(host: ChipHost, placement: Placement, ring: str, ks, popu
                              [[(2.0, k), (SWEEP_FIT_S[1], 0)] for k, _ in jobs])
     speeds, lost = {k: [] for k in ks}, {k: [] for k in ks}
     for (k, q), events in zip(jobs, recordings):
-        trace = ring_trace(placement, ring, events, SWEEP_RUN_S)
+        trace = ring_trace(placement, events, ring, SWEEP_RUN_S)
         speeds[k].append(math.degrees(angular_speed(trace, *SWEEP_FIT_S)))
         at = bump_lost_at(trace, SWEEP_RUN_S)
         if at is not None:
