@@ -513,7 +513,25 @@ def cmd_trim(args) -> int:
           f"spreads with CV {cv}; operating point: "
           + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA (their median "
                       f"DC for {args.rate:g} Hz alone, {c['median_dc_for_rate_A'] * 1e12:.1f} pA)" for c in point.cores))
-    session = ChipSession(point.placement, seed)
+    trimmed, offset_record = point.placement, None
+    if point.placement.rings[0].get("trim_cam_slots"):
+        from .backends.dynapse1.experiments import offsets
+
+        print(f"offset trims ({point.placement.rings[0]['trim_synapse']} entries from tonic neurons, up to "
+              f"{point.placement.rings[0]['trim_cam_slots']} per ring neuron; each ring neuron alone, "
+              f"{offsets.REPEATS} records per round):")
+        try:
+            result = offsets.offset_trim(host, point.placement, document, args.rate, log=print)
+        except ValueError as exc:
+            raise NothingMeasured(f"trim: {exc}") from None
+        trimmed, offset_record = result.placement, result.record
+        print(f"  {'reached' if result.record['reached'] else 'NOT reached'}: population sums CV "
+              f"{result.rounds[-1]['population_cv_beyond_noise']:.3f} beyond the trial noise (target "
+              f"{offsets.TARGET_POPULATION_CV:g}); {result.uncorrected} ring neurons less excitable than their core's "
+              f"DC (quantile {offsets.DC_QUANTILE:g}) stay uncorrected")
+    else:
+        print("offset trims: none (the spec holds no targets.dynapse1.trim.cam_slots)")
+    session = ChipSession(trimmed, seed)
     populations = cued_populations(session, args.positions)
     runs = (2 * session.max_k + 1) * len(populations) * args.repetitions
     measured_s = 0.0 if args.characterization is not None else document["design"]["chip_time_s"]
@@ -523,7 +541,7 @@ def cmd_trim(args) -> int:
     progress = Progress("calibrating speed(k) on this chip", total=runs)
 
     def through_host(ks, repetitions, progress, populations):
-        return sweep_through_host(host, point.placement, session.ring, ks, populations, repetitions, progress)
+        return sweep_through_host(host, trimmed, session.ring, ks, populations, repetitions, progress)
 
     calibrated, sweep = calibrate(session, repetitions=args.repetitions, progress=progress, populations=populations,
                                   measure=through_host, board=board)
@@ -533,7 +551,7 @@ def cmd_trim(args) -> int:
     failures = trim.failed(checks)
     print("acceptance:" if not failures else f"acceptance: {len(failures)} of {len(checks)} checks failed:")
     print("\n".join(trim.check_lines(checks)))
-    record = trim.trim_record(point, args.rate, checks)
+    record = trim.trim_record(point, args.rate, checks, offset_record)
     out = calibrated.document_copy()
     out["trim"] = record
     result = Placement(out, loaded.board)

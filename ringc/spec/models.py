@@ -244,6 +244,17 @@ class Dynapse1Cue(Strict):
     duration: Time = Field(1.0, gt=0.0, le=1e6, description="paper: 1 s cue")
 
 
+class Dynapse1Trim(Strict):
+    """CAM slots per ring neuron that `ringc trim` fills, on the chip it measured, with entries from
+    tonic sources (spare neurons of a DC-driven core) of a synapse type nothing else on the ring
+    uses: each neuron's offset corrected by the number of its entries (experiments/offsets.py)."""
+
+    cam_slots: int = Field(0, ge=0, le=63, description="CAM slots per ring neuron held for trim entries (0: no trim)")
+    synapse: SynapseType = Field("GABA_A", description="a type of its own: its weight and time constant are the trim's")
+    weight: float = Field(0.01, gt=0.0, le=1e3, description="one trim entry's pulse, in threshold units")
+    tau: Time = Field(0.05, gt=0.0, le=10.0, description="the trim synapse's time constant (long: a smooth tonic current)")
+
+
 CamCounts = dict[SynapseType, Annotated[int, Field(ge=0, le=64)]]
 
 
@@ -287,6 +298,7 @@ class Dynapse1Options(Strict):
     pool: Dynapse1Pool | None = Field(None, description="the inhibitory population (layout ei_pool)")
     velocity: Dynapse1Velocity = Dynapse1Velocity()
     cue: Dynapse1Cue = Dynapse1Cue()
+    trim: Dynapse1Trim = Dynapse1Trim()
     chips: list[Annotated[int, Field(ge=0, le=15)]] | None = Field(
         None, min_length=1, description="chips the ring may use (default: every chip of the board)")
     biases: dict[Literal["ring", "unstable", "inhibitory"], dict[str, BiasSetting]] = Field(
@@ -321,6 +333,7 @@ class Dynapse1Options(Strict):
             on_ring |= {t for t, n in self.pool.to_ring.items() if n}
             on_pool = {t for t, n in self.pool.from_ring.items() if n}
         self._velocity_weight_realisable(on_ring)
+        self._trim_synapse_free(on_ring | on_pool)
         missing = sorted((on_ring - set(self.weights) - self._biased_types("ring"))
                          | (on_pool - set(self.weights) - self._biased_types("inhibitory")))
         if missing:
@@ -356,6 +369,26 @@ class Dynapse1Options(Strict):
                 f"weight it apart; give velocity a synapse type of its own ({' or '.join(free) or 'none is free'}) or "
                 "weight 1")
 
+    def _trim_synapse_free(self, on_ring: set[str]) -> None:
+        """The trim's weight and time constant are its synapse type's, shared by every entry of that
+        type on the core: a type the ring already uses would change the ring with every trim."""
+        t = self.trim
+        if not t.cam_slots:
+            return
+        used = set(on_ring)
+        if self.recurrent is None:
+            used |= {self.excitatory_synapse, self.inhibitory_synapse}
+            used |= {self.cue.synapse} if self.cue.cam_slots else set()
+            used |= {self.velocity.synapse} if self.velocity.max_connections else set()
+        if t.synapse in used:
+            free = sorted({"AMPA", "NMDA", "GABA_A", "GABA_B"} - used)
+            raise ValueError(f"trim.synapse {t.synapse}: the ring already uses it (a core has one weight bias per type, "
+                             f"so every trim entry would change the ring's own); give a free type "
+                             f"({' or '.join(free) or 'none is free'})")
+        if t.synapse in self.weights or t.synapse in self.synapse_tau or t.synapse in self._biased_types("ring"):
+            raise ValueError(f"trim.synapse {t.synapse}: weights, synapse_tau or biases.ring already set it; the trim "
+                             "sets its own (trim.weight, trim.tau)")
+
     def _biased_types(self, role: str) -> set[str]:
         """Synapse types whose weight bias the spec sets for `role`."""
         names = {"AMPA": "PS_WEIGHT_EXC_F_N", "NMDA": "PS_WEIGHT_EXC_S_N", "GABA_A": "PS_WEIGHT_INH_F_N",
@@ -364,7 +397,10 @@ class Dynapse1Options(Strict):
 
     def synapse_tau_s(self, tau_syn_s: float) -> dict[str, float]:
         """Every synapse type's time constant (s): the spec's per type, else the ring's tau_syn."""
-        return {t: float(self.synapse_tau.get(t, tau_syn_s)) for t in ("AMPA", "NMDA", "GABA_A", "GABA_B")}
+        out = {t: float(self.synapse_tau.get(t, tau_syn_s)) for t in ("AMPA", "NMDA", "GABA_A", "GABA_B")}
+        if self.trim.cam_slots:
+            out[self.trim.synapse] = float(self.trim.tau)
+        return out
 
 
 class Targets(Strict):

@@ -46,8 +46,9 @@ class Compiled:
 
 
 def cam_budget(board: Board, options: Dynapse1Options) -> int:
-    """CAM entries left for the recurrent kernel after the velocity reserve and the cue slots."""
-    return board.cam_per_neuron - options.velocity.max_connections - options.cue.cam_slots
+    """CAM entries left for the recurrent kernel after the velocity reserve, the cue slots and the
+    trim reserve."""
+    return board.cam_per_neuron - options.velocity.max_connections - options.cue.cam_slots - options.trim.cam_slots
 
 
 def dynapse1_passes(options: Dynapse1Options, board: Board) -> tuple[Pass, ...]:

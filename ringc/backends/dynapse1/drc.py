@@ -65,15 +65,20 @@ def rule_cam_fan_in(p: Placement) -> list[Violation]:
     limit = p.board.cam_per_neuron
     out = []
     inputs = {g["tag"] for g in p.spike_generators}
+    trim = {x["name"]: (x.get("trim_cam_slots", 0), x.get("trim_synapse")) for x in p.rings}
     for r in p.neurons:
-        used = len(r["cam"])
+        slots, syn = trim.get(r.get("ring"), (0, None)) if r.get("role") in RING_ROLES else (0, None)
+        # the trim reserve counts as used until `ringc trim` fills it (its entries are of the trim type)
+        pending = max(0, slots - sum(1 for c in r["cam"] if c["syn"] == syn))
+        used = len(r["cam"]) + pending
         if used > limit:
             k = key_of(r)
             reserve = len(p.velocity_slots_of(k))
             n_input = sum(1 for i, c in enumerate(r["cam"]) if c["tag"] in inputs and i not in p.velocity_slots_of(k))
             out.append(Violation(
                 "DRC102", ERROR, f"CAM overflow for {hw_name(*k)}: {used} CAM entries requested "
-                f"({used - reserve - n_input} recurrent, {n_input} input, {reserve} velocity reserve), "
+                f"({len(r['cam']) - reserve - n_input} recurrent, {n_input} input, {reserve} velocity reserve"
+                + (f", {pending} trim reserve" if pending else "") + f"), "
                 f"{limit} exist", where=label(p, k), hw=hw_name(*k), used=used, limit=limit,
                 remedy="lower targets.dynapse1.velocity.max_connections or cue.cam_slots, or recompile "
                        "(quantize fits the recurrent kernel into what is left)"))

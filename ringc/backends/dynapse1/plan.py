@@ -152,19 +152,20 @@ def _weight_units(ring: Ring, options: Dynapse1Options) -> dict[str, float]:
     explicit pattern (the velocity type's times velocity.weight); else the quantised kernel's unit
     weight (velocity: times velocity.weight). The spec model refuses a velocity.weight that would
     be lost (a type shared with other entries, or set by `weights` or a weight bias)."""
+    trim = {options.trim.synapse: options.trim.weight} if options.trim.cam_slots else {}
     if options.recurrent is not None:     # the spec's weights; velocity.weight scales a velocity type of its own
         weights = dict(options.weights)
         v = options.velocity
         if v.weight != 1.0 and v.synapse in weights:
             weights[v.synapse] = weights[v.synapse] * v.weight
-        return weights
+        return {**weights, **trim}
     span = ring.population.threshold - ring.population.reset
     unit = float(ring.recurrent.spike_scale * ring.require(Quantisation, "bias derivation").unit_weight / span)
     # the velocity type first, so a type it shares with the kernel or the cue keeps the kernel's unit
     weights = {options.velocity.synapse: unit * options.velocity.weight}
     weights.update({t: unit for t in (options.excitatory_synapse, options.inhibitory_synapse, options.cue.synapse)})
     weights.update(options.weights)
-    return weights
+    return {**weights, **trim}
 
 
 def role_drive_units(ring: Ring, options: Dynapse1Options, role: str) -> float:

@@ -219,6 +219,9 @@ def _ring_record(plan: RingPlan) -> dict:
         "velocity_rad_s_per_connection": None if plan.options.recurrent is not None else
         _ratio(plan.options.velocity.weight * plan.unit_weight, plan.velocity_coupling_per_rad_s),
         "kernel_quantization": q,
+        # CAM slots `ringc trim` may fill with trim entries of their own type (absent: no trim reserve)
+        **({"trim_cam_slots": plan.options.trim.cam_slots, "trim_synapse": plan.options.trim.synapse}
+           if plan.options.trim.cam_slots else {}),
     }
 
 

@@ -71,9 +71,10 @@ class OperatingPoint:
 
 
 def set_operating_point(placement: Placement, document: dict, rate_hz: float = TRIM_RATE_HZ,
-                        roles=("ring", "unstable")) -> OperatingPoint:
-    """Each core holding ring neurons: IF_DC_P at the median over its ring neurons of the DC at which
-    each fires rate_hz alone (dc_for_rate; the nearest coarse/fine value)."""
+                        roles=("ring", "unstable"), quantile: float = 0.5) -> OperatingPoint:
+    """Each core holding ring neurons: IF_DC_P at the median (or `quantile`: offsets.py raises it
+    for inhibitory trims) over its ring neurons of the DC at which each fires rate_hz alone
+    (dc_for_rate; the nearest coarse/fine value)."""
     board = placement.board
     needed = dc_for_rate(document, rate_hz)
     by_core: dict[tuple[int, int], list[float]] = {}
@@ -94,7 +95,7 @@ def set_operating_point(placement: Placement, document: dict, rate_hz: float = T
                              "operating point to set from them")
         median = float(np.median(known))
         chosen += list(known / median)          # relative to their core's: cores may sit at other levels
-        dc = current_to_bias(board, "IF_DC_P", median)
+        dc = current_to_bias(board, "IF_DC_P", float(np.quantile(known, quantile)))
         c["biases"] = {**c["biases"], "IF_DC_P": list(dc)}
         cores.append({"chip": c["chip"], "core": c["core"], "ring_neurons": int(len(values)),
                       "median_dc_for_rate_A": median, "dc": list(dc),
@@ -155,6 +156,7 @@ def check_lines(checks: list[dict]) -> list[str]:
             + ("" if c["ok"] else f"; {c['what_to_change']}") for c in checks]
 
 
-def trim_record(point: OperatingPoint, rate_hz: float, checks: list[dict]) -> dict:
+def trim_record(point: OperatingPoint, rate_hz: float, checks: list[dict], offsets: dict | None = None) -> dict:
     return {"rate_alone_hz": rate_hz, "chosen_dc_cv": point.chosen_dc_cv,
-            "cores": point.cores, "accepted": not failed(checks), "checks": checks}
+            "cores": point.cores, "accepted": not failed(checks), "checks": checks,
+            **({"offsets": offsets} if offsets is not None else {})}

@@ -224,6 +224,7 @@ class TrimRecord(_S):
     cores: list[TrimmedCore]
     accepted: bool
     checks: list[dict] = []
+    offsets: dict | None = None       # the per-neuron offset trims (experiments/offsets.py), where the spec holds slots
 
 
 class PlacementSchema(_S):

@@ -1,0 +1,283 @@
+"""Per-neuron offset trims with chip resources only: CAM entries from tonic sources.
+
+A DYNAP-SE1 core has one DC bias for its 256 neurons, so the neurons a ring uses sit at different
+distances from their own rheobase (mismatch). `ringc trim` corrects each neuron's offset by the
+number of its CAM entries that listen to a tonic source:
+
+- **Sources**: TONIC_SOURCES spare neurons of a core the placement does not use, its DC at the
+  characterized level where its median neuron fires nearest TONIC_HZ; the neurons whose *measured*
+  rate there is nearest TONIC_HZ. They are DC-driven, so they run in every protocol and on a board
+  without the FPGA (whose preloaded trains end with the cue).
+- **Synapse**: the spec's `targets.dynapse1.trim` type (GABA_A by default, the DPI's shunting
+  input: it subtracts from the soma's input, Chicca et al. 2014), a type nothing else on the ring
+  uses, so its weight and time constant are the trim's alone. Inhibition only: the ring's cores
+  are set at the DC_QUANTILE of their neurons' DC-for-the-rate, and every more excitable neuron is
+  brought down to its own rate by entries; the few above the quantile stay uncorrected (said).
+- **Amount**: first from the characterization (each neuron's efficacy of one entry at
+  INPUT_RATE_HZ, scaled by the sources' measured rates), then measure -> correct -> re-measure:
+  the ring neurons alone (only their trim entries, no ring, no cue) for REPEATS records, and per
+  neuron a bisection over its entry count (an entry's effect grows with the count: the DPI synapse
+  is not linear below its Igain, so a slope read at 1-4 entries overshoots at 12). A neuron within
+  NOISE_SEMS standard errors of the rate is settled (a correction would chase the count's noise).
+  Until the population sums' CV beyond the counts' trial noise is at most TARGET_POPULATION_CV or
+  ROUNDS; then each neuron at its best count measured (alone they do not interact).
+
+TARGET_POPULATION_CV 0.05: at the operating point (20 Hz alone, 1.1 x onset for an LIF of tau
+20 ms, t_ref 2 ms) a rate CV of 0.05 is an input spread of about 1.3 %. Measured here (120 x 1
+ring, mismatch seed 1): a mismatch-free board gives 0.054 (0.014 beyond the trial noise) and its
+ring integrates linearly (R^2 0.97-0.99); the CV-0.2 board's chosen neurons give 0.34 before and
+0.11 after the trim (the step of one entry, about 2.5 % of the DC, and the neurons above the
+quantile bound it).
+
+What is not corrected: the gain (each neuron's charge per inhibitory pulse; issue 28 measured that
+offset alone leaves a CV-0.2 ring pinned, README), and neurons less excitable than the quantile."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..biases import bias_current_A
+from ..hardware.placement import Placement
+from . import characterize as ch
+from .host import ChipHost, record_each
+
+TONIC_HZ = 100.0               # the sources' rate: the rate characterize measured each efficacy at
+TONIC_SOURCES = 8
+DC_QUANTILE = 0.9
+TARGET_POPULATION_CV = 0.05
+ROUNDS = 6
+REPEATS = 5
+NOISE_SEMS = 2.0               # a neuron within 2 SEM of the rate is left as it is
+RING_ROLES = ("ring", "unstable")
+
+
+@dataclass(frozen=True)
+class Sources:
+    chip: int
+    core: int
+    neurons: tuple[int, ...]
+    rates_hz: tuple[float, ...]      # each measured at the core's level (the characterization)
+    core_record: dict                # the core's biases with IF_DC_P at that level
+
+
+@dataclass(frozen=True)
+class OffsetTrim:
+    placement: Placement             # the ring with its trim entries, the sources and their core
+    rounds: list[dict]               # per measurement: entries, rate CVs (round 0: no trim, median DC)
+    uncorrected: int                 # ring neurons less excitable than their core's DC (no excitatory trim)
+    record: dict                     # what the placement's `trim.offsets` keeps
+
+
+def ring_keys(placement: Placement) -> list[tuple[int, int, int]]:
+    return [(r["chip"], r["core"], r["neuron"]) for r in placement.neurons if r.get("role") in RING_ROLES]
+
+
+def tonic_sources(document: dict, placement: Placement) -> Sources:
+    """The spare core and neurons the trim entries listen to (module docstring); ValueError where the
+    ring's chips have no spare characterized core with TONIC_SOURCES neurons firing."""
+    used = {(c["chip"], c["core"]) for c in placement.cores}
+    chips = {r["chip"] for r in placement.neurons if r.get("role") in RING_ROLES}
+    rates = {}
+    for n in document["neurons"]:
+        rates.setdefault((n["chip"], n["core"]), []).append((n["neuron"], np.asarray(n["rates_hz"])))
+    best = None
+    for c in document["cores"]:
+        key = (c["chip"], c["core"])
+        if key in used or c["chip"] not in chips or key not in rates:
+            continue
+        table = np.stack([r for _, r in rates[key]])
+        level = int(np.argmin(np.abs(np.median(table, axis=0) - TONIC_HZ)))
+        at = table[:, level]
+        order = np.argsort(np.abs(at - TONIC_HZ))[:TONIC_SOURCES]
+        if (at[order] < ch.FIRING_HZ).any() or len(order) < TONIC_SOURCES:
+            continue
+        spread = float(np.abs(at[order] - TONIC_HZ).max())
+        if best is None or spread < best[0]:
+            best = (spread, c, level, order, at)
+    if best is None:
+        raise ValueError(f"no spare core on chip(s) {sorted(chips)} has {TONIC_SOURCES} neurons firing near "
+                         f"{TONIC_HZ:g} Hz at a characterized DC level: no tonic source for trim entries")
+    _, c, level, order, at = best
+    neurons = tuple(int(rates[c["chip"], c["core"]][i][0]) for i in order)
+    source_core = next(x for x in placement.cores if (x["chip"], x["core"]) == tuple(c["biases_from"])) \
+        if any((x["chip"], x["core"]) == tuple(c["biases_from"]) for x in placement.cores) else placement.cores[0]
+    core_record = {"chip": c["chip"], "core": c["core"], "bias_group": "tonic",
+                   "biases": {**source_core["biases"], "IF_DC_P": list(c["dc_levels"][level])}}
+    return Sources(c["chip"], c["core"], neurons, tuple(float(at[i]) for i in order), core_record)
+
+
+def with_trims(placement: Placement, sources: Sources, entries: dict[tuple[int, int, int], int],
+               synapse: str) -> Placement:
+    """The placement with each ring neuron's trim entries (its count, dealt over the sources in
+    turn, after its other CAM entries), the sources as neurons of role `tonic` sending to the ring's
+    cores on their chip, their core, and the `connections` the tables now deliver."""
+    doc = placement.document_copy()
+    tags = [sources.core * 256 + n for n in sources.neurons]
+    src_keys = [(sources.chip, sources.core, n) for n in sources.neurons]
+    ring_mask = 0
+    for r in doc["neurons"]:
+        if r.get("role") in RING_ROLES and r["chip"] == sources.chip:
+            ring_mask |= 1 << r["core"]
+    doc["neurons"] = [r for r in doc["neurons"] if r.get("role") != "tonic"]
+    doc["connections"] = [c for c in doc["connections"] if tuple(c["pre"]) not in set(src_keys)]
+    for r in doc["neurons"]:
+        if r.get("role") not in RING_ROLES:
+            continue
+        r["cam"] = [e for e in r["cam"] if not (e["syn"] == synapse and e["tag"] in tags)]
+        m = int(entries.get((r["chip"], r["core"], r["neuron"]), 0))
+        dealt = np.bincount(np.arange(m) % len(tags), minlength=len(tags)) if m else np.zeros(len(tags), int)
+        r["cam"] += [{"tag": tags[j % len(tags)], "syn": synapse} for j in range(m)]
+        doc["connections"] += [{"pre": list(src_keys[j]), "post": [r["chip"], r["core"], r["neuron"]],
+                                "syn": synapse, "count": int(n)} for j, n in enumerate(dealt) if n]
+    doc["neurons"] += [{"chip": sources.chip, "core": sources.core, "neuron": n, "role": "tonic", "ring": "",
+                        "population": None, "angle_deg": None, "bias_group": "tonic", "cam": [],
+                        "sram": [{"target_chip": sources.chip, "core_mask": ring_mask, "virtual_core": sources.core,
+                                  "sx": 0, "dx": 0, "sy": 0, "dy": 0}]} for n in sources.neurons]
+    doc["cores"] = [c for c in doc["cores"] if (c["chip"], c["core"]) != (sources.chip, sources.core)]
+    doc["cores"].append(dict(sources.core_record))
+    return Placement(doc, placement.board)
+
+
+def alone_configuration(trimmed: Placement, synapse: str) -> Placement:
+    """The ring neurons with only their trim entries (no ring, pool, cue or velocity), the sources
+    running: each neuron's rate here is its offset as trimmed."""
+    doc = trimmed.document_copy()
+    keep = [r for r in doc["neurons"] if r.get("role") in RING_ROLES + ("tonic",)]
+    for r in keep:
+        if r.get("role") in RING_ROLES:
+            r["cam"], r["sram"] = [e for e in r["cam"] if e["syn"] == synapse and e["tag"] != 1023], []
+    tonic = {(r["chip"], r["core"], r["neuron"]) for r in keep if r.get("role") == "tonic"}
+    used = {(r["chip"], r["core"]) for r in keep}
+    doc.update({"spec": f"trim alone {trimmed.spec}", "rings": [], "neurons": keep, "spike_generators": [],
+                "cores": [c for c in doc["cores"] if (c["chip"], c["core"]) in used],
+                "velocity": {"connections": [], "deg_per_s_per_connection": None},
+                "connections": [c for c in doc["connections"] if tuple(c["pre"]) in tonic]})
+    return Placement(doc, trimmed.board)
+
+
+def measure_alone(host: ChipHost, trimmed: Placement, synapse: str, progress=None) -> tuple[np.ndarray, np.ndarray]:
+    """Each ring neuron's rate alone, in ring_keys order: the mean over REPEATS records and its
+    standard error (the trial noise of the count, which a trim must not chase)."""
+    config = alone_configuration(trimmed, synapse)
+    keys = ring_keys(trimmed)
+    addresses = keys + [(r["chip"], r["core"], r["neuron"]) for r in config.neurons if r.get("role") == "tonic"]
+    runs = np.stack([ch.rates_hz(events, addresses)[:len(keys)]
+                     for events in record_each(host, [config] * REPEATS, ch.RUN_S, progress)])
+    return runs.mean(axis=0), runs.std(axis=0, ddof=1) / np.sqrt(REPEATS)
+
+
+def spread(placement: Placement, rates: np.ndarray, sem: np.ndarray) -> dict:
+    """The ring neurons' rate spread alone and that of their population sums: the CV measured, and
+    the CV left after the counts' own trial noise is taken out (sqrt(var - mean SEM^2) / mean),
+    the part a trim can correct."""
+    pops = [r.get("population") for r in placement.neurons if r.get("role") in RING_ROLES]
+    groups = [[j for j, p in enumerate(pops) if p == q] for q in sorted(set(pops), key=str)]
+    sums = np.array([rates[g].sum() for g in groups])
+    sums_var = np.array([(sem[g] ** 2).sum() for g in groups])
+
+    def cv(x, noise_var=None):
+        if len(x) < 2 or not x.mean() > 0:
+            return None
+        var = x.var(ddof=1) - (0.0 if noise_var is None else noise_var.mean())
+        return float(np.sqrt(max(var, 0.0)) / x.mean())
+
+    return {"rate_median_hz": float(np.median(rates)), "rate_cv": cv(rates), "population_cv": cv(sums),
+            "population_cv_beyond_noise": cv(sums, sums_var), "trial_sem_median_hz": float(np.median(sem)),
+            "silent": int((rates < ch.FIRING_HZ).sum())}
+
+
+def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: float, progress=None,
+                log=None) -> OffsetTrim:
+    """measure -> trim -> re-measure (module docstring). `placement` is the chosen ring at its
+    median operating point (trim.set_operating_point); returns it raised to DC_QUANTILE and trimmed."""
+    from .trim import dc_for_rate, set_operating_point
+
+    ring = placement.rings[0]
+    synapse, slots = ring["trim_synapse"], int(ring["trim_cam_slots"])
+    keys = ring_keys(placement)
+    by_key = {(n["chip"], n["core"], n["neuron"]): n for n in document["neurons"]}
+    records = {(r["chip"], r["core"], r["neuron"]): r for r in placement.neurons}
+    free = {k: min(slots, placement.board.cam_per_neuron - len(records[k]["cam"])) for k in keys}
+    sources = tonic_sources(document, placement)
+    rounds = []
+
+    def note(label, trimmed, measured, entries):
+        counts = np.array([entries.get(k, 0) for k in keys])
+        rounds.append({"round": label, **spread(trimmed, *measured), "entries_total": int(counts.sum()),
+                       "entries_max": int(counts.max(initial=0)), "at_limit": int(sum(entries.get(k, 0) >= free[k]
+                                                                                        for k in keys))})
+        if log is not None:
+            r = rounds[-1]
+            log(f"  {label}: rate alone median {r['rate_median_hz']:.1f} Hz, CV {_fmt(r['rate_cv'])}, population "
+                f"sums CV {_fmt(r['population_cv'])} ({_fmt(r['population_cv_beyond_noise'])} beyond the counts' trial "
+                f"noise); {r['entries_total']} trim entries (max {r['entries_max']} "
+                f"per neuron, {r['at_limit']} at their limit), {r['silent']} silent")
+
+    untrimmed = with_trims(placement, sources, {}, synapse)
+    note("before (median DC, no trim)", untrimmed, measure_alone(host, untrimmed, synapse, progress), {})
+    raised = set_operating_point(placement, document, rate_hz, quantile=DC_QUANTILE).placement
+    dc_of = {(c["chip"], c["core"]): c for c in raised.cores}
+    needed = dc_for_rate(document, rate_hz)
+    core_dc = {k: bias_current_A(raised.board, dc_of[k[0], k[1]]["biases"], "IF_DC_P") for k in keys}
+    source_scale = float(np.mean(sources.rates_hz)) / ch.INPUT_RATE_HZ
+    medians = {(c["chip"], c["core"]): c["efficacy_median_A"].get(synapse) for c in document["cores"]}
+    per_entry = {}
+    for k in keys:
+        eff = by_key[k]["efficacy_A"].get(synapse)
+        eff = eff if eff is not None and eff < 0 else medians.get(k[:2])
+        if eff is None or not eff < 0:
+            raise ValueError(f"C{k[0]}c{k[1]}: the characterization measured no inhibition from {synapse} (its "
+                             "weight bias set by targets.dynapse1.trim?): no trim step to count entries in")
+        per_entry[k] = -eff * source_scale
+    entries = {k: int(np.clip(round((core_dc[k] - needed[k]) / per_entry[k]), 0, free[k])) if needed[k] else 0
+               for k in keys}
+    uncorrected = sum(1 for k in keys if needed[k] is None or needed[k] > core_dc[k])
+    # per neuron a bisection over its entry counts (the DPI synapse is not linear in its summed input
+    # below Igain, so an entry's effect grows with the count): [low, high] holds the count that
+    # brings it to the rate; a neuron within NOISE_SEMS of the rate is settled
+    low = {k: 0 for k in keys}
+    high = dict(free)
+    history: dict = {k: [] for k in keys}            # (entries, |rate - rate_hz|) measured
+    trimmed = with_trims(raised, sources, entries, synapse)
+    for j in range(1, ROUNDS + 1):
+        rates, sem = measure_alone(host, trimmed, synapse, progress)
+        note(f"round {j}", trimmed, (rates, sem), entries)
+        for i, k in enumerate(keys):
+            history[k].append((entries[k], abs(rates[i] - rate_hz)))
+            if abs(rates[i] - rate_hz) < NOISE_SEMS * sem[i]:
+                low[k] = high[k] = entries[k]
+            elif rates[i] > rate_hz:
+                low[k] = min(entries[k] + 1, high[k])
+            else:
+                high[k] = max(entries[k] - 1, low[k])
+        if reached(rounds[-1]) or j == ROUNDS:
+            break
+        entries = {k: (low[k] + high[k] + 1) // 2 if entries[k] < low[k] else (low[k] + high[k]) // 2 for k in keys}
+        trimmed = with_trims(raised, sources, entries, synapse)
+    if not reached(rounds[-1]):     # each neuron at its best count measured (they do not interact alone)
+        entries = {k: min(history[k], key=lambda h: h[1])[0] for k in keys}
+        trimmed = with_trims(raised, sources, entries, synapse)
+        note("best of each neuron", trimmed, measure_alone(host, trimmed, synapse, progress), entries)
+    record = {"synapse": synapse, "cam_slots": slots, "dc_quantile": DC_QUANTILE,
+              "target_population_cv": TARGET_POPULATION_CV,
+              "sources": {"chip": sources.chip, "core": sources.core, "neurons": list(sources.neurons),
+                          "rates_hz": list(sources.rates_hz), "dc": list(sources.core_record["biases"]["IF_DC_P"])},
+              "uncorrected": uncorrected, "rounds": rounds,
+              "reached": reached(rounds[-1])}
+    return OffsetTrim(trimmed, rounds, uncorrected, record)
+
+
+def reached(measured: dict) -> bool:
+    cv = measured["population_cv_beyond_noise"]
+    return cv is not None and cv <= TARGET_POPULATION_CV
+
+
+def record_count(rounds: int = ROUNDS) -> int:
+    """The records an offset trim takes at most (chip time: x ch.RUN_S)."""
+    return REPEATS * (2 + rounds)
+
+
+def _fmt(x) -> str:
+    return "-" if x is None else f"{x:.3f}"
+

@@ -1,0 +1,91 @@
+"""Per-neuron offset trims (issue 28, experiments/offsets.py): CAM entries from tonic neurons of a
+spare core, counted from the chip's own measurements, bring the ring neurons' rates alone
+together; the trim type is one nothing else on the ring uses; the reserve counts against the CAM;
+the tables always deliver what `connections` says."""
+from __future__ import annotations
+
+import pytest
+from helpers import ROOT
+from test_characterize import OnlyTheHost
+
+from ringc.backends.dynapse1 import compile_placement, load_board
+from ringc.backends.dynapse1.drc import drc
+from ringc.backends.dynapse1.experiments import characterize as ch
+from ringc.backends.dynapse1.experiments import offsets, trim
+from ringc.backends.dynapse1.experiments.host import EmulatorHost
+from ringc.backends.dynapse1.violations import ERROR
+from ringc.spec import load_spec
+
+TRIM_SPEC = ROOT / "specs" / "dynapse1_ring120_trim.yaml"
+NECK_SPEC = ROOT / "specs" / "dynapse1_neck_tuned.yaml"
+
+
+def _errors(placement):
+    return [v for v in drc(placement) if v.severity == ERROR]
+
+
+def _with_dynapse1(spec, **changes):
+    d1 = spec.targets.dynapse1.model_validate({**spec.targets.dynapse1.model_dump(), **changes})
+    return spec.model_copy(update={"targets": spec.targets.model_copy(update={"dynapse1": d1})})
+
+
+def test_the_trim_synapse_must_be_one_the_ring_does_not_use():
+    spec = load_spec(TRIM_SPEC)
+    with pytest.raises(ValueError, match="trim.synapse GABA_B: the ring already uses it.*GABA_A"):
+        _with_dynapse1(spec, trim={"cam_slots": 12, "synapse": "GABA_B"})
+    with pytest.raises(ValueError, match="trim.synapse AMPA: the ring already uses it"):
+        _with_dynapse1(spec, trim={"cam_slots": 12, "synapse": "AMPA"})        # the cue's type
+    _with_dynapse1(spec, trim={"cam_slots": 0, "synapse": "GABA_B"})           # no slots: nothing to share
+
+
+def test_the_trim_reserve_counts_against_the_cam_until_it_is_filled():
+    """The neck ring's pattern uses 40 of 64 entries: 30 trim slots would not fit, and the design
+    rules say so at compile time, not when `ringc trim` writes the entries."""
+    spec = _with_dynapse1(load_spec(NECK_SPEC), trim={"cam_slots": 30})
+    overflow = [v for v in _errors(compile_placement(spec, load_board()).placement) if v.code == "DRC102"]
+    assert overflow and "30 trim reserve" in overflow[0].message and overflow[0].used == 70
+    fits = _with_dynapse1(load_spec(NECK_SPEC), trim={"cam_slots": 24})
+    assert not _errors(compile_placement(fits, load_board()).placement)
+
+
+def test_trim_entries_replace_the_last_ones_and_the_tables_deliver_them():
+    placement = compile_placement(load_spec(TRIM_SPEC), load_board()).placement
+    keys = offsets.ring_keys(placement)
+    core = next(c for c in placement.cores if (c["chip"], c["core"]) == keys[0][:2])
+    sources = offsets.Sources(0, 2, (5, 9), (100.0, 100.0),
+                              {"chip": 0, "core": 2, "bias_group": "tonic", "biases": dict(core["biases"])})
+    first = offsets.with_trims(placement, sources, {keys[0]: 5, keys[1]: 2}, "GABA_A")
+    again = offsets.with_trims(first, sources, {keys[0]: 1}, "GABA_A")
+    records = {(r["chip"], r["core"], r["neuron"]): r for r in again.neurons}
+    assert sum(e["syn"] == "GABA_A" for e in records[keys[0]]["cam"]) == 1
+    assert sum(e["syn"] == "GABA_A" for e in records[keys[1]]["cam"]) == 0
+    assert [r["neuron"] for r in again.neurons if r["role"] == "tonic"] == [5, 9]
+    assert not _errors(again), _errors(again)[:3]          # the round trip: tables == connections
+    alone = offsets.alone_configuration(offsets.with_trims(placement, sources, {keys[0]: 3}, "GABA_A"), "GABA_A")
+    cams = {(r["chip"], r["core"], r["neuron"]): r["cam"] for r in alone.neurons}
+    assert [e["syn"] for e in cams[keys[0]]] == ["GABA_A"] * 3 and cams[keys[1]] == []
+    assert not alone.spike_generators and not _errors(alone)
+
+
+@pytest.mark.long
+def test_offset_trims_bring_the_ring_neurons_rates_together_through_the_host_alone():
+    """Measured through a host that has only apply and record: the chosen neurons' rates alone at
+    the operating point spread with a CV of about 0.3 on a CV-0.2 chip; the trims bring the spread
+    beyond the counts' noise below half of that, each neuron within its slots."""
+    spec = load_spec(TRIM_SPEC)
+    board = load_board()
+    host = OnlyTheHost(EmulatorHost(board, 2))
+    document = ch.characterize(host, compile_placement(spec, board).placement)
+    chosen = compile_placement(spec, board, profile=trim.excitability_profile(document)).placement
+    point = trim.set_operating_point(chosen, document)
+    result = offsets.offset_trim(host, point.placement, document, trim.TRIM_RATE_HZ)
+    before, after = result.rounds[0], result.rounds[-1]
+    assert before["population_cv_beyond_noise"] > 0.2
+    assert after["population_cv_beyond_noise"] < 0.5 * before["population_cv_beyond_noise"], result.rounds
+    assert abs(after["rate_median_hz"] - trim.TRIM_RATE_HZ) < 3.0
+    records = {(r["chip"], r["core"], r["neuron"]): r for r in result.placement.neurons}
+    counts = [sum(e["syn"] == "GABA_A" for e in records[k]["cam"]) for k in offsets.ring_keys(result.placement)]
+    assert max(counts) <= 12 and sum(counts) > 100
+    assert {(r["chip"], r["core"]) for r in result.placement.neurons if r["role"] == "tonic"} \
+        .isdisjoint({k[:2] for k in offsets.ring_keys(result.placement)})
+    assert not _errors(result.placement)
