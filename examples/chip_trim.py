@@ -1,5 +1,6 @@
 """A chip spec compiled for each chip from that chip's own measurements, beside the same spec compiled
-blind: compile -> characterize -> trim (neurons and operating point) -> calibrate speed(k) -> track.
+blind: compile -> characterize -> trim (neurons, operating point and, where the spec holds trim slots,
+per-neuron offsets) -> calibrate speed(k) -> track.
 Prints one JSON line per chip (README, "Trimming a chip on itself") and a table at the end.
 
     python examples/chip_trim.py [--spec specs/dynapse1_ring40.yaml] [--chips 1,2,3,4,5]
@@ -22,7 +23,7 @@ import numpy as np
 
 from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.experiments import characterize as ch
-from ringc.backends.dynapse1.experiments import trim
+from ringc.backends.dynapse1.experiments import offsets, trim
 from ringc.backends.dynapse1.experiments.host import EmulatorHost
 from ringc.backends.dynapse1.experiments.protocols import ChipSession
 from ringc.backends.dynapse1.experiments.runs import calibrate
@@ -66,8 +67,14 @@ def chip_row(spec, board, chip: int, repetitions: int, trajs: dict) -> dict:
         point = trim.set_operating_point(chosen, document)
     except ValueError as exc:           # no operating point to set from this chip's measurements
         return {**row, "chosen_dc_cv": None, "trimmed": {"measured": False, "why": str(exc)}}
-    return {**row, "chosen_dc_cv": _rounded(point.chosen_dc_cv),
-            "trimmed": measured(point.placement, chip, repetitions, trajs)}
+    trimmed = point.placement
+    if trimmed.rings[0].get("trim_cam_slots"):        # the spec holds trim slots: the per-neuron offsets too
+        result = offsets.offset_trim(EmulatorHost(board, chip, first_trial=100), trimmed, document, trim.TRIM_RATE_HZ)
+        trimmed = result.placement
+        row["offsets"] = {"before_cv": _rounded(result.rounds[0]["population_cv_beyond_noise"]),
+                          "after_cv": _rounded(result.rounds[-1]["population_cv_beyond_noise"]),
+                          "uncorrected": result.uncorrected}
+    return {**row, "chosen_dc_cv": _rounded(point.chosen_dc_cv), "trimmed": measured(trimmed, chip, repetitions, trajs)}
 
 
 def _rounded(x):
