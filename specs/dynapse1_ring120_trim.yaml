@@ -52,6 +52,6 @@ targets:
     trim:
       cam_slots: 12             # 64 = 43 kernel + 8 velocity + 1 cue + 12 trim
       synapse: GABA_A           # the DPI's shunting input; nothing else on the ring uses it
-      weight: 0.001             # one entry from a 100 Hz tonic neuron: about 4 pA, 2.5 % of the ring's DC
+      weight: 0.0015            # one entry from a 100 Hz tonic neuron: a few pA, a few % of the ring's DC
       tau: 50 ms
     chips: [0]

@@ -52,16 +52,18 @@ def test_trim_entries_replace_the_last_ones_and_the_tables_deliver_them():
     placement = compile_placement(load_spec(TRIM_SPEC), load_board()).placement
     keys = offsets.ring_keys(placement)
     core = next(c for c in placement.cores if (c["chip"], c["core"]) == keys[0][:2])
-    sources = offsets.Sources(0, 2, (5, 9), (100.0, 100.0),
-                              {"chip": 0, "core": 2, "bias_group": "tonic", "biases": dict(core["biases"])})
-    first = offsets.with_trims(placement, sources, {keys[0]: 5, keys[1]: 2}, "GABA_A")
-    again = offsets.with_trims(first, sources, {keys[0]: 1}, "GABA_A")
+    coarse, fine = (offsets.Sources(0, c, (5, 9), (rate, rate), {"chip": 0, "core": c, "bias_group": f"tonic-{c}",
+                                                                 "biases": dict(core["biases"])})
+                    for c, rate in ((2, 100.0), (3, 25.0)))
+    first = offsets.with_trims(placement, [coarse, fine], {keys[0]: (5, 3), keys[1]: (2, 0)}, "GABA_A")
+    again = offsets.with_trims(first, [coarse, fine], {keys[0]: (1, 2)}, "GABA_A")
     records = {(r["chip"], r["core"], r["neuron"]): r for r in again.neurons}
-    assert sum(e["syn"] == "GABA_A" for e in records[keys[0]]["cam"]) == 1
+    tags = [e["tag"] for e in records[keys[0]]["cam"] if e["syn"] == "GABA_A"]
+    assert tags == [2 * 256 + 5, 3 * 256 + 5, 3 * 256 + 9]          # one coarse, two fine, dealt in turn
     assert sum(e["syn"] == "GABA_A" for e in records[keys[1]]["cam"]) == 0
-    assert [r["neuron"] for r in again.neurons if r["role"] == "tonic"] == [5, 9]
+    assert [(r["core"], r["neuron"]) for r in again.neurons if r["role"] == "tonic"] == [(2, 5), (2, 9), (3, 5), (3, 9)]
     assert not _errors(again), _errors(again)[:3]          # the round trip: tables == connections
-    alone = offsets.alone_configuration(offsets.with_trims(placement, sources, {keys[0]: 3}, "GABA_A"), "GABA_A")
+    alone = offsets.alone_configuration(offsets.with_trims(placement, [coarse], {keys[0]: (3,)}, "GABA_A"), "GABA_A")
     cams = {(r["chip"], r["core"], r["neuron"]): r["cam"] for r in alone.neurons}
     assert [e["syn"] for e in cams[keys[0]]] == ["GABA_A"] * 3 and cams[keys[1]] == []
     assert not alone.spike_generators and not _errors(alone)
@@ -86,6 +88,7 @@ def test_offset_trims_bring_the_ring_neurons_rates_together_through_the_host_alo
     records = {(r["chip"], r["core"], r["neuron"]): r for r in result.placement.neurons}
     counts = [sum(e["syn"] == "GABA_A" for e in records[k]["cam"]) for k in offsets.ring_keys(result.placement)]
     assert max(counts) <= 12 and sum(counts) > 100
-    assert {(r["chip"], r["core"]) for r in result.placement.neurons if r["role"] == "tonic"} \
-        .isdisjoint({k[:2] for k in offsets.ring_keys(result.placement)})
+    tonic = {(r["chip"], r["core"]) for r in result.placement.neurons if r["role"] == "tonic"}
+    assert len(tonic) == 2 and tonic.isdisjoint({k[:2] for k in offsets.ring_keys(result.placement)})
+    assert result.record["step_ratio"] == offsets.FINE_RATIO
     assert not _errors(result.placement)

@@ -5,9 +5,11 @@ distances from their own rheobase (mismatch). `ringc trim` corrects each neuron'
 number of its CAM entries that listen to a tonic source:
 
 - **Sources**: TONIC_SOURCES spare neurons of a core the placement does not use, its DC at the
-  characterized level where its median neuron fires nearest TONIC_HZ; the neurons whose *measured*
-  rate there is nearest TONIC_HZ. They are DC-driven, so they run in every protocol and on a board
-  without the FPGA (whose preloaded trains end with the cue).
+  characterized level where its median neuron fires nearest TONIC_HZ, the neurons whose *measured*
+  rate there is nearest it; and as many on a second spare core near TONIC_HZ / FINE_RATIO, whose
+  entries are a quarter step (a neuron's trim value v is v // 4 coarse and v % 4 fine entries).
+  They are DC-driven, so they run in every protocol and on a board without the FPGA (whose
+  preloaded trains end with the cue).
 - **Synapse**: the spec's `targets.dynapse1.trim` type (GABA_A by default, the DPI's shunting
   input: it subtracts from the soma's input, Chicca et al. 2014), a type nothing else on the ring
   uses, so its weight and time constant are the trim's alone. Inhibition only: the ring's cores
@@ -24,10 +26,11 @@ number of its CAM entries that listen to a tonic source:
 
 TARGET_POPULATION_CV 0.05: at the operating point (20 Hz alone, 1.1 x onset for an LIF of tau
 20 ms, t_ref 2 ms) a rate CV of 0.05 is an input spread of about 1.3 %. Measured here (120 x 1
-ring, mismatch seed 1): a mismatch-free board gives 0.054 (0.014 beyond the trial noise) and its
-ring integrates linearly (R^2 0.97-0.99); the CV-0.2 board's chosen neurons give 0.34 before and
-0.11 after the trim (the step of one entry, about 2.5 % of the DC, and the neurons above the
-quantile bound it).
+ring, mismatch seed 1, `ringc trim specs/dynapse1_ring120_trim.yaml`): a mismatch-free board gives
+0.054 (0.014 beyond the trial noise) and its ring integrates linearly (R^2 0.97-0.997); the CV-0.2
+board's chosen neurons give 0.33 before and 0.059 after (noise 0: 0.58 -> 0.060). With one step
+of 2.5 % of the DC and the DC at the 0.9 quantile it was 0.11 (noise 0: 0.17): the quarter steps
+and the 0.98 quantile (2-4 of 120 neurons left below) took most of that out.
 
 What is not corrected: the gain (each neuron's charge per inhibitory pulse; issue 28 measured that
 offset alone leaves a CV-0.2 ring pinned, README), and neurons less excitable than the quantile."""
@@ -44,11 +47,12 @@ from .host import ChipHost, record_each
 
 TONIC_HZ = 100.0               # the sources' rate: the rate characterize measured each efficacy at
 TONIC_SOURCES = 8
-DC_QUANTILE = 0.9
+FINE_RATIO = 4                 # the fine sources' rate: a quarter of TONIC_HZ, a quarter of the step
+DC_QUANTILE = 0.98             # the ring's DC: its neurons above it cannot be lifted by inhibition
 TARGET_POPULATION_CV = 0.05
-ROUNDS = 6
-REPEATS = 5
-NOISE_SEMS = 2.0               # a neuron within 2 SEM of the rate is left as it is
+ROUNDS = 8
+REPEATS = 10
+NOISE_SEMS = 1.0               # a neuron within 1 SEM of the rate is left as it is
 RING_ROLES = ("ring", "unstable")
 
 
@@ -73,10 +77,11 @@ def ring_keys(placement: Placement) -> list[tuple[int, int, int]]:
     return [(r["chip"], r["core"], r["neuron"]) for r in placement.neurons if r.get("role") in RING_ROLES]
 
 
-def tonic_sources(document: dict, placement: Placement) -> Sources:
-    """The spare core and neurons the trim entries listen to (module docstring); ValueError where the
-    ring's chips have no spare characterized core with TONIC_SOURCES neurons firing."""
-    used = {(c["chip"], c["core"]) for c in placement.cores}
+def tonic_sources(document: dict, placement: Placement, rate_hz: float = TONIC_HZ, exclude=()) -> Sources:
+    """A spare core (not used, not in `exclude`) and its TONIC_SOURCES neurons measured nearest
+    rate_hz at one of its characterized DC levels (module docstring); ValueError where the ring's
+    chips have none within 20 % of the rate."""
+    used = {(c["chip"], c["core"]) for c in placement.cores} | set(exclude)
     chips = {r["chip"] for r in placement.neurons if r.get("role") in RING_ROLES}
     rates = {}
     for n in document["neurons"]:
@@ -87,55 +92,57 @@ def tonic_sources(document: dict, placement: Placement) -> Sources:
         if key in used or c["chip"] not in chips or key not in rates:
             continue
         table = np.stack([r for _, r in rates[key]])
-        level = int(np.argmin(np.abs(np.median(table, axis=0) - TONIC_HZ)))
+        level = int(np.argmin(np.abs(np.median(table, axis=0) - rate_hz)))
         at = table[:, level]
-        order = np.argsort(np.abs(at - TONIC_HZ))[:TONIC_SOURCES]
-        if (at[order] < ch.FIRING_HZ).any() or len(order) < TONIC_SOURCES:
+        order = np.argsort(np.abs(at - rate_hz))[:TONIC_SOURCES]
+        spread = float(np.abs(at[order] - rate_hz).max()) if len(order) == TONIC_SOURCES else np.inf
+        if spread > 0.2 * rate_hz:
             continue
-        spread = float(np.abs(at[order] - TONIC_HZ).max())
         if best is None or spread < best[0]:
             best = (spread, c, level, order, at)
     if best is None:
-        raise ValueError(f"no spare core on chip(s) {sorted(chips)} has {TONIC_SOURCES} neurons firing near "
-                         f"{TONIC_HZ:g} Hz at a characterized DC level: no tonic source for trim entries")
+        raise ValueError(f"no spare core on chip(s) {sorted(chips)} has {TONIC_SOURCES} neurons firing within 20 % "
+                         f"of {rate_hz:g} Hz at a characterized DC level: no tonic source for trim entries")
     _, c, level, order, at = best
     neurons = tuple(int(rates[c["chip"], c["core"]][i][0]) for i in order)
     source_core = next(x for x in placement.cores if (x["chip"], x["core"]) == tuple(c["biases_from"])) \
         if any((x["chip"], x["core"]) == tuple(c["biases_from"]) for x in placement.cores) else placement.cores[0]
-    core_record = {"chip": c["chip"], "core": c["core"], "bias_group": "tonic",
+    core_record = {"chip": c["chip"], "core": c["core"], "bias_group": f"tonic-{rate_hz:g}hz",
                    "biases": {**source_core["biases"], "IF_DC_P": list(c["dc_levels"][level])}}
     return Sources(c["chip"], c["core"], neurons, tuple(float(at[i]) for i in order), core_record)
 
 
-def with_trims(placement: Placement, sources: Sources, entries: dict[tuple[int, int, int], int],
+def with_trims(placement: Placement, groups: list[Sources], counts: dict[tuple[int, int, int], tuple[int, ...]],
                synapse: str) -> Placement:
-    """The placement with each ring neuron's trim entries (its count, dealt over the sources in
-    turn, after its other CAM entries), the sources as neurons of role `tonic` sending to the ring's
-    cores on their chip, their core, and the `connections` the tables now deliver."""
+    """The placement with each ring neuron's trim entries (counts[k][g] from source group g, dealt
+    over the group's neurons in turn, after its other CAM entries), the sources as neurons of role
+    `tonic` sending to the ring's cores on their chip, their cores, and the `connections` the
+    tables now deliver."""
     doc = placement.document_copy()
-    tags = [sources.core * 256 + n for n in sources.neurons]
-    src_keys = [(sources.chip, sources.core, n) for n in sources.neurons]
-    ring_mask = 0
-    for r in doc["neurons"]:
-        if r.get("role") in RING_ROLES and r["chip"] == sources.chip:
-            ring_mask |= 1 << r["core"]
+    source_keys = {(g.chip, g.core, n) for g in groups for n in g.neurons}
+    tags = {g.core * 256 + n for g in groups for n in g.neurons}
     doc["neurons"] = [r for r in doc["neurons"] if r.get("role") != "tonic"]
-    doc["connections"] = [c for c in doc["connections"] if tuple(c["pre"]) not in set(src_keys)]
+    doc["connections"] = [c for c in doc["connections"] if tuple(c["pre"]) not in source_keys]
     for r in doc["neurons"]:
         if r.get("role") not in RING_ROLES:
             continue
         r["cam"] = [e for e in r["cam"] if not (e["syn"] == synapse and e["tag"] in tags)]
-        m = int(entries.get((r["chip"], r["core"], r["neuron"]), 0))
-        dealt = np.bincount(np.arange(m) % len(tags), minlength=len(tags)) if m else np.zeros(len(tags), int)
-        r["cam"] += [{"tag": tags[j % len(tags)], "syn": synapse} for j in range(m)]
-        doc["connections"] += [{"pre": list(src_keys[j]), "post": [r["chip"], r["core"], r["neuron"]],
-                                "syn": synapse, "count": int(n)} for j, n in enumerate(dealt) if n]
-    doc["neurons"] += [{"chip": sources.chip, "core": sources.core, "neuron": n, "role": "tonic", "ring": "",
-                        "population": None, "angle_deg": None, "bias_group": "tonic", "cam": [],
-                        "sram": [{"target_chip": sources.chip, "core_mask": ring_mask, "virtual_core": sources.core,
-                                  "sx": 0, "dx": 0, "sy": 0, "dy": 0}]} for n in sources.neurons]
-    doc["cores"] = [c for c in doc["cores"] if (c["chip"], c["core"]) != (sources.chip, sources.core)]
-    doc["cores"].append(dict(sources.core_record))
+        for g, m in zip(groups, counts.get((r["chip"], r["core"], r["neuron"]), ())):
+            r["cam"] += [{"tag": g.core * 256 + g.neurons[j % len(g.neurons)], "syn": synapse} for j in range(m)]
+            dealt = np.bincount(np.arange(m) % len(g.neurons), minlength=len(g.neurons))
+            doc["connections"] += [{"pre": [g.chip, g.core, g.neurons[j]], "post": [r["chip"], r["core"], r["neuron"]],
+                                    "syn": synapse, "count": int(n)} for j, n in enumerate(dealt) if n]
+    for g in groups:
+        mask = 0
+        for r in doc["neurons"]:
+            if r.get("role") in RING_ROLES and r["chip"] == g.chip:
+                mask |= 1 << r["core"]
+        doc["neurons"] += [{"chip": g.chip, "core": g.core, "neuron": n, "role": "tonic", "ring": "",
+                            "population": None, "angle_deg": None, "bias_group": g.core_record["bias_group"],
+                            "cam": [], "sram": [{"target_chip": g.chip, "core_mask": mask, "virtual_core": g.core,
+                                                 "sx": 0, "dx": 0, "sy": 0, "dy": 0}]} for n in g.neurons]
+        doc["cores"] = [c for c in doc["cores"] if (c["chip"], c["core"]) != (g.chip, g.core)]
+        doc["cores"].append(dict(g.core_record))
     return Placement(doc, placement.board)
 
 
@@ -199,14 +206,26 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
     by_key = {(n["chip"], n["core"], n["neuron"]): n for n in document["neurons"]}
     records = {(r["chip"], r["core"], r["neuron"]): r for r in placement.neurons}
     free = {k: min(slots, placement.board.cam_per_neuron - len(records[k]["cam"])) for k in keys}
-    sources = tonic_sources(document, placement)
+    coarse = tonic_sources(document, placement)
+    try:                        # a second spare core at a quarter of the rate: entries of a quarter step
+        fine = tonic_sources(document, placement, TONIC_HZ / FINE_RATIO, exclude=[(coarse.chip, coarse.core)])
+    except ValueError:
+        fine = None
+    groups = [coarse] + ([fine] if fine else [])
+    ratio = max(1, round(np.mean(coarse.rates_hz) / np.mean(fine.rates_hz))) if fine else 1
+
+    def counts(value: int) -> tuple[int, ...]:
+        """A trim value in steps of the finest source -> entries per source group."""
+        return (value // ratio, value % ratio) if fine else (value,)
+
+    top = {k: ratio * (free[k] - (ratio - 1)) + ratio - 1 if fine else free[k] for k in keys}
     rounds = []
 
-    def note(label, trimmed, measured, entries):
-        counts = np.array([entries.get(k, 0) for k in keys])
-        rounds.append({"round": label, **spread(trimmed, *measured), "entries_total": int(counts.sum()),
-                       "entries_max": int(counts.max(initial=0)), "at_limit": int(sum(entries.get(k, 0) >= free[k]
-                                                                                        for k in keys))})
+    def note(label, trimmed, measured, values):
+        used = np.array([sum(counts(values.get(k, 0))) for k in keys])
+        rounds.append({"round": label, **spread(trimmed, *measured), "entries_total": int(used.sum()),
+                       "entries_max": int(used.max(initial=0)),
+                       "at_limit": int(sum(values.get(k, 0) >= top[k] for k in keys))})
         if log is not None:
             r = rounds[-1]
             log(f"  {label}: rate alone median {r['rate_median_hz']:.1f} Hz, CV {_fmt(r['rate_cv'])}, population "
@@ -214,57 +233,60 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
                 f"noise); {r['entries_total']} trim entries (max {r['entries_max']} "
                 f"per neuron, {r['at_limit']} at their limit), {r['silent']} silent")
 
-    untrimmed = with_trims(placement, sources, {}, synapse)
+    def trimmed_at(values):
+        return with_trims(raised, groups, {k: counts(v) for k, v in values.items()}, synapse)
+
+    untrimmed = with_trims(placement, groups, {}, synapse)
     note("before (median DC, no trim)", untrimmed, measure_alone(host, untrimmed, synapse, progress), {})
     raised = set_operating_point(placement, document, rate_hz, quantile=DC_QUANTILE).placement
     dc_of = {(c["chip"], c["core"]): c for c in raised.cores}
     needed = dc_for_rate(document, rate_hz)
     core_dc = {k: bias_current_A(raised.board, dc_of[k[0], k[1]]["biases"], "IF_DC_P") for k in keys}
-    source_scale = float(np.mean(sources.rates_hz)) / ch.INPUT_RATE_HZ
+    source_scale = float(np.mean(coarse.rates_hz)) / ch.INPUT_RATE_HZ / ratio
     medians = {(c["chip"], c["core"]): c["efficacy_median_A"].get(synapse) for c in document["cores"]}
-    per_entry = {}
+    per_step = {}
     for k in keys:
         eff = by_key[k]["efficacy_A"].get(synapse)
         eff = eff if eff is not None and eff < 0 else medians.get(k[:2])
         if eff is None or not eff < 0:
             raise ValueError(f"C{k[0]}c{k[1]}: the characterization measured no inhibition from {synapse} (its "
                              "weight bias set by targets.dynapse1.trim?): no trim step to count entries in")
-        per_entry[k] = -eff * source_scale
-    entries = {k: int(np.clip(round((core_dc[k] - needed[k]) / per_entry[k]), 0, free[k])) if needed[k] else 0
-               for k in keys}
-    uncorrected = sum(1 for k in keys if needed[k] is None or needed[k] > core_dc[k])
-    # per neuron a bisection over its entry counts (the DPI synapse is not linear in its summed input
-    # below Igain, so an entry's effect grows with the count): [low, high] holds the count that
+        per_step[k] = -eff * source_scale
+    values = {k: int(np.clip(round((core_dc[k] - needed[k]) / per_step[k]), 0, top[k])) if needed[k] else 0
+              for k in keys}
+    # a neuron that needs more than its core's DC by over one step: an inhibitory trim cannot lift it
+    uncorrected = sum(1 for k in keys if needed[k] is None or needed[k] > core_dc[k] + per_step[k])
+    # per neuron a bisection over its trim value (the DPI synapse is not linear in its summed input
+    # below Igain, so a step's effect grows with the value): [low, high] holds the value that
     # brings it to the rate; a neuron within NOISE_SEMS of the rate is settled
     low = {k: 0 for k in keys}
-    high = dict(free)
-    history: dict = {k: [] for k in keys}            # (entries, |rate - rate_hz|) measured
-    trimmed = with_trims(raised, sources, entries, synapse)
+    high = dict(top)
+    history: dict = {k: [] for k in keys}            # (value, |rate - rate_hz|) measured
+    trimmed = trimmed_at(values)
     for j in range(1, ROUNDS + 1):
         rates, sem = measure_alone(host, trimmed, synapse, progress)
-        note(f"round {j}", trimmed, (rates, sem), entries)
+        note(f"round {j}", trimmed, (rates, sem), values)
         for i, k in enumerate(keys):
-            history[k].append((entries[k], abs(rates[i] - rate_hz)))
+            history[k].append((values[k], abs(rates[i] - rate_hz)))
             if abs(rates[i] - rate_hz) < NOISE_SEMS * sem[i]:
-                low[k] = high[k] = entries[k]
+                low[k] = high[k] = values[k]
             elif rates[i] > rate_hz:
-                low[k] = min(entries[k] + 1, high[k])
+                low[k] = min(values[k] + 1, high[k])
             else:
-                high[k] = max(entries[k] - 1, low[k])
+                high[k] = max(values[k] - 1, low[k])
         if reached(rounds[-1]) or j == ROUNDS:
             break
-        entries = {k: (low[k] + high[k] + 1) // 2 if entries[k] < low[k] else (low[k] + high[k]) // 2 for k in keys}
-        trimmed = with_trims(raised, sources, entries, synapse)
-    if not reached(rounds[-1]):     # each neuron at its best count measured (they do not interact alone)
-        entries = {k: min(history[k], key=lambda h: h[1])[0] for k in keys}
-        trimmed = with_trims(raised, sources, entries, synapse)
-        note("best of each neuron", trimmed, measure_alone(host, trimmed, synapse, progress), entries)
+        values = {k: (low[k] + high[k] + 1) // 2 if values[k] < low[k] else (low[k] + high[k]) // 2 for k in keys}
+        trimmed = trimmed_at(values)
+    if not reached(rounds[-1]):     # each neuron at its best value measured (they do not interact alone)
+        values = {k: min(history[k], key=lambda h: h[1])[0] for k in keys}
+        trimmed = trimmed_at(values)
+        note("best of each neuron", trimmed, measure_alone(host, trimmed, synapse, progress), values)
     record = {"synapse": synapse, "cam_slots": slots, "dc_quantile": DC_QUANTILE,
-              "target_population_cv": TARGET_POPULATION_CV,
-              "sources": {"chip": sources.chip, "core": sources.core, "neurons": list(sources.neurons),
-                          "rates_hz": list(sources.rates_hz), "dc": list(sources.core_record["biases"]["IF_DC_P"])},
-              "uncorrected": uncorrected, "rounds": rounds,
-              "reached": reached(rounds[-1])}
+              "target_population_cv": TARGET_POPULATION_CV, "step_ratio": ratio,
+              "sources": [{"chip": g.chip, "core": g.core, "neurons": list(g.neurons), "rates_hz": list(g.rates_hz),
+                           "dc": list(g.core_record["biases"]["IF_DC_P"])} for g in groups],
+              "uncorrected": uncorrected, "rounds": rounds, "reached": reached(rounds[-1])}
     return OffsetTrim(trimmed, rounds, uncorrected, record)
 
 
