@@ -21,8 +21,9 @@ Why each step (measured on ringc's emulator, docs/chip-calibration.md and the is
   checks of ACCEPTANCE; a chip that fails one is exit 1 with the figures.
 
 Every step runs through the host interface (host.py; the calibration: host_sweep.py), so the same
-code trims the emulator and a board. What it does not do yet: per-neuron correction of the
-remaining offset and gain with CAM entries (tonic sources, multiplicities)."""
+code trims the emulator and a board. Where the spec holds trim slots (targets.dynapse1.trim),
+offsets.py then corrects each neuron's remaining offset with CAM entries from tonic neurons. What
+it does not do: correct each neuron's gain (its charge per inhibitory or velocity pulse)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
