@@ -535,9 +535,11 @@ def cmd_trim(args) -> int:
     populations = cued_populations(session, args.positions)
     runs = (2 * session.max_k + 1) * len(populations) * args.repetitions
     measured_s = 0.0 if args.characterization is not None else document["design"]["chip_time_s"]
-    print(f"chip time: {(measured_s + runs * SWEEP_RUN_S) / 60:.1f} min (a board runs these one after another: "
-          + (f"characterization {measured_s:g} s + " if measured_s else "") + f"{runs} calibration runs of "
-          f"{SWEEP_RUN_S:g} s)")
+    offset_s = offset_record["chip_time_s"] if offset_record else 0.0
+    print(f"chip time: {(measured_s + offset_s + runs * SWEEP_RUN_S) / 60:.1f} min (a board runs these one after "
+          "another: " + (f"characterization {measured_s:g} s + " if measured_s else "")
+          + (f"offset trims {offset_s:g} s ({offset_record['records']} records) + " if offset_record else "")
+          + f"{runs} calibration runs of {SWEEP_RUN_S:g} s)")
     progress = Progress("calibrating speed(k) on this chip", total=runs)
 
     def through_host(ks, repetitions, progress, populations):

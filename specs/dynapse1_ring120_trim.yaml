@@ -1,6 +1,6 @@
 # A 120 x 1 ring on one DYNAP-SE1 core with per-neuron offset trims: `ringc trim` fills each ring
-# neuron's 12 trim slots with GABA_A entries from tonic neurons of a spare core, as many as the
-# chip's own measurements say (experiments/offsets.py). The paper's gains; velocity connections
+# neuron's 12 trim slots with GABA_A entries from tonic neurons of two spare cores (about 100 Hz and
+# 25 Hz), as many as the chip's own measurements say (experiments/offsets.py). The paper's gains; velocity connections
 # within 30 deg of each neuron at 0.1 of the recurrent unit weight (issue 28: the mapping whose
 # mismatch-free speed(k) is a line at neck speeds).
 #     ringc trim specs/dynapse1_ring120_trim.yaml --mismatch-seed S -o trim/
@@ -51,7 +51,7 @@ targets:
       duration: 1 s
     trim:
       cam_slots: 12             # 64 = 43 kernel + 8 velocity + 1 cue + 12 trim
-      synapse: GABA_A           # the DPI's shunting input; nothing else on the ring uses it
+      synapse: GABA_A           # the DPI's shunting input; nothing else on the ring uses it (the spec model checks)
       weight: 0.0015            # one entry from a 100 Hz tonic neuron: a few pA, a few % of the ring's DC
       tau: 50 ms
     chips: [0]

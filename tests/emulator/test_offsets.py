@@ -70,10 +70,11 @@ def test_trim_entries_replace_the_last_ones_and_the_tables_deliver_them():
 
 
 @pytest.mark.long
-def test_offset_trims_bring_the_ring_neurons_rates_together_through_the_host_alone():
+def test_offset_trims_bring_the_ring_neurons_rates_together_through_the_host_alone(monkeypatch):
     """Measured through a host that has only apply and record: the chosen neurons' rates alone at
-    the operating point spread with a CV of about 0.3 on a CV-0.2 chip; the trims bring the spread
-    beyond the counts' noise below half of that, each neuron within its slots."""
+    the operating point spread with a CV of about 0.3 on a CV-0.2 chip; four rounds of trims bring
+    the spread beyond the counts' noise below half of that, each neuron within its slots."""
+    monkeypatch.setattr(offsets, "ROUNDS", 4)
     spec = load_spec(TRIM_SPEC)
     board = load_board()
     host = OnlyTheHost(EmulatorHost(board, 2))
@@ -91,4 +92,28 @@ def test_offset_trims_bring_the_ring_neurons_rates_together_through_the_host_alo
     tonic = {(r["chip"], r["core"]) for r in result.placement.neurons if r["role"] == "tonic"}
     assert len(tonic) == 2 and tonic.isdisjoint({k[:2] for k in offsets.ring_keys(result.placement)})
     assert result.record["step_ratio"] == offsets.FINE_RATIO
+    assert result.record["records"] == offsets.REPEATS * len(result.rounds) <= offsets.REPEATS * 6
     assert not _errors(result.placement)
+
+
+@pytest.mark.long
+def test_ringc_trim_writes_the_offsets_it_set_and_counts_their_chip_time(tmp_path, capsys):
+    """The command's path: its lines name the rounds and what was reached, the chip time counts
+    the offset records, and the kept placement holds the trim entries, the sources and the record
+    (it loads, and passes the design rules, as any placement)."""
+    from ringc.backends.dynapse1.hardware.placement_file import load_placement
+    from ringc.cli import main
+
+    code = main(["trim", str(TRIM_SPEC), "--mismatch-seed", "3", "--positions", "1", "--keep-failed",
+                 "-o", str(tmp_path / "t")])
+    out = capsys.readouterr().out
+    assert code in (0, 1)
+    assert "offset trims (GABA_A entries from tonic neurons, up to 12 per ring neuron" in out
+    assert "before (median DC, no trim)" in out and "round 1:" in out
+    assert "offset trims " in out.split("chip time:")[1].splitlines()[0]       # its records are chip time too
+    kept = load_placement(tmp_path / "t" / "placement.json")
+    offsets_record = kept.document["trim"]["offsets"]
+    assert offsets_record["synapse"] == "GABA_A" and len(offsets_record["sources"]) == 2
+    assert offsets_record["records"] == offsets.REPEATS * len(offsets_record["rounds"])
+    assert sum(r["role"] == "tonic" for r in kept.neurons) == 2 * offsets.TONIC_SOURCES
+    assert not _errors(kept)

@@ -286,18 +286,14 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
               "target_population_cv": TARGET_POPULATION_CV, "step_ratio": ratio,
               "sources": [{"chip": g.chip, "core": g.core, "neurons": list(g.neurons), "rates_hz": list(g.rates_hz),
                            "dc": list(g.core_record["biases"]["IF_DC_P"])} for g in groups],
-              "uncorrected": uncorrected, "rounds": rounds, "reached": reached(rounds[-1])}
+              "uncorrected": uncorrected, "rounds": rounds, "reached": reached(rounds[-1]),
+              "records": len(rounds) * REPEATS, "chip_time_s": round(len(rounds) * REPEATS * ch.RUN_S, 3)}
     return OffsetTrim(trimmed, rounds, uncorrected, record)
 
 
 def reached(measured: dict) -> bool:
     cv = measured["population_cv_beyond_noise"]
     return cv is not None and cv <= TARGET_POPULATION_CV
-
-
-def record_count(rounds: int = ROUNDS) -> int:
-    """The records an offset trim takes at most (chip time: x ch.RUN_S)."""
-    return REPEATS * (2 + rounds)
 
 
 def _fmt(x) -> str:
