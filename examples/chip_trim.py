@@ -69,7 +69,11 @@ def chip_row(spec, board, chip: int, repetitions: int, trajs: dict) -> dict:
         return {**row, "chosen_dc_cv": None, "trimmed": {"measured": False, "why": str(exc)}}
     trimmed = point.placement
     if trimmed.rings[0].get("trim_cam_slots"):        # the spec holds trim slots: the per-neuron offsets too
-        result = offsets.offset_trim(EmulatorHost(board, chip, first_trial=100), trimmed, document, trim.TRIM_RATE_HZ)
+        try:
+            result = offsets.offset_trim(EmulatorHost(board, chip, first_trial=100), trimmed, document,
+                                         trim.TRIM_RATE_HZ)
+        except ValueError as exc:       # no spare core for the sources, or no trim step measured
+            return {**row, "chosen_dc_cv": _rounded(point.chosen_dc_cv), "trimmed": {"measured": False, "why": str(exc)}}
         trimmed = result.placement
         row["offsets"] = {"before_cv": _rounded(result.rounds[0]["population_cv_beyond_noise"]),
                           "after_cv": _rounded(result.rounds[-1]["population_cv_beyond_noise"]),

@@ -524,11 +524,17 @@ def cmd_trim(args) -> int:
             result = offsets.offset_trim(host, point.placement, document, args.rate, log=print)
         except ValueError as exc:
             raise NothingMeasured(f"trim: {exc}") from None
-        trimmed, offset_record = result.placement, result.record
+        trimmed, offset_record, point = result.placement, result.record, result.point
+        last = result.rounds[-1]
+        spread = last["population_cv_beyond_noise"]
         print(f"  {'reached' if result.record['reached'] else 'NOT reached'}: population sums CV "
-              f"{result.rounds[-1]['population_cv_beyond_noise']:.3f} beyond the trial noise (target "
-              f"{offsets.TARGET_POPULATION_CV:g}); {result.uncorrected} ring neurons less excitable than their core's "
-              f"DC (quantile {offsets.DC_QUANTILE:g}) stay uncorrected")
+              f"{'-' if spread is None else format(spread, '.3f')} beyond the trial noise (target "
+              f"{offsets.TARGET_POPULATION_CV:g}); measured in the last round: {last['below_uncorrectable']} ring neurons "
+              f"below {args.rate:g} Hz with no trim (an inhibitory trim cannot lift them), {last['above_at_limit']} "
+              f"above it at their last slot; the ring's DC now "
+              + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA (the "
+                          f"{offsets.DC_QUANTILE:g} quantile of its neurons' DC for {args.rate:g} Hz alone)"
+                          for c in point.cores))
     else:
         print("offset trims: none (the spec holds no targets.dynapse1.trim.cam_slots)")
     session = ChipSession(trimmed, seed)

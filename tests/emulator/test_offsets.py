@@ -4,6 +4,9 @@ together; the trim type is one nothing else on the ring uses; the reserve counts
 the tables always deliver what `connections` says."""
 from __future__ import annotations
 
+import json
+
+import numpy as np
 import pytest
 from helpers import ROOT
 from test_characterize import OnlyTheHost
@@ -69,6 +72,41 @@ def test_trim_entries_replace_the_last_ones_and_the_tables_deliver_them():
     assert not alone.spike_generators and not _errors(alone)
 
 
+def test_a_trim_value_fits_its_slots_and_the_bisection_finds_a_monotone_neurons_value():
+    """value // 4 coarse + value % 4 fine entries never exceed the free slots (with 1 or 2 free
+    slots only fine ones); the bisection finds, for a neuron whose rate falls by 1 Hz per step from
+    35 Hz (20 Hz at value 15), that value in a few readings, noise-free or with readings that miss
+    by a standard error."""
+    for free in range(0, 13):
+        top = offsets.largest_value(free, 4)
+        assert all(v // 4 + v % 4 <= free for v in range(top + 1)) and top >= free
+    assert offsets.largest_value(12, 1) == 12
+
+    def find(value, noise):
+        rng = np.random.default_rng(0)
+        low, high, top = 0, 30, 30
+        for _ in range(8):
+            rate = 35.0 - value + noise * rng.standard_normal()
+            value, low, high = offsets.bisect(value, low, high, top, rate, 1.0, 20.0)
+        return value
+
+    assert find(0, 0.0) == 15 and find(30, 0.0) == 15
+    assert abs(find(3, 1.0) - 15) <= 2
+
+
+def test_tonic_sources_never_send_a_tag_the_rings_cores_listen_to():
+    """Chosen by rate, but never the neuron whose tag an idle velocity slot listens to (C0c3n255:
+    tag 1023) or neuron 0 of core 0: their spikes would reach the ring's synapses."""
+    placement = compile_placement(load_spec(TRIM_SPEC), load_board()).placement
+    rates = np.full(256, 50.0)
+    rates[255], rates[1:9] = 100.0, 90.0
+    document = {"cores": [{"chip": 0, "core": 3, "biases_from": [0, 0], "dc_levels": [[2, 100]]}],
+                "neurons": [{"chip": 0, "core": 3, "neuron": n, "rates_hz": [float(rates[n])]} for n in range(256)]}
+    sources = offsets.tonic_sources(document, placement)
+    assert 255 not in sources.neurons and sorted(sources.neurons) == list(range(1, 9))
+    assert sources.core_record["biases"]["IF_DC_P"] == [2, 100]
+
+
 @pytest.mark.long
 def test_offset_trims_bring_the_ring_neurons_rates_together_through_the_host_alone(monkeypatch):
     """Measured through a host that has only apply and record: the chosen neurons' rates alone at
@@ -77,10 +115,20 @@ def test_offset_trims_bring_the_ring_neurons_rates_together_through_the_host_alo
     monkeypatch.setattr(offsets, "ROUNDS", 4)
     spec = load_spec(TRIM_SPEC)
     board = load_board()
-    host = OnlyTheHost(EmulatorHost(board, 2))
+    emulated, recorded = EmulatorHost(board, 2), []
+
+    class Counted:              # every record the trim asks for, counted on its way to the chip
+        board, label, chip, apply = emulated.board, emulated.label, emulated.chip, emulated.apply
+
+        def record(self, duration_s, k_steps=()):
+            recorded.append(duration_s)
+            return emulated.record(duration_s, k_steps)
+
+    host = OnlyTheHost(Counted())
     document = ch.characterize(host, compile_placement(spec, board).placement)
     chosen = compile_placement(spec, board, profile=trim.excitability_profile(document)).placement
     point = trim.set_operating_point(chosen, document)
+    recorded.clear()
     result = offsets.offset_trim(host, point.placement, document, trim.TRIM_RATE_HZ)
     before, after = result.rounds[0], result.rounds[-1]
     assert before["population_cv_beyond_noise"] > 0.2
@@ -92,7 +140,10 @@ def test_offset_trims_bring_the_ring_neurons_rates_together_through_the_host_alo
     tonic = {(r["chip"], r["core"]) for r in result.placement.neurons if r["role"] == "tonic"}
     assert len(tonic) == 2 and tonic.isdisjoint({k[:2] for k in offsets.ring_keys(result.placement)})
     assert result.record["step_ratio"] == offsets.FINE_RATIO
-    assert result.record["records"] == offsets.REPEATS * len(result.rounds) <= offsets.REPEATS * 6
+    assert result.record["records"] == len(recorded) and result.record["chip_time_s"] == pytest.approx(sum(recorded))
+    assert result.point.cores[0]["dc_A"] > point.cores[0]["dc_A"]       # raised to the quantile, and said so
+    tags = {r["core"] * 256 + r["neuron"] for r in result.placement.neurons if r["role"] == "tonic"}
+    assert 1023 not in tags and 0 not in tags
     assert not _errors(result.placement)
 
 
@@ -107,13 +158,15 @@ def test_ringc_trim_writes_the_offsets_it_set_and_counts_their_chip_time(tmp_pat
     code = main(["trim", str(TRIM_SPEC), "--mismatch-seed", "3", "--positions", "1", "--keep-failed",
                  "-o", str(tmp_path / "t")])
     out = capsys.readouterr().out
-    assert code in (0, 1)
+    report = json.loads((tmp_path / "t" / "trim_report.json").read_text())
+    assert code == (0 if report["trim"]["accepted"] else 1)
     assert "offset trims (GABA_A entries from tonic neurons, up to 12 per ring neuron" in out
     assert "before (median DC, no trim)" in out and "round 1:" in out
     assert "offset trims " in out.split("chip time:")[1].splitlines()[0]       # its records are chip time too
     kept = load_placement(tmp_path / "t" / "placement.json")
     offsets_record = kept.document["trim"]["offsets"]
     assert offsets_record["synapse"] == "GABA_A" and len(offsets_record["sources"]) == 2
-    assert offsets_record["records"] == offsets.REPEATS * len(offsets_record["rounds"])
+    assert offsets_record["uncorrected"] == (offsets_record["rounds"][-1]["below_uncorrectable"]
+                                             + offsets_record["rounds"][-1]["above_at_limit"])
     assert sum(r["role"] == "tonic" for r in kept.neurons) == 2 * offsets.TONIC_SOURCES
     assert not _errors(kept)

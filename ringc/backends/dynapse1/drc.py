@@ -29,6 +29,8 @@ def label(p: Placement, source) -> str:
     r = p.records.get(tuple(source))
     if r is None or "ring" not in r:
         return ""
+    if r.get("population") is None or r.get("angle_deg") is None:      # a pool or tonic neuron
+        return f"{r.get('role', 'neuron')}" + (f" of ring {r['ring']}" if r.get("ring") else "")
     return f"ring {r['ring']} population {r['population']} ({r['angle_deg']:g} deg)"
 
 
@@ -80,8 +82,8 @@ def rule_cam_fan_in(p: Placement) -> list[Violation]:
                 f"({len(r['cam']) - reserve - n_input} recurrent, {n_input} input, {reserve} velocity reserve"
                 + (f", {pending} trim reserve" if pending else "") + f"), "
                 f"{limit} exist", where=label(p, k), hw=hw_name(*k), used=used, limit=limit,
-                remedy="lower targets.dynapse1.velocity.max_connections or cue.cam_slots, or recompile "
-                       "(quantize fits the recurrent kernel into what is left)"))
+                remedy="lower targets.dynapse1.velocity.max_connections, cue.cam_slots or trim.cam_slots, or "
+                       "recompile (quantize fits the recurrent kernel into what is left)"))
     return out
 
 

@@ -52,7 +52,9 @@ DC_QUANTILE = 0.98             # the ring's DC: its neurons above it cannot be l
 TARGET_POPULATION_CV = 0.05
 ROUNDS = 8
 REPEATS = 10
-NOISE_SEMS = 1.0               # a neuron within 1 SEM of the rate is left as it is
+NOISE_SEMS = 1.0               # a neuron within 1 SEM of the rate is settled
+DECIDE_SEMS = 2.0              # beyond 2 SEM a reading moves the bisection's bracket
+REOPEN = 4                     # steps a contradicted bracket opens by (one coarse entry)
 RING_ROLES = ("ring", "unstable")
 
 
@@ -68,8 +70,9 @@ class Sources:
 @dataclass(frozen=True)
 class OffsetTrim:
     placement: Placement             # the ring with its trim entries, the sources and their core
+    point: object                    # trim.OperatingPoint at DC_QUANTILE: the ring cores' DC the trims start from
     rounds: list[dict]               # per measurement: entries, rate CVs (round 0: no trim, median DC)
-    uncorrected: int                 # ring neurons less excitable than their core's DC (no excitatory trim)
+    uncorrected: int                 # measured in the last round: below the rate at no trim, above it at the limit
     record: dict                     # what the placement's `trim.offsets` keeps
 
 
@@ -81,8 +84,16 @@ def tonic_sources(document: dict, placement: Placement, rate_hz: float = TONIC_H
     """A spare core (not used, not in `exclude`) and its TONIC_SOURCES neurons measured nearest
     rate_hz at one of its characterized DC levels (module docstring); ValueError where the ring's
     chips have none within 20 % of the rate."""
+    from ..route import _arriving_tags
+
     used = {(c["chip"], c["core"]) for c in placement.cores} | set(exclude)
     chips = {r["chip"] for r in placement.neurons if r.get("role") in RING_ROLES}
+    ring_cores = {(r["chip"], r["core"]) for r in placement.neurons if r.get("role") in RING_ROLES}
+    # a source's tag must be one nothing else sends into the ring's cores and no CAM entry there
+    # listens to (an idle velocity slot's tag, tag 0 of every empty CAM): else it adds synapses
+    arriving = _arriving_tags(placement.neurons, placement.spike_generators)
+    forbidden = {0} | {t for core in ring_cores for t in arriving.get(core, ())} \
+        | {e["tag"] for r in placement.neurons if (r["chip"], r["core"]) in ring_cores for e in r["cam"]}
     rates = {}
     for n in document["neurons"]:
         rates.setdefault((n["chip"], n["core"]), []).append((n["neuron"], np.asarray(n["rates_hz"])))
@@ -91,7 +102,8 @@ def tonic_sources(document: dict, placement: Placement, rate_hz: float = TONIC_H
         key = (c["chip"], c["core"])
         if key in used or c["chip"] not in chips or key not in rates:
             continue
-        table = np.stack([r for _, r in rates[key]])
+        allowed = [(n, r) for n, r in rates[key] if c["core"] * 256 + n not in forbidden]
+        table = np.stack([r for _, r in allowed])
         level = int(np.argmin(np.abs(np.median(table, axis=0) - rate_hz)))
         at = table[:, level]
         order = np.argsort(np.abs(at - rate_hz))[:TONIC_SOURCES]
@@ -99,14 +111,14 @@ def tonic_sources(document: dict, placement: Placement, rate_hz: float = TONIC_H
         if spread > 0.2 * rate_hz:
             continue
         if best is None or spread < best[0]:
-            best = (spread, c, level, order, at)
+            best = (spread, c, level, order, at, allowed)
     if best is None:
         raise ValueError(f"no spare core on chip(s) {sorted(chips)} has {TONIC_SOURCES} neurons firing within 20 % "
                          f"of {rate_hz:g} Hz at a characterized DC level: no tonic source for trim entries")
-    _, c, level, order, at = best
-    neurons = tuple(int(rates[c["chip"], c["core"]][i][0]) for i in order)
-    source_core = next(x for x in placement.cores if (x["chip"], x["core"]) == tuple(c["biases_from"])) \
-        if any((x["chip"], x["core"]) == tuple(c["biases_from"]) for x in placement.cores) else placement.cores[0]
+    _, c, level, order, at, allowed = best
+    neurons = tuple(int(allowed[i][0]) for i in order)
+    source_core = next((x for x in placement.cores if (x["chip"], x["core"]) == tuple(c["biases_from"])),
+                       placement.cores[0])
     core_record = {"chip": c["chip"], "core": c["core"], "bias_group": f"tonic-{rate_hz:g}hz",
                    "biases": {**source_core["biases"], "IF_DC_P": list(c["dc_levels"][level])}}
     return Sources(c["chip"], c["core"], neurons, tuple(float(at[i]) for i in order), core_record)
@@ -119,8 +131,9 @@ def with_trims(placement: Placement, groups: list[Sources], counts: dict[tuple[i
     `tonic` sending to the ring's cores on their chip, their cores, and the `connections` the
     tables now deliver."""
     doc = placement.document_copy()
-    source_keys = {(g.chip, g.core, n) for g in groups for n in g.neurons}
-    tags = {g.core * 256 + n for g in groups for n in g.neurons}
+    earlier = {(r["chip"], r["core"], r["neuron"]) for r in doc["neurons"] if r.get("role") == "tonic"}
+    source_keys = earlier | {(g.chip, g.core, n) for g in groups for n in g.neurons}
+    tags = {core * 256 + n for _, core, n in source_keys}       # every trim, earlier ones too, is replaced
     doc["neurons"] = [r for r in doc["neurons"] if r.get("role") != "tonic"]
     doc["connections"] = [c for c in doc["connections"] if tuple(c["pre"]) not in source_keys]
     for r in doc["neurons"]:
@@ -153,7 +166,7 @@ def alone_configuration(trimmed: Placement, synapse: str) -> Placement:
     keep = [r for r in doc["neurons"] if r.get("role") in RING_ROLES + ("tonic",)]
     for r in keep:
         if r.get("role") in RING_ROLES:
-            r["cam"], r["sram"] = [e for e in r["cam"] if e["syn"] == synapse and e["tag"] != 1023], []
+            r["cam"], r["sram"] = [e for e in r["cam"] if e["syn"] == synapse], []
     tonic = {(r["chip"], r["core"], r["neuron"]) for r in keep if r.get("role") == "tonic"}
     used = {(r["chip"], r["core"]) for r in keep}
     doc.update({"spec": f"trim alone {trimmed.spec}", "rings": [], "neurons": keep, "spike_generators": [],
@@ -163,15 +176,18 @@ def alone_configuration(trimmed: Placement, synapse: str) -> Placement:
     return Placement(doc, trimmed.board)
 
 
-def measure_alone(host: ChipHost, trimmed: Placement, synapse: str, progress=None) -> tuple[np.ndarray, np.ndarray]:
+def measure_alone(host: ChipHost, trimmed: Placement, synapse: str, progress=None):
     """Each ring neuron's rate alone, in ring_keys order: the mean over REPEATS records and its
-    standard error (the trial noise of the count, which a trim must not chase)."""
+    standard error (the trial noise of the count, which a trim must not chase); and the sources'
+    mean rates, {(chip, core, neuron): Hz}, measured in the same records."""
     config = alone_configuration(trimmed, synapse)
     keys = ring_keys(trimmed)
-    addresses = keys + [(r["chip"], r["core"], r["neuron"]) for r in config.neurons if r.get("role") == "tonic"]
-    runs = np.stack([ch.rates_hz(events, addresses)[:len(keys)]
+    sources = [(r["chip"], r["core"], r["neuron"]) for r in config.neurons if r.get("role") == "tonic"]
+    runs = np.stack([ch.rates_hz(events, keys + sources)
                      for events in record_each(host, [config] * REPEATS, ch.RUN_S, progress)])
-    return runs.mean(axis=0), runs.std(axis=0, ddof=1) / np.sqrt(REPEATS)
+    rings = runs[:, :len(keys)]
+    return rings.mean(axis=0), rings.std(axis=0, ddof=1) / np.sqrt(REPEATS), \
+        dict(zip(sources, runs[:, len(keys):].mean(axis=0).tolist()))
 
 
 def spread(placement: Placement, rates: np.ndarray, sem: np.ndarray) -> dict:
@@ -194,6 +210,33 @@ def spread(placement: Placement, rates: np.ndarray, sem: np.ndarray) -> dict:
             "silent": int((rates < ch.FIRING_HZ).sum())}
 
 
+def largest_value(free: int, ratio: int) -> int:
+    """The largest trim value whose entries (value // ratio coarse + value % ratio fine, or value
+    coarse without fine sources: ratio 1) fit in `free` CAM slots."""
+    if ratio <= 1 or free < ratio - 1:
+        return free
+    return ratio * (free - (ratio - 1)) + ratio - 1
+
+
+def bisect(value: int, low: int, high: int, top: int, rate: float, sem: float, rate_hz: float):
+    """One neuron's next trim value from its rate alone at `value` ((low, high) holds the value that
+    brings it to rate_hz; more value, more inhibition, a lower rate): within NOISE_SEMS standard
+    errors of the rate it is settled; beyond DECIDE_SEMS the bracket moves past `value` (and opens
+    again on that side, by REOPEN steps, when a reading contradicts it); in between, one step toward the
+    rate without moving the bracket (a reading that close may be the count's noise).
+    Returns (next value, low, high)."""
+    error = rate - rate_hz
+    if abs(error) < NOISE_SEMS * sem:
+        return value, value, value
+    if abs(error) < DECIDE_SEMS * sem:
+        return int(np.clip(value + (1 if error > 0 else -1), 0, top)), low, high
+    if error > 0:                        # too excitable: more entries
+        low, high = min(value + 1, top), (min(top, value + REOPEN) if high <= value else high)
+        return (low + high + 1) // 2, low, high
+    low, high = (max(0, value - REOPEN) if low >= value else low), max(value - 1, 0)
+    return (low + high) // 2, low, high
+
+
 def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: float, progress=None,
                 log=None) -> OffsetTrim:
     """measure -> trim -> re-measure (module docstring). `placement` is the chosen ring at its
@@ -203,14 +246,19 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
     ring = placement.rings[0]
     synapse, slots = ring["trim_synapse"], int(ring["trim_cam_slots"])
     keys = ring_keys(placement)
+    if len({k[0] for k in keys}) > 1:
+        raise ValueError(f"ring {ring['name']} spans chips {sorted({k[0] for k in keys})}: offset trims route their "
+                         "tonic sources on one chip (give the ring one chip: targets.dynapse1.chips)")
     by_key = {(n["chip"], n["core"], n["neuron"]): n for n in document["neurons"]}
     records = {(r["chip"], r["core"], r["neuron"]): r for r in placement.neurons}
     free = {k: min(slots, placement.board.cam_per_neuron - len(records[k]["cam"])) for k in keys}
     coarse = tonic_sources(document, placement)
     try:                        # a second spare core at a quarter of the rate: entries of a quarter step
         fine = tonic_sources(document, placement, TONIC_HZ / FINE_RATIO, exclude=[(coarse.chip, coarse.core)])
-    except ValueError:
+    except ValueError as exc:
         fine = None
+        if log is not None:
+            log(f"  no fine sources ({exc}): whole steps only")
     groups = [coarse] + ([fine] if fine else [])
     ratio = max(1, round(np.mean(coarse.rates_hz) / np.mean(fine.rates_hz))) if fine else 1
 
@@ -218,27 +266,35 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
         """A trim value in steps of the finest source -> entries per source group."""
         return (value // ratio, value % ratio) if fine else (value,)
 
-    top = {k: ratio * (free[k] - (ratio - 1)) + ratio - 1 if fine else free[k] for k in keys}
+    top = {k: largest_value(free[k], ratio) for k in keys}
     rounds = []
 
     def note(label, trimmed, measured, values):
+        rates, sem, source_rates = measured
         used = np.array([sum(counts(values.get(k, 0))) for k in keys])
-        rounds.append({"round": label, **spread(trimmed, *measured), "entries_total": int(used.sum()),
-                       "entries_max": int(used.max(initial=0)),
-                       "at_limit": int(sum(values.get(k, 0) >= top[k] for k in keys))})
+        # measured, not predicted: at no trim and still below the rate (an inhibitory trim cannot
+        # lift it), or at its last slot and still above it
+        below = sum(1 for i, k in enumerate(keys) if values.get(k, 0) == 0 and rates[i] < rate_hz - DECIDE_SEMS * sem[i])
+        above = sum(1 for i, k in enumerate(keys)
+                    if values.get(k, 0) >= top[k] and rates[i] > rate_hz + DECIDE_SEMS * sem[i])
+        rounds.append({"round": label, **spread(trimmed, rates, sem), "entries_total": int(used.sum()),
+                       "entries_max": int(used.max(initial=0)), "below_uncorrectable": below,
+                       "above_at_limit": above,
+                       "source_rates_hz": {f"C{c}c{co}n{n}": round(r, 2) for (c, co, n), r in source_rates.items()}})
         if log is not None:
             r = rounds[-1]
             log(f"  {label}: rate alone median {r['rate_median_hz']:.1f} Hz, CV {_fmt(r['rate_cv'])}, population "
                 f"sums CV {_fmt(r['population_cv'])} ({_fmt(r['population_cv_beyond_noise'])} beyond the counts' trial "
-                f"noise); {r['entries_total']} trim entries (max {r['entries_max']} "
-                f"per neuron, {r['at_limit']} at their limit), {r['silent']} silent")
+                f"noise); {r['entries_total']} trim entries (max {r['entries_max']} per neuron); {below} below the "
+                f"rate with no trim, {above} above it at their last slot, {r['silent']} silent")
 
     def trimmed_at(values):
         return with_trims(raised, groups, {k: counts(v) for k, v in values.items()}, synapse)
 
     untrimmed = with_trims(placement, groups, {}, synapse)
     note("before (median DC, no trim)", untrimmed, measure_alone(host, untrimmed, synapse, progress), {})
-    raised = set_operating_point(placement, document, rate_hz, quantile=DC_QUANTILE).placement
+    point = set_operating_point(placement, document, rate_hz, quantile=DC_QUANTILE)
+    raised = point.placement
     dc_of = {(c["chip"], c["core"]): c for c in raised.cores}
     needed = dc_for_rate(document, rate_hz)
     core_dc = {k: bias_current_A(raised.board, dc_of[k[0], k[1]]["biases"], "IF_DC_P") for k in keys}
@@ -254,41 +310,36 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
         per_step[k] = -eff * source_scale
     values = {k: int(np.clip(round((core_dc[k] - needed[k]) / per_step[k]), 0, top[k])) if needed[k] else 0
               for k in keys}
-    # a neuron that needs more than its core's DC by over one step: an inhibitory trim cannot lift it
-    uncorrected = sum(1 for k in keys if needed[k] is None or needed[k] > core_dc[k] + per_step[k])
-    # per neuron a bisection over its trim value (the DPI synapse is not linear in its summed input
-    # below Igain, so a step's effect grows with the value): [low, high] holds the value that
-    # brings it to the rate; a neuron within NOISE_SEMS of the rate is settled
     low = {k: 0 for k in keys}
     high = dict(top)
     history: dict = {k: [] for k in keys}            # (value, |rate - rate_hz|) measured
     trimmed = trimmed_at(values)
     for j in range(1, ROUNDS + 1):
-        rates, sem = measure_alone(host, trimmed, synapse, progress)
-        note(f"round {j}", trimmed, (rates, sem), values)
-        for i, k in enumerate(keys):
-            history[k].append((values[k], abs(rates[i] - rate_hz)))
-            if abs(rates[i] - rate_hz) < NOISE_SEMS * sem[i]:
-                low[k] = high[k] = values[k]
-            elif rates[i] > rate_hz:
-                low[k] = min(values[k] + 1, high[k])
-            else:
-                high[k] = max(values[k] - 1, low[k])
+        measured = measure_alone(host, trimmed, synapse, progress)
+        note(f"round {j}", trimmed, measured, values)
+        rates, sem, _ = measured
         if reached(rounds[-1]) or j == ROUNDS:
             break
-        values = {k: (low[k] + high[k] + 1) // 2 if values[k] < low[k] else (low[k] + high[k]) // 2 for k in keys}
+        for i, k in enumerate(keys):
+            history[k].append((values[k], abs(rates[i] - rate_hz)))
+            values[k], low[k], high[k] = bisect(values[k], low[k], high[k], top[k], rates[i], sem[i], rate_hz)
         trimmed = trimmed_at(values)
     if not reached(rounds[-1]):     # each neuron at its best value measured (they do not interact alone)
+        for i, k in enumerate(keys):
+            history[k].append((values[k], abs(rates[i] - rate_hz)))
         values = {k: min(history[k], key=lambda h: h[1])[0] for k in keys}
         trimmed = trimmed_at(values)
         note("best of each neuron", trimmed, measure_alone(host, trimmed, synapse, progress), values)
+    last = rounds[-1]
     record = {"synapse": synapse, "cam_slots": slots, "dc_quantile": DC_QUANTILE,
               "target_population_cv": TARGET_POPULATION_CV, "step_ratio": ratio,
-              "sources": [{"chip": g.chip, "core": g.core, "neurons": list(g.neurons), "rates_hz": list(g.rates_hz),
+              "sources": [{"chip": g.chip, "core": g.core, "neurons": list(g.neurons),
+                           "characterized_rates_hz": list(g.rates_hz),
                            "dc": list(g.core_record["biases"]["IF_DC_P"])} for g in groups],
-              "uncorrected": uncorrected, "rounds": rounds, "reached": reached(rounds[-1]),
-              "records": len(rounds) * REPEATS, "chip_time_s": round(len(rounds) * REPEATS * ch.RUN_S, 3)}
-    return OffsetTrim(trimmed, rounds, uncorrected, record)
+              "uncorrected": last["below_uncorrectable"] + last["above_at_limit"], "rounds": rounds,
+              "reached": reached(last), "records": len(rounds) * REPEATS,
+              "chip_time_s": round(len(rounds) * REPEATS * ch.RUN_S, 3)}
+    return OffsetTrim(trimmed, point, rounds, record["uncorrected"], record)
 
 
 def reached(measured: dict) -> bool:
