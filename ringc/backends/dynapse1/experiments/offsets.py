@@ -8,29 +8,29 @@ number of its CAM entries that listen to a tonic source:
   characterized level where its median neuron fires nearest TONIC_HZ, the neurons whose *measured*
   rate there is nearest it; and as many on a second spare core near TONIC_HZ / FINE_RATIO, whose
   entries are a quarter step (a neuron's trim value v is v // 4 coarse and v % 4 fine entries).
-  They are DC-driven, so they run in every protocol and on a board without the FPGA (whose
-  preloaded trains end with the cue).
+  A source's tag is never one the ring's cores already hear or listen to (an idle velocity slot's
+  1023, the empty CAMs' 0). They are DC-driven, so they run in every protocol and on a board
+  without the FPGA (whose preloaded trains end with the cue). The ring must sit on one chip.
 - **Synapse**: the spec's `targets.dynapse1.trim` type (GABA_A by default, the DPI's shunting
   input: it subtracts from the soma's input, Chicca et al. 2014), a type nothing else on the ring
   uses, so its weight and time constant are the trim's alone. Inhibition only: the ring's cores
   are set at the DC_QUANTILE of their neurons' DC-for-the-rate, and every more excitable neuron is
-  brought down to its own rate by entries; the few above the quantile stay uncorrected (said).
+  brought down to its own rate by entries.
 - **Amount**: first from the characterization (each neuron's efficacy of one entry at
-  INPUT_RATE_HZ, scaled by the sources' measured rates), then measure -> correct -> re-measure:
-  the ring neurons alone (only their trim entries, no ring, no cue) for REPEATS records, and per
-  neuron a bisection over its entry count (an entry's effect grows with the count: the DPI synapse
-  is not linear below its Igain, so a slope read at 1-4 entries overshoots at 12). A neuron within
-  NOISE_SEMS standard errors of the rate is settled (a correction would chase the count's noise).
-  Until the population sums' CV beyond the counts' trial noise is at most TARGET_POPULATION_CV or
-  ROUNDS; then each neuron at its best count measured (alone they do not interact).
+  INPUT_RATE_HZ, scaled by the sources' characterized rates), then measure -> correct ->
+  re-measure: the ring neurons alone (only their trim entries, no ring, no cue) for REPEATS
+  records, and per neuron a bisection over its trim value (an entry's effect grows with the
+  count: the DPI synapse is not linear below its Igain, so a slope read at 1-4 entries overshoots
+  at 12; `bisect`). Until the population sums' CV beyond the counts' trial noise is at most
+  TARGET_POPULATION_CV or ROUNDS; then each neuron at its best value measured (alone they do not
+  interact). Each round records the sources' rates as measured in it, and how many neurons are
+  below the rate with no trim (an inhibitory trim cannot lift them) or above it at their last slot.
 
-TARGET_POPULATION_CV 0.05: at the operating point (20 Hz alone, 1.1 x onset for an LIF of tau
-20 ms, t_ref 2 ms) a rate CV of 0.05 is an input spread of about 1.3 %. Measured here (120 x 1
-ring, mismatch seed 1, `ringc trim specs/dynapse1_ring120_trim.yaml`): a mismatch-free board gives
-0.054 (0.014 beyond the trial noise) and its ring integrates linearly (R^2 0.97-0.997); the CV-0.2
-board's chosen neurons give 0.33 before and 0.059 after (noise 0: 0.58 -> 0.060). With one step
-of 2.5 % of the DC and the DC at the 0.9 quantile it was 0.11 (noise 0: 0.17): the quarter steps
-and the 0.98 quantile (2-4 of 120 neurons left below) took most of that out.
+TARGET_POPULATION_CV 0.05, in rate units: a mismatch-free board measures 0.054 here (0.014
+beyond the trial noise; 120 x 1 ring, mismatch seed 1, `ringc trim specs/dynapse1_ring120_trim.yaml`),
+and its ring integrates linearly (R^2 0.97-0.997). Before the trim the CV-0.2 board's chosen
+neurons give 0.33 (noise 0: 0.58), and the untrimmed ring is pinned. README lists what the
+trims reach on chips 1-5 and the board variants.
 
 What is not corrected: the gain (each neuron's charge per inhibitory pulse; issue 28 measured that
 offset alone leaves a CV-0.2 ring pinned, README), and neurons less excitable than the quantile."""
