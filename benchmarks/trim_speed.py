@@ -1,10 +1,12 @@
-"""The chip-calibration command of a 40-neuron ring (`ringc trim`'s steps: characterize -> choose ->
-operating point -> speed(k) calibration), wall time per step and the chip time a board would spend
-(its records one after another), against the budget (issue 28: <= 5 min wall, <= 10 min of chip
-time) and against the chain it replaces, in the same run: `ringc probe --cores all` + `compile
---profile` + `ringc calibrate` (10 cued populations x 3 repetitions).
+"""The chip-calibration command of a ring (`ringc trim`'s steps: characterize -> choose -> operating
+point -> offset trims where the spec holds trim slots -> speed(k) calibration), wall time per step
+and the chip time a board would spend (its records one after another), against the budget (issue
+28: <= 5 min wall, <= 10 min of chip time) and against the chain it replaces, in the same run:
+`ringc probe --cores all` + `compile --profile` + `ringc calibrate` (10 cued populations x 3
+repetitions).
 
-    python benchmarks/trim_speed.py [--spec specs/dynapse1_ring40.yaml] [--mismatch-seed 1]"""
+    python benchmarks/trim_speed.py [--spec specs/dynapse1_ring40.yaml] [--mismatch-seed 1]
+    python benchmarks/trim_speed.py --spec specs/dynapse1_ring120_trim.yaml      # with offset trims"""
 from __future__ import annotations
 
 import argparse
@@ -14,7 +16,7 @@ from _say import say  # run as a script: benchmarks/ is on sys.path
 
 from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.experiments import characterize as ch
-from ringc.backends.dynapse1.experiments import trim
+from ringc.backends.dynapse1.experiments import offsets, trim
 from ringc.backends.dynapse1.experiments.host import EmulatorHost
 from ringc.backends.dynapse1.experiments.protocols import SWEEP_RUN_S, ChipSession, cued_populations
 from ringc.backends.dynapse1.experiments.runs import calibrate, calibration_runs
@@ -43,12 +45,18 @@ def main() -> None:
     document, t_char = timed("characterize (30 records)", lambda: ch.characterize(EmulatorHost(board, seed), plain))
     point, t_choose = timed("choose + operating point", lambda: trim.set_operating_point(
         compile_placement(spec, board, profile=trim.excitability_profile(document)).placement, document))
-    session = ChipSession(point.placement, seed)
+    trimmed, t_offsets, offsets_chip = point.placement, 0.0, 0.0
+    if trimmed.rings[0].get("trim_cam_slots"):
+        result, t_offsets = timed("offset trims", lambda: offsets.offset_trim(
+            EmulatorHost(board, seed, first_trial=100), point.placement, document, trim.TRIM_RATE_HZ))
+        trimmed, offsets_chip = result.placement, result.record["chip_time_s"]
+    session = ChipSession(trimmed, seed)
     populations = cued_populations(session, 3)
     _, t_cal = timed("calibrate, 3 cued populations x 1 repetition",
                      lambda: calibrate(session, repetitions=1, populations=populations))
-    trim_wall = t_char + t_choose + t_cal
-    trim_chip = document["design"]["chip_time_s"] + (2 * session.max_k + 1) * len(populations) * SWEEP_RUN_S
+    trim_wall = t_char + t_choose + t_offsets + t_cal
+    calibration_chip = (2 * session.max_k + 1) * len(populations) * SWEEP_RUN_S
+    trim_chip = document["design"]["chip_time_s"] + offsets_chip + calibration_chip
 
     def old_chain():
         result = probe(plain, seed, "all", dc=PROBE_DC)
@@ -63,7 +71,8 @@ def main() -> None:
     print("step                         wall s   chip s")
     print(f"characterize                 {t_char:6.1f}   {document['design']['chip_time_s']:6.0f}")
     print(f"choose + operating point     {t_choose:6.1f}        0")
-    print(f"calibrate (3 x 1)            {t_cal:6.1f}   {trim_chip - document['design']['chip_time_s']:6.0f}")
+    print(f"offset trims                 {t_offsets:6.1f}   {offsets_chip:6.0f}")
+    print(f"calibrate (3 x 1)            {t_cal:6.1f}   {calibration_chip:6.0f}")
     print(f"trim, all                    {trim_wall:6.1f}   {trim_chip:6.0f}   "
           f"({trim_wall / WALL_BUDGET_S:.2f} of the {WALL_BUDGET_S / 60:g} min wall budget, "
           f"{trim_chip / CHIP_BUDGET_S:.2f} of the {CHIP_BUDGET_S / 60:g} min chip budget)")
