@@ -70,6 +70,11 @@ def test_trim_entries_replace_the_last_ones_and_the_tables_deliver_them():
     cams = {(r["chip"], r["core"], r["neuron"]): r["cam"] for r in alone.neurons}
     assert [e["syn"] for e in cams[keys[0]]] == ["GABA_A"] * 3 and cams[keys[1]] == []
     assert not alone.spike_generators and not _errors(alone)
+    # a table that delivers what `connections` does not say is named with the tonic neuron (it raised)
+    broken = again.document_copy()
+    broken["connections"] = [c for c in broken["connections"] if tuple(c["pre"]) != (0, 3, 9)]
+    missing = [v for v in _errors(type(again)(broken, again.board)) if v.code == "DRC110"]
+    assert missing and all(v.where.startswith("tonic -> ring") for v in missing), missing
 
 
 def test_a_trim_value_fits_its_slots_and_the_bisection_finds_a_monotone_neurons_value():
