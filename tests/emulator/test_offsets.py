@@ -78,30 +78,36 @@ def test_trim_entries_replace_the_last_ones_and_the_tables_deliver_them():
 
 
 def test_a_trim_value_fits_its_slots_and_the_bisection_finds_a_monotone_neurons_value():
-    """value // 4 coarse + value % 4 fine entries never exceed the free slots (with 1 or 2 free
-    slots only fine ones); the bisection finds, for a neuron whose rate falls by 1 Hz per step from
-    35 Hz (20 Hz at value 15), that value in a few readings, noise-free or with readings that miss
-    by a standard error."""
+    """value // 4 coarse + value % 4 fine entries never exceed the free slots, and one more value
+    would; the bisection finds, for a neuron whose rate falls by 1 Hz per step from 35 Hz (20 Hz at
+    value 15), that value in a few readings, noise-free or with readings that miss by a standard
+    error; with the rate between two values it settles on one of them."""
     for free in range(0, 13):
         top = offsets.largest_value(free, 4)
         assert all(v // 4 + v % 4 <= free for v in range(top + 1)) and top >= free
-    assert offsets.largest_value(12, 1) == 12
+        assert (top + 1) // 4 + (top + 1) % 4 > free or any(v // 4 + v % 4 > free for v in range(top + 2))
+    assert offsets.largest_value(12, 4) == 42 and offsets.largest_value(12, 1) == 12
 
-    def find(value, noise):
+    def find(value, noise, answer=15.0, sem=1.0, readings=8):
         rng = np.random.default_rng(0)
-        low, high, top = 0, 30, 30
-        for _ in range(8):
-            rate = 35.0 - value + noise * rng.standard_normal()
-            value, low, high = offsets.bisect(value, low, high, top, rate, 1.0, 20.0)
-        return value
+        low, high, top, seen = 0, 30, 30, []
+        for _ in range(readings):
+            rate = 20.0 + answer - value + noise * rng.standard_normal()
+            seen.append(value)
+            value, low, high = offsets.bisect(value, low, high, top, rate, sem, 20.0)
+        return value, seen
 
-    assert find(0, 0.0) == 15 and find(30, 0.0) == 15
-    assert abs(find(3, 1.0) - 15) <= 2
+    assert find(0, 0.0, sem=0.4)[0] == 15 and find(30, 0.0, sem=0.4)[0] == 15     # a step is 2.5 SEM
+    assert abs(find(3, 1.0)[0] - 15) <= 2
+    # the rate between two values, readings precise: it settles on one of the two and stays there
+    value, seen = find(0, 0.0, answer=15.3, sem=0.1, readings=10)
+    assert value in (15, 16) and seen[-3:] == [value] * 3, seen
+    assert offsets.bisect(7, 0, 30, 30, 20.0, 0.0, 20.0) == (7, 7, 7)     # on the rate, no noise: settled
 
 
 def test_tonic_sources_never_send_a_tag_the_rings_cores_listen_to():
     """Chosen by rate, but never the neuron whose tag an idle velocity slot listens to (C0c3n255:
-    tag 1023) or neuron 0 of core 0: their spikes would reach the ring's synapses."""
+    tag 1023): its spikes would reach the ring's velocity synapses."""
     placement = compile_placement(load_spec(TRIM_SPEC), load_board()).placement
     rates = np.full(256, 50.0)
     rates[255], rates[1:9] = 100.0, 90.0

@@ -71,7 +71,8 @@ def rule_cam_fan_in(p: Placement) -> list[Violation]:
     for r in p.neurons:
         slots, syn = trim.get(r.get("ring"), (0, None)) if r.get("role") in RING_ROLES else (0, None)
         # the trim reserve counts as used until `ringc trim` fills it (its entries are of the trim type)
-        pending = max(0, slots - sum(1 for c in r["cam"] if c["syn"] == syn))
+        filled = sum(1 for c in r["cam"] if c["syn"] == syn)
+        pending = max(0, slots - filled)
         used = len(r["cam"]) + pending
         if used > limit:
             k = key_of(r)
@@ -79,8 +80,8 @@ def rule_cam_fan_in(p: Placement) -> list[Violation]:
             n_input = sum(1 for i, c in enumerate(r["cam"]) if c["tag"] in inputs and i not in p.velocity_slots_of(k))
             out.append(Violation(
                 "DRC102", ERROR, f"CAM overflow for {hw_name(*k)}: {used} CAM entries requested "
-                f"({len(r['cam']) - reserve - n_input} recurrent, {n_input} input, {reserve} velocity reserve"
-                + (f", {pending} trim reserve" if pending else "") + f"), "
+                f"({len(r['cam']) - reserve - n_input - filled} recurrent, {n_input} input, {reserve} velocity "
+                "reserve" + (f", {filled + pending} trim reserve" if slots else "") + f"), "
                 f"{limit} exist", where=label(p, k), hw=hw_name(*k), used=used, limit=limit,
                 remedy="lower targets.dynapse1.velocity.max_connections, cue.cam_slots or trim.cam_slots, or "
                        "recompile (quantize fits the recurrent kernel into what is left)"))

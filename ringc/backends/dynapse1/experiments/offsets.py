@@ -7,7 +7,8 @@ number of its CAM entries that listen to a tonic source:
 - **Sources**: TONIC_SOURCES spare neurons of a core the placement does not use, its DC at the
   characterized level where its median neuron fires nearest TONIC_HZ, the neurons whose *measured*
   rate there is nearest it; and as many on a second spare core near TONIC_HZ / FINE_RATIO, whose
-  entries are a quarter step (a neuron's trim value v is v // 4 coarse and v % 4 fine entries).
+  entries are about a quarter step (a neuron's trim value v is v // r coarse and v % r fine entries,
+  r the measured ratio of the two rates).
   A source's tag is never one the ring's cores already hear or listen to (an idle velocity slot's
   1023, the empty CAMs' 0). They are DC-driven, so they run in every protocol and on a board
   without the FPGA (whose preloaded trains end with the cue). The ring must sit on one chip.
@@ -103,6 +104,8 @@ def tonic_sources(document: dict, placement: Placement, rate_hz: float = TONIC_H
         if key in used or c["chip"] not in chips or key not in rates:
             continue
         allowed = [(n, r) for n, r in rates[key] if c["core"] * 256 + n not in forbidden]
+        if len(allowed) < TONIC_SOURCES:
+            continue
         table = np.stack([r for _, r in allowed])
         level = int(np.argmin(np.abs(np.median(table, axis=0) - rate_hz)))
         at = table[:, level]
@@ -211,29 +214,39 @@ def spread(placement: Placement, rates: np.ndarray, sem: np.ndarray) -> dict:
 
 
 def largest_value(free: int, ratio: int) -> int:
-    """The largest trim value whose entries (value // ratio coarse + value % ratio fine, or value
-    coarse without fine sources: ratio 1) fit in `free` CAM slots."""
-    if ratio <= 1 or free < ratio - 1:
+    """The largest trim value v such that every value up to it fits in `free` CAM slots as
+    v // ratio coarse + v % ratio fine entries (ratio 1: coarse entries only)."""
+    if ratio <= 1 or free < ratio - 2:
         return free
-    return ratio * (free - (ratio - 1)) + ratio - 1
+    return ratio * (free - ratio + 2) + ratio - 2
 
 
 def bisect(value: int, low: int, high: int, top: int, rate: float, sem: float, rate_hz: float):
     """One neuron's next trim value from its rate alone at `value` ((low, high) holds the value that
     brings it to rate_hz; more value, more inhibition, a lower rate): within NOISE_SEMS standard
-    errors of the rate it is settled; beyond DECIDE_SEMS the bracket moves past `value` (and opens
-    again on that side, by REOPEN steps, when a reading contradicts it); in between, one step toward the
-    rate without moving the bracket (a reading that close may be the count's noise).
+    errors of the rate it is settled; beyond DECIDE_SEMS the bracket moves past `value`; in
+    between, one step toward the rate without moving the bracket (a reading that close may be the
+    count's noise). Where the bracket closes between `value` and its neighbour (the rate lies
+    between two values) it settles at `value` (the caller keeps the better of the two measured);
+    where a reading contradicts the bracket it opens again on that side by REOPEN steps.
     Returns (next value, low, high)."""
     error = rate - rate_hz
-    if abs(error) < NOISE_SEMS * sem:
+    if abs(error) <= NOISE_SEMS * sem:
         return value, value, value
     if abs(error) < DECIDE_SEMS * sem:
         return int(np.clip(value + (1 if error > 0 else -1), 0, top)), low, high
     if error > 0:                        # too excitable: more entries
-        low, high = min(value + 1, top), (min(top, value + REOPEN) if high <= value else high)
+        low = min(value + 1, top)
+        if high < low:
+            if high == value:            # the neighbour above read too low: the rate lies between
+                return value, value, value
+            high = min(top, value + REOPEN)
         return (low + high + 1) // 2, low, high
-    low, high = (max(0, value - REOPEN) if low >= value else low), max(value - 1, 0)
+    high = max(value - 1, 0)
+    if high < low:
+        if low == value:                 # the neighbour below read too high: the rate lies between
+            return value, value, value
+        low = max(0, value - REOPEN)
     return (low + high) // 2, low, high
 
 
@@ -246,6 +259,9 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
     ring = placement.rings[0]
     synapse, slots = ring["trim_synapse"], int(ring["trim_cam_slots"])
     keys = ring_keys(placement)
+    if any(r.get("role") == "tonic" for r in placement.neurons):
+        raise ValueError("the placement already holds offset trims: trim the spec's fresh compile, not a trimmed "
+                         "placement")
     if len({k[0] for k in keys}) > 1:
         raise ValueError(f"ring {ring['name']} spans chips {sorted({k[0] for k in keys})}: offset trims route their "
                          "tonic sources on one chip (give the ring one chip: targets.dynapse1.chips)")
@@ -256,9 +272,11 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
     try:                        # a second spare core at a quarter of the rate: entries of a quarter step
         fine = tonic_sources(document, placement, TONIC_HZ / FINE_RATIO, exclude=[(coarse.chip, coarse.core)])
     except ValueError as exc:
-        fine = None
+        fine, no_fine = None, str(exc)
         if log is not None:
             log(f"  no fine sources ({exc}): whole steps only")
+    else:
+        no_fine = None
     groups = [coarse] + ([fine] if fine else [])
     ratio = max(1, round(np.mean(coarse.rates_hz) / np.mean(fine.rates_hz))) if fine else 1
 
@@ -332,7 +350,7 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
         note("best of each neuron", trimmed, measure_alone(host, trimmed, synapse, progress), values)
     last = rounds[-1]
     record = {"synapse": synapse, "cam_slots": slots, "dc_quantile": DC_QUANTILE,
-              "target_population_cv": TARGET_POPULATION_CV, "step_ratio": ratio,
+              "target_population_cv": TARGET_POPULATION_CV, "step_ratio": ratio, "no_fine_sources": no_fine,
               "sources": [{"chip": g.chip, "core": g.core, "neurons": list(g.neurons),
                            "characterized_rates_hz": list(g.rates_hz),
                            "dc": list(g.core_record["biases"]["IF_DC_P"])} for g in groups],
