@@ -42,6 +42,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..biases import bias_current_A
+from ..drc import RING_ROLES
+from ..hardware.board import hops
 from ..hardware.placement import Placement
 from . import characterize as ch
 from .host import ChipHost, record_each
@@ -56,7 +58,6 @@ REPEATS = 10
 NOISE_SEMS = 1.0               # a neuron within 1 SEM of the rate is settled
 DECIDE_SEMS = 2.0              # beyond 2 SEM a reading moves the bisection's bracket
 REOPEN = 4                     # steps a contradicted bracket opens by (one coarse entry)
-RING_ROLES = ("ring", "unstable")
 
 
 @dataclass(frozen=True)
@@ -156,7 +157,7 @@ def with_trims(placement: Placement, groups: list[Sources], counts: dict[tuple[i
         doc["neurons"] += [{"chip": g.chip, "core": g.core, "neuron": n, "role": "tonic", "ring": "",
                             "population": None, "angle_deg": None, "bias_group": g.core_record["bias_group"],
                             "cam": [], "sram": [{"target_chip": g.chip, "core_mask": mask, "virtual_core": g.core,
-                                                 "sx": 0, "dx": 0, "sy": 0, "dy": 0}]} for n in g.neurons]
+                                                 **hops(placement.board, g.chip, g.chip)}]} for n in g.neurons]
         doc["cores"] = [c for c in doc["cores"] if (c["chip"], c["core"]) != (g.chip, g.core)]
         doc["cores"].append(dict(g.core_record))
     return Placement(doc, placement.board)
