@@ -47,6 +47,7 @@ from ..hardware.board import hops
 from ..hardware.placement import Placement
 from . import characterize as ch
 from .host import ChipHost, record_each
+from .trim import dc_for_rate, set_operating_point
 
 TONIC_HZ = 100.0               # the sources' rate: the rate characterize measured each efficacy at
 TONIC_SOURCES = 8
@@ -255,8 +256,6 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
                 log=None) -> OffsetTrim:
     """measure -> trim -> re-measure (module docstring). `placement` is the chosen ring at its
     median operating point (trim.set_operating_point); returns it raised to DC_QUANTILE and trimmed."""
-    from .trim import dc_for_rate, set_operating_point
-
     ring = placement.rings[0]
     synapse, slots = ring["trim_synapse"], int(ring["trim_cam_slots"])
     keys = ring_keys(placement)
@@ -337,15 +336,14 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
         measured = measure_alone(host, trimmed, synapse, progress)
         note(f"round {j}", trimmed, measured, values)
         rates, sem, _ = measured
+        for i, k in enumerate(keys):
+            history[k].append((values[k], abs(rates[i] - rate_hz)))
         if reached(rounds[-1]) or j == ROUNDS:
             break
         for i, k in enumerate(keys):
-            history[k].append((values[k], abs(rates[i] - rate_hz)))
             values[k], low[k], high[k] = bisect(values[k], low[k], high[k], top[k], rates[i], sem[i], rate_hz)
         trimmed = trimmed_at(values)
     if not reached(rounds[-1]):     # each neuron at its best value measured (they do not interact alone)
-        for i, k in enumerate(keys):
-            history[k].append((values[k], abs(rates[i] - rate_hz)))
         values = {k: min(history[k], key=lambda h: h[1])[0] for k in keys}
         trimmed = trimmed_at(values)
         note("best of each neuron", trimmed, measure_alone(host, trimmed, synapse, progress), values)
