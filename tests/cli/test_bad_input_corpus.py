@@ -324,6 +324,7 @@ def run_corpus(label: str, cases: list[Case], tmp_path: Path, capsys) -> list[st
     return failures
 
 
+@pytest.mark.long
 def test_every_bad_input_is_a_clear_located_error_and_writes_nothing(placement, tmp_path, capsys):
     cases = all_cases(placement)
     (tmp_path / "p.json").write_text(json.dumps(placement))

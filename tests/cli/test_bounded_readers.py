@@ -101,6 +101,7 @@ def placement_cases(p: dict) -> list[Case]:
     return cases
 
 
+@pytest.mark.long
 def test_hostile_placements_are_refused_at_load_by_every_chip_command(placement, tmp_path, capsys):
     failures = run_corpus("bounded placements", placement_cases(placement), tmp_path, capsys)
     assert not failures, "\n".join(failures)

@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from helpers import NECK_SPEC, PAPER_SPEC
 
 from ringc.cli import main
@@ -116,6 +117,7 @@ def test_demo_runs_and_tracks(tmp_path, capsys):
     assert "MAE" in out and (tmp_path / "run.png").is_file()
 
 
+@pytest.mark.long
 def test_example_script_compiles_imports_and_decodes(tmp_path):
     from helpers import ROOT
 

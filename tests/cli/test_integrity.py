@@ -175,6 +175,7 @@ def _experiment_with_two_workers(tmp_path: Path) -> tuple[subprocess.Popen, set[
     return proc, workers
 
 
+@pytest.mark.long
 def test_sigterm_ends_every_experiment_worker(tmp_path):
     proc, workers = _experiment_with_two_workers(tmp_path)
     proc.send_signal(signal.SIGTERM)
@@ -185,6 +186,7 @@ def test_sigterm_ends_every_experiment_worker(tmp_path):
     assert not (tmp_path / "study").exists() and "Traceback" not in err
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("pick", [min, max], ids=["first worker", "second worker"])
 def test_a_worker_killed_mid_run_is_named_and_nothing_is_written(tmp_path, pick):
     """SIGKILL of one worker (as the out-of-memory killer does): exit 1 with that worker's pid and
@@ -216,6 +218,7 @@ def test_sigterm_during_chip_calibration_leaves_the_placement_as_it_was(tmp_path
     assert _digest(chip) == before and not _temporaries(tmp_path)
 
 
+@pytest.mark.long
 def test_two_compiles_into_one_folder_leave_one_consistent_set(tmp_path):
     out = tmp_path / "chip"
     for _ in range(3):

@@ -36,6 +36,7 @@ def test_init_writes_a_commented_valid_starter_and_never_overwrites(tmp_path, ca
     assert main(["init", "3x", "-o", str(tmp_path / "x.yaml")]) == 2
 
 
+@pytest.mark.long
 def test_the_tour_runs_as_printed_trajectory_then_run(tmp_path, capsys):
     traj = tmp_path / "traj"
     assert main(["trajectory", "limited", "--duration", "2", "--source", "numpy", "-o", str(traj)]) == 0

@@ -84,6 +84,7 @@ def test_the_emulators_true_onset_is_where_its_noise_free_rate_starts(placement)
         assert abs(hi / truth[i] - 1) < 1e-3, (address, hi, truth[i])
 
 
+@pytest.mark.long
 def test_a_host_with_only_apply_and_record_measures_the_chip(placement):
     """Issue 28's goal: host-measured rheobase correlates >= 0.9 with the emulator's true one; the
     efficacies have the sign of their type and follow the true charge per pulse."""
@@ -197,6 +198,10 @@ def test_characterize_through_samna_gives_what_the_emulator_host_gives(samna, pl
     core with the same trials: this also shows the two give the same spikes.)"""
     loader = _loader(tmp_path, placement)
     monkeypatch.setattr(loader, "time", FakeClock())
+    # the two hosts' equality is the point, not the figures: records of 0.4 s instead of 1.2 s
+    monkeypatch.setattr(ch, "SETTLE_S", 0.1)
+    monkeypatch.setattr(ch, "COUNT_S", 0.3)
+    monkeypatch.setattr(ch, "RUN_S", 0.4)
     through_samna = ch.characterize(EmulatedBoardThroughSamna(loader, loader.open_board(), placement, 2), placement)
     direct = ch.characterize(EmulatorHost(load_board(), 2), placement)
     assert through_samna["chip"]["host"] == "samna"
@@ -219,6 +224,7 @@ def test_characterize_needs_samna_for_a_board_and_refuses_a_file_as_its_folder(t
                  "--mismatch-seed", "3", "-o", str(tmp_path / "c")]) == 2
 
 
+@pytest.mark.long
 def test_a_characterization_stops_within_a_second_of_sigterm_and_writes_nothing(tmp_path):
     """Its records run in threads (record_each): a signal ends the running ones within a piece and the
     queued ones before they start."""

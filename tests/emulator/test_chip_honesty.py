@@ -172,6 +172,7 @@ def test_calibrate_refuses_a_table_that_is_not_a_line_unless_asked(ring40, tmp_p
     assert stored["measured_on"] == {"mismatch_seed": 0, "measurements": {"calibration": 0}}
 
 
+@pytest.mark.long
 def test_a_long_probe_stops_within_a_second_of_sigterm_and_shows_a_total(tmp_path):
     """Finding 12: `probe --cores all --duration 200` ran a whole level on (58 s) after SIGTERM and
     printed no progress."""

@@ -187,6 +187,7 @@ def test_run_and_calibrate_without_input_are_input_errors(capsys):
     assert "missing.json" in capsys.readouterr().err
 
 
+@pytest.mark.long
 def test_compare_prints_brian2_and_the_chip_side_by_side(placement, tmp_path, capsys):
     path = placement.with_velocity(deg_per_s_per_connection=430.0).write(tmp_path / "placement.json")
     velocity = tmp_path / "v.csv"

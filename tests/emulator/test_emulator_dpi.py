@@ -171,6 +171,7 @@ REGIMES = {
 }
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("regime", list(REGIMES))
 def test_neuron_and_synapse_under_poisson_input_match_the_dpi_odes_within_3_percent(regime):
     syn, tau_syn, igain, iw, rate, (low, high), drive = REGIMES[regime]
@@ -197,6 +198,7 @@ LONG_PULSES = {"m Iw/Itau 0.5, 4 kHz (GABA_B)": (GABA_B, 0.009, 1e-10, 0.5, 4000
                "m Iw/Itau 16, 150 Hz (NMDA)": (NMDA, 0.018, 1e-10, 16.0, 150.0, 0.6)}
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("case", list(LONG_PULSES))
 def test_long_overlapping_pulses_match_the_dpi_odes_within_3_percent(case):
     syn, tau_syn, igain, w, rate, drive = LONG_PULSES[case]
@@ -229,6 +231,7 @@ def test_a_pulse_far_below_igain_adds_only_about_isyn_over_isyn_plus_igain_of_th
     assert ref[after] - IO < 0.2 * linear_increment
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("drive_rheobases", [0.8, 1.05, 1.2, 1.5, 2.5, 5.0, 20.0])
 def test_soma_f_i_curve_matches_the_dpi_ode_within_3_percent(drive_rheobases):
     """From below threshold (0 Hz) through the bump's range to near saturation."""

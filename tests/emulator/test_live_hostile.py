@@ -184,6 +184,7 @@ def test_a_rad_per_s_header_is_converted(placement_path, monkeypatch, capsys):
     assert moved > 40, rows
 
 
+@pytest.mark.long
 def test_a_silent_input_ends_and_an_error_says_where_the_stream_stopped(placement_path, monkeypatch, capsys):
     """A sender that stays connected but sends nothing: the run ends --max-gap + 2 s after its last
     line (it waited forever). A bad line after good ones on a stream says how far the answers went."""

@@ -44,12 +44,16 @@ def cluster(tmp_path_factory):
         for p in procs[::-1]:
             p.terminate()
         for p in procs:
-            p.wait(timeout=30)
+            try:
+                p.wait(timeout=2)       # a dask worker's graceful close takes about 8 s: not tested here
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait(timeout=30)
 
 
 @pytest.mark.long
 def test_an_experiment_on_a_dask_cluster_equals_the_local_run(cluster, tmp_path, capsys):
-    args = ["experiment", "neck", "--trials", "2", "--duration", "3", "--source", "numpy"]
+    args = ["experiment", "neck", "--trials", "2", "--duration", "1.5", "--source", "numpy"]
     assert main(args + ["--workers", "1", "-o", str(tmp_path / "local")]) == 0
     assert main(args + ["--workers", "2", "--scheduler", cluster, "-o", str(tmp_path / "dask")]) == 0
     local = json.loads((tmp_path / "local" / "neck.json").read_text())

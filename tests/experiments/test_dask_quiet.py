@@ -38,6 +38,7 @@ def port_8787_taken():
     held.close()
 
 
+@pytest.mark.long
 def test_a_dask_run_prints_no_dask_warnings(port_8787_taken, tmp_path):
     env = {**os.environ, "DASK_DISTRIBUTED__ADMIN__LARGE_GRAPH_WARNING_THRESHOLD": "1kB"}
     done = subprocess.run([sys.executable, "-c", JOB], capture_output=True, text=True, timeout=120, env=env,

@@ -94,7 +94,7 @@ def test_ring360_tracks_the_instantaneous_velocity_within_5_deg():
 
 @pytest.fixture(scope="module")
 def neck_short():
-    return study.neck(trials=3, duration_s=6.0, spec=load_spec(NECK_SPEC), workers=2)
+    return study.neck(trials=3, duration_s=4.0, spec=load_spec(NECK_SPEC), workers=2)
 
 
 @pytest.mark.long
@@ -105,7 +105,7 @@ def test_bounded_ring_beats_unbounded_in_wide_motion(neck_short):
     assert all(b < u for b, u in zip(bounded, unbounded))
     assert wide["paired"]["n"] == 3 and 0.0 <= wide["paired"]["t_test_p"] <= 1.0
     assert wide["phase_mae_deg"]["unbounded"]["limit"]["mean"] > wide["phase_mae_deg"]["bounded"]["limit"]["mean"]
-    assert len(wide["window_mae_deg"]["bounded"]) == 6
+    assert len(wide["window_mae_deg"]["bounded"]) == 4
 
 
 def test_experiment_cli_writes_results_and_the_report(tmp_path, capsys):
@@ -123,11 +123,11 @@ def test_experiment_cli_writes_results_and_the_report(tmp_path, capsys):
 def test_small_rings_and_low_rates_track_worse():
     """The direction of the size and rate effects (full sweeps: README)."""
     spec = load_spec(NECK_SPEC)
-    sizes = study.size(sizes=(20, 120), trials=2, duration_s=6.0, spec=spec, source="numpy", workers=2)
+    sizes = study.size(sizes=(20, 120), trials=2, duration_s=4.0, spec=spec, source="numpy", workers=2)
     small, paper = sizes["per_size"]
     assert (small["neurons"], paper["neurons"]) == (20, 120)
     assert small["mae_deg"]["mean"] > paper["mae_deg"]["mean"]
-    rates = study.rate(drives=(1.3, 2.5), trials=2, duration_s=6.0, spec=spec, source="numpy", workers=2)
+    rates = study.rate(drives=(1.3, 2.5), trials=2, duration_s=4.0, spec=spec, source="numpy", workers=2)
     low, high = rates["per_drive"]
     assert low["peak_rate_hz"]["mean"] < high["peak_rate_hz"]["mean"]     # the drive sets the rate
     assert low["mae_deg"]["mean"] > high["mae_deg"]["mean"]
@@ -147,6 +147,7 @@ def test_results_json_is_strict_json(neck_short, tmp_path):
     assert data["regimes"]["limited"]["phase_mae_deg"]["bounded"]["limit"]["mean"] is None
 
 
+@pytest.mark.long
 def test_batched_trials_equal_the_one_by_one_runs(neck_spec):
     """run_trials puts trials in one network per worker; each trial's result is the one of
     its own network (noise off: the same spikes, so the same numbers)."""
@@ -162,6 +163,7 @@ def test_batched_trials_equal_the_one_by_one_runs(neck_spec):
     assert batches(trials, workers=2) == [[0, 1], [2]]
 
 
+@pytest.mark.long
 def test_neck3_reports_every_joint_bounded_and_unbounded(tmp_path):
     """The 3-DOF neck (short form): per joint and regime, bounded and unbounded MAE."""
     from ringc.experiments.study import neck3

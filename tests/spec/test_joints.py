@@ -28,6 +28,7 @@ def test_each_joint_is_a_ring_with_its_own_limits_and_velocity():
                                                                 for j in joints]
 
 
+@pytest.mark.long
 def test_the_three_rings_run_as_one_network_and_stop_at_their_own_limits():
     spec = load_spec(NECK3)
     model = ringc.compile(spec)

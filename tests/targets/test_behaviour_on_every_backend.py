@@ -64,6 +64,7 @@ def _error_deg(angle_rad, reference_rad) -> np.ndarray:
     return np.degrees(np.abs(np.angle(np.exp(1j * (np.asarray(angle_rad) - reference_rad)))))
 
 
+@pytest.mark.long
 def test_a_cued_bump_holds_near_the_cue_and_stays_put(ring):
     """Near: within two lattice steps (mismatch pins a chip bump up to ~1.5 populations from its
     cue, the drift protocol's figure); stays put: it neither dies nor wanders (< 5 deg/s)."""
@@ -76,6 +77,7 @@ def test_a_cued_bump_holds_near_the_cue_and_stays_put(ring):
     assert abs(math.degrees(wander)) < 5.0, (ring.name, math.degrees(wander))
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("direction", [1, -1])
 def test_velocity_moves_the_bump_in_its_direction(ring, direction):
     time_s, angle = ring.run(4.0, direction)

@@ -20,6 +20,7 @@ def cued_outside(neck_spec):
     return dict(zip(OUT_OF_RANGE_CUES, decoded_many([(with_cue(neck_spec, c), 0.0) for c in OUT_OF_RANGE_CUES], 1.5)))
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("velocity", VELOCITIES)
 def test_constant_velocity_stops_at_the_limit(pushed, velocity):
     time_s, angle = pushed[velocity]

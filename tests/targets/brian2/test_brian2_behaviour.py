@@ -31,6 +31,7 @@ def held(paper_spec):
     return dict(zip(CUES, decoded_many([(with_cue(paper_spec, c), 0.0) for c in CUES], 5.0)))
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("cue_deg", CUES)
 def test_bump_persists_5_s_at_the_cue(held, cue_deg):
     time_s, angle = held[cue_deg]

@@ -25,6 +25,7 @@ def _alone(spec, velocity_rad_s, duration_s):
     return ringc.compile(spec).run(duration_s, velocity=velocity_rad_s)
 
 
+@pytest.mark.long
 def test_two_rings_in_one_network_move_independently_and_match_each_alone(paper_spec):
     """Different sizes, cues, seeds and velocities: the network's rings give the alone runs' spikes."""
     a = _spec(paper_spec, "fast", 120, 90, seed=3)

@@ -74,6 +74,7 @@ def test_fast_synapse_reaches_about_10_ms():
     assert 5 <= tau_ms(with_biases(NPDPIE_TAU_F_P=(4, 255)), "AMPA") <= 20
 
 
+@pytest.mark.long
 def test_stock_refractory_bias_caps_the_rate_at_200_to_300_hz():
     """How-to l.37-38: with a large DC the refractory bias sets the maximum rate, 200-300 Hz; the stock
     IF_RFR_N (4, 128) of every samna example and of the paper group's cores, at IF_DC_P (7, 255)."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -62,6 +63,7 @@ def test_random_single_ring_fits_and_round_trips(spec):
     assert_sound(compile_placement(spec, BOARD))
 
 
+@pytest.mark.long
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(dynapse1_specs(), min_size=2, max_size=4))
 def test_several_rings_share_the_board_without_clashes(specs):

@@ -176,6 +176,7 @@ def spread_board_specs():
 BUNDLED_CHIP_SPECS = sorted(p.stem for p in SPECS.glob("dynapse1_*.yaml"))
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("case", [*BUNDLED_CHIP_SPECS, "spread 3 rings"])
 def test_the_loader_writes_exactly_the_placement_and_keeps_its_biases(case, samna, tmp_path):
     specs = spread_board_specs() if case == "spread 3 rings" else [load_spec(SPECS / f"{case}.yaml")]
