@@ -95,6 +95,11 @@ def cmd_check(args) -> int:
     spec = load_spec(args.spec)
     target = get_target(args.target)
     status = target.check(spec, args.spec, args.target or target.name, args.format)
+    if args.format == "text" and target.emulated and args.target and str(args.target).endswith((".yaml", ".yml")):
+        from .backends.dynapse1 import load_board
+        from .backends.dynapse1.hardware.unknowns import unknowns_lines
+
+        print("\n".join(unknowns_lines(load_board(args.target))))
     note = _defaults_note(spec) if args.format == "text" else None
     if note:
         print(note, file=sys.stderr)
@@ -400,12 +405,15 @@ def cmd_probe(args) -> int:
 
 def _chip_host(args, loaded, seed: int):
     """The host interface (experiments/host.py) to the chip a command measures: the emulated chip of
-    mismatch seed `seed` (--board emulator), or a board through samna and the placement's bundle."""
+    mismatch seed `seed` (--board emulator; its physics from --chip-board where given), or a board
+    through samna and the placement's bundle."""
+    from .backends.dynapse1 import load_board
     from .backends.dynapse1.experiments.host import EmulatorHost, samna_host
 
     if args.board == "samna":
         return samna_host(getattr(args, "placement", None), loaded.board)
-    return EmulatorHost(loaded.board, seed)
+    chip_board = getattr(args, "chip_board", None)
+    return EmulatorHost(load_board(chip_board) if chip_board else loaded.board, seed)
 
 
 def _characterized(host, loaded, emulated: bool) -> dict:
@@ -445,14 +453,18 @@ def cmd_characterize(args) -> int:
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
                        warn=lambda line: print(line, file=sys.stderr))
     seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec, loaded.placement if args.placement else None)
-    if args.board == "samna" and args.mismatch_seed is not None:
-        raise_input("--mismatch-seed picks an emulated chip; a board through samna is the chip it is")
+    if args.board == "samna" and (args.mismatch_seed is not None or args.chip_board is not None):
+        raise_input("--mismatch-seed and --chip-board describe an emulated chip; a board through samna is the chip "
+                    "it is")
     host = _chip_host(args, loaded, seed)
-    print(f"{host.label}" + (f" ({origin})" if args.board == "emulator" else ""))
+    physics = f"; its physics from {args.chip_board}" if args.chip_board else ""
+    print(f"{host.label}" + (f" ({origin}{physics})" if args.board == "emulator" else ""))
     document = _characterized(host, loaded, emulated=args.board == "emulator")
     truth = None
     if args.board == "emulator":
-        truth = ch.emulator_truth(document, loaded.placement, seed)
+        from .backends.dynapse1.hardware.placement import Placement
+
+        truth = ch.emulator_truth(document, Placement(loaded.placement.document, host.board), seed)
         eff = ", ".join(f"{s} {'-' if r is None else format(r, '.3f')}" for s, r in truth["efficacy_correlation"].items())
         rheobase = truth["rheobase_correlation"]
         print(f"against the emulator's own values (a board cannot give these; the measurement never read them): "
@@ -463,6 +475,54 @@ def cmd_characterize(args) -> int:
     for path in (write_json(args.output / "characterization.json", document, what="the characterization"),
                  ch.plot_characterization(args.output / "characterization.png", document, truth)):
         print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_fit_board(args) -> int:
+    """A board file for the chip a characterization measured: its unknowns fitted by emulating the
+    same characterization (experiments/fit_board.py)."""
+    import re
+
+    import yaml
+
+    from .backends import EMULATED_TARGET, get_target
+    from .backends.dynapse1.experiments import characterize as ch
+    from .backends.dynapse1.experiments import fit_board as fb
+    from .backends.dynapse1.experiments.runs import load_chip
+    from .fileio import check_output_dir, make_dir, transaction, write_text
+    from .progress import Progress
+
+    args.target = args.target or EMULATED_TARGET
+    if not get_target(args.target).emulated:
+        raise_input(f"fit-board fits a DYNAP-SE1 board file: --target {EMULATED_TARGET} or a board .yaml file")
+    if args.spec is None and args.placement is None:
+        raise_input("give the spec the chip was characterized for, or --placement FILE")
+    _spec_or_placement(args)
+    check_output_dir(args.output)
+    name = args.name or f"{(args.target if not args.target.endswith(('.yaml', '.yml')) else Path(args.target).stem)}_fitted"
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}", name):
+        raise_input(f"--name {name!r}: expected a board name of letters, digits, '_', '.' or '-' (it is the file's "
+                    "name too)")
+    loaded = load_chip(args.spec, args.target, args.placement, warn=lambda line: print(line, file=sys.stderr))
+    document = ch.read_characterization(args.characterization, loaded.placement, None)
+    fb.check_fit_fields(document, str(args.characterization))
+    chip = document["chip"]
+    label = chip.get("label") or chip.get("host")
+    print(f"fitting {len(fb.PARAMETERS)} unknowns of board {loaded.board.name} to the characterization of {label} "
+          f"({args.characterization})")
+    progress = Progress("emulating the characterization", total=2 + 2 * len(fb.PARAMETERS) + 3 * fb.MAX_STEPS)
+    result = fb.fit(document, loaded.placement, loaded.board, progress=progress)
+    progress.close()
+    print("\n".join(fb.fit_lines(result, loaded.board)))
+    board = fb.fitted_board(result, name, f"{args.characterization.name} ({label})")
+    header = (f"# Fitted by `ringc fit-board` from {args.characterization.name} ({label}), starting from board\n"
+              f"# {loaded.board.name}. The `fitted:` section says which values were fitted, each with one standard\n"
+              "# error; `ringc check SPEC --target THIS_FILE` lists every unknown and its status.\n")
+    text = header + yaml.safe_dump(board.model_dump(mode="json"), sort_keys=False, width=110)
+    make_dir(args.output)
+    with transaction():
+        path = write_text(args.output / f"{name}.yaml", text, what="the fitted board file")
+    print(f"wrote {path}")
     return EXIT_OK
 
 
@@ -1157,9 +1217,24 @@ def build_parser() -> argparse.ArgumentParser:
     _chip_input_options(p, "characterize")
     p.add_argument("--board", choices=("emulator", "samna"), default="emulator", help="the emulated chip (default) "
                    "or a board through samna and the placement's DIR/samna/load_on_board.py")
+    p.add_argument("--chip-board", type=Path, help="emulator: the emulated chip's own board file (its bias factors, "
+                   "mismatch and noise), while the placement stays compiled for --target: a chip whose numbers the "
+                   "host does not know, as a real one's (e.g. a round trip through `ringc fit-board`)")
     p.add_argument("-o", "--output", type=Path, default=Path("ringc-characterization"),
                    help="output folder (default ringc-characterization)")
     p.set_defaults(func=cmd_characterize)
+
+    p = _command(sub, "fit-board", help="fit the board file's unknowns (bias factors, mismatch CVs, analog noise) "
+                 "to a chip's characterization.json by emulating the same measurement; writes DIR/NAME.yaml, a "
+                 "board file --target takes")
+    p.add_argument("characterization", type=Path, help="the chip's characterization.json (`ringc characterize`)")
+    p.add_argument("spec", type=Path, nargs="?", help="the spec it was characterized for (or --placement)")
+    p.add_argument("--placement", type=Path, help="the placement.json it was characterized for")
+    p.add_argument("--target", help="the board to start from, kept where nothing is measured (default dynapse1, "
+                   "or a board .yaml file)")
+    p.add_argument("--name", help="the fitted board's name (default: the starting board's + '_fitted')")
+    p.add_argument("-o", "--output", type=Path, default=Path("ringc-board"), help="output folder (default ringc-board)")
+    p.set_defaults(func=cmd_fit_board)
 
     p = _command(sub, "trim", help="compile a chip spec for one chip: characterize it, choose the ring's neurons "
                  "and operating point from what was measured, calibrate speed(k), accept or say which check failed; "

@@ -199,11 +199,10 @@ def test_characterize_through_samna_gives_what_the_emulator_host_gives(samna, pl
     loader = _loader(tmp_path, placement)
     monkeypatch.setattr(loader, "time", FakeClock())
     # the two hosts' equality is the point, not the figures: records of 0.4 s instead of 1.2 s
-    monkeypatch.setattr(ch, "SETTLE_S", 0.1)
-    monkeypatch.setattr(ch, "COUNT_S", 0.3)
-    monkeypatch.setattr(ch, "RUN_S", 0.4)
-    through_samna = ch.characterize(EmulatedBoardThroughSamna(loader, loader.open_board(), placement, 2), placement)
-    direct = ch.characterize(EmulatorHost(load_board(), 2), placement)
+    short = {"settle_s": 0.1, "count_s": 0.3}
+    through_samna = ch.characterize(EmulatedBoardThroughSamna(loader, loader.open_board(), placement, 2), placement,
+                                    **short)
+    direct = ch.characterize(EmulatorHost(load_board(), 2), placement, **short)
     assert through_samna["chip"]["host"] == "samna"
     for key in ("cores", "neurons", "design"):
         assert json.dumps(through_samna[key]) == json.dumps(direct[key]), key

@@ -134,7 +134,7 @@ def build_placement(board: Board, plans: list[RingPlan], placed: dict[str, Place
                              "biases": {k: list(v) for k, v in plan.biases[role].items()}})
     return Placement({
         "format": FORMAT, "version": VERSION, "spec": spec_name,
-        "target": board.model_dump(mode="json"),
+        "target": board.record(),
         "rings": rings, "neurons": records, "cores": core_records,
         "spike_generators": generators,
         "velocity": {"connections": velocity, "deg_per_s_per_connection": None},

@@ -85,10 +85,10 @@ def plan_cores(placement: Placement) -> list[ProbedCore]:
 
 
 def configuration(placement: Placement, cores: list[ProbedCore], dc_level: list[int],
-                  synapse: str | None = None, entries: int = 0) -> Placement:
+                  synapse: str | None = None, entries: int = 0, run_s: float = RUN_S) -> Placement:
     """Every neuron of `cores` with no destination; core j's IF_DC_P at its level dc_level[j]; with
     `synapse`, each neuron's first `entries` CAM slots listen (that type) to its chip's generator,
-    which plays a regular INPUT_RATE_HZ train for RUN_S."""
+    which plays a regular INPUT_RATE_HZ train for run_s."""
     board = placement.board
     chips = sorted({c.chip for c in cores})
     generator_of = {chip: GENERATOR_ID + i for i, chip in enumerate(chips)}
@@ -105,7 +105,7 @@ def configuration(placement: Placement, cores: list[ProbedCore], dc_level: list[
             mask = sum(1 << c.core for c in cores if c.chip == chip)
             generators.append({"id": generator_of[chip], "tag": generator_of[chip], "target_chip": chip,
                                "core_mask": mask, "role": "characterize",
-                               "schedule": {"kind": "regular", "start_s": 0.0, "stop_s": RUN_S,
+                               "schedule": {"kind": "regular", "start_s": 0.0, "stop_s": run_s,
                                             "rate_hz": 1.0 / (ticks * tick_s), "isi_ticks": ticks}})
     document = {"format": "ringc.dynapse1.placement", "version": 1, "spec": f"characterize {placement.spec}",
                 "target": placement.document["target"], "rings": [], "neurons": neurons, "cores": core_records,
@@ -114,15 +114,16 @@ def configuration(placement: Placement, cores: list[ProbedCore], dc_level: list[
     return Placement(document, board)
 
 
-def rates_hz(events: np.ndarray, addresses: list[tuple[int, int, int]]) -> np.ndarray:
-    """Each address's spikes in [SETTLE_S, RUN_S) per second; events from any other address are
+def rates_hz(events: np.ndarray, addresses: list[tuple[int, int, int]], settle_s: float = SETTLE_S,
+             count_s: float = COUNT_S) -> np.ndarray:
+    """Each address's spikes in [settle_s, settle_s + count_s) per second; events from any other address are
     refused (a board sending what was not configured is not characterised)."""
     from .board_decode import address_code
 
     index = np.full(16 * 4 * 256, -1, dtype=np.int64)          # (chip, core, neuron) fields: 4, 2 and 8 bits
     table = np.asarray(addresses, dtype=np.int64).reshape(-1, 3)
     index[address_code(table[:, 0], table[:, 1], table[:, 2])] = np.arange(len(table))
-    counted = (events["t_us"] >= SETTLE_S * 1e6) & (events["t_us"] < RUN_S * 1e6)
+    counted = (events["t_us"] >= settle_s * 1e6) & (events["t_us"] < (settle_s + count_s) * 1e6)
     chip, core, neuron = (events[f][counted].astype(np.int64) for f in ("chip", "core", "neuron"))
     valid = (chip >= 0) & (chip < 16) & (core >= 0) & (core < 4) & (neuron >= 0) & (neuron < 256)
     where = np.where(valid, index[np.where(valid, address_code(chip, core, neuron), 0)], -1)
@@ -130,7 +131,7 @@ def rates_hz(events: np.ndarray, addresses: list[tuple[int, int, int]]) -> np.nd
         i = int(np.flatnonzero(where < 0)[0])
         raise InputError(f"the chip sent spikes of C{chip[i]}c{core[i]}n{neuron[i]}, a neuron the characterization "
                          "did not configure: is another network running on it?")
-    return np.bincount(where, minlength=len(addresses)) / COUNT_S
+    return np.bincount(where, minlength=len(addresses)) / count_s
 
 
 def lif_rate_hz(current_A, rheobase_A, tau_s, t_ref_s):
@@ -216,9 +217,12 @@ def run_count() -> int:
     return len(LEVELS) + REPEATS - 1 + len(SYNAPSES) * len(MULTIPLICITIES)
 
 
-def characterize(host: ChipHost, placement: Placement, progress=None) -> dict:
+def characterize(host: ChipHost, placement: Placement, progress=None, settle_s: float = SETTLE_S,
+                 count_s: float = COUNT_S) -> dict:
     """The characterization document (module docstring) of the chip behind `host`, for the cores
-    `placement`'s ring may use; progress(1) after each record."""
+    `placement`'s ring may use; progress(1) after each record. Records last settle_s + count_s (a fit
+    of the board repeats a document's own design, fit_board.py)."""
+    run_s = settle_s + count_s
     cores = plan_cores(placement)
     addresses = board_addresses(placement.board, [(c.chip, c.core) for c in cores])
     per_core = placement.board.neurons_per_core
@@ -227,9 +231,11 @@ def characterize(host: ChipHost, placement: Placement, progress=None) -> dict:
     t_ref = np.array([c.t_ref_s for c in cores])[core_of]
 
     def measure(configurations: list[Placement]) -> list[np.ndarray]:
-        return [rates_hz(events, addresses) for events in record_each(host, configurations, RUN_S, progress)]
+        return [rates_hz(events, addresses, settle_s, count_s)
+                for events in record_each(host, configurations, run_s, progress)]
 
-    f_i = np.stack(measure([configuration(placement, cores, [j] * len(cores)) for j in range(len(LEVELS))]), axis=1)
+    f_i = np.stack(measure([configuration(placement, cores, [j] * len(cores), run_s=run_s)
+                            for j in range(len(LEVELS))]), axis=1)
     if not f_i.any():
         top = max(max(c.levels_A) for c in cores)
         raise NothingMeasured(f"{host.label}: none of the {len(addresses)} neurons sent a spike at any of the "
@@ -240,8 +246,8 @@ def characterize(host: ChipHost, placement: Placement, progress=None) -> dict:
     base = [int(np.argmin([abs(np.median(f_i[core_of == j, lv]) - BASE_RATE_HZ) for lv in range(len(LEVELS))]))
             for j in range(len(cores))]
     # the repeats at the base level and every efficacy configuration: independent records, one call
-    later = measure([configuration(placement, cores, base)] * (REPEATS - 1)
-                    + [configuration(placement, cores, base, syn, m) for syn in SYNAPSES for m in MULTIPLICITIES])
+    later = measure([configuration(placement, cores, base, run_s=run_s)] * (REPEATS - 1)
+                    + [configuration(placement, cores, base, syn, m, run_s) for syn in SYNAPSES for m in MULTIPLICITIES])
     repeats = np.stack([f_i[np.arange(len(addresses)), np.array(base)[core_of]], *later[:REPEATS - 1]], axis=1)
     base_A = np.array([c.levels_A[b] for c, b in zip(cores, base)])[core_of]
     efficacy, equivalent, by_entries = {}, {}, {}
@@ -280,10 +286,10 @@ def characterize(host: ChipHost, placement: Placement, progress=None) -> dict:
                          for syn in SYNAPSES}})
     return {"format": FORMAT, "version": VERSION, "chip": {**host.chip, "label": host.label},
             "placement": {"spec": placement.spec, "board": placement.board.name},
-            "design": {"settle_s": SETTLE_S, "count_s": COUNT_S, "levels_x_nominal_rheobase": list(LEVELS),
+            "design": {"settle_s": settle_s, "count_s": count_s, "levels_x_nominal_rheobase": list(LEVELS),
                        "base_rate_hz": BASE_RATE_HZ, "input_rate_hz": INPUT_RATE_HZ,
                        "multiplicities": list(MULTIPLICITIES), "repeats": REPEATS, "records": run_count(),
-                       "chip_time_s": run_count() * RUN_S, "firing_hz": FIRING_HZ,
+                       "chip_time_s": run_count() * run_s, "firing_hz": FIRING_HZ,
                        "fit": "r = 1 / (t_ref + tau ln(I / (I - R))), t_ref nominal"},
             "cores": core_lines, "neurons": neurons}
 
@@ -406,9 +412,10 @@ def emulator_truth(document: dict, placement: Placement, mismatch_seed: int, mis
 MAX_CHARACTERIZATION_BYTES = 64 * 2**20
 
 
-def read_characterization(path, placement: Placement, chip: dict) -> dict:
+def read_characterization(path, placement: Placement, chip: dict | None) -> dict:
     """A characterization.json checked against what it is used for: `ringc characterize`'s format
-    and version, measured on `chip` (the same host kind, board and mismatch seed), of exactly the
+    and version, measured on `chip` (the same host kind, board and mismatch seed; None: any chip, as
+    for `ringc fit-board`, which fits the chip it was measured on), of exactly the
     cores this placement's ring may use (plan_cores) with their DC levels, every neuron of them
     once with finite, positive figures or null. Errors name the file and the field (exit 2)."""
     from ....errors import DataFileError, Problem
@@ -426,7 +433,9 @@ def read_characterization(path, placement: Placement, chip: dict) -> dict:
     if data.get("version") != VERSION:
         raise fail("version", f"expected version {VERSION} (got {data.get('version')!r:.40})")
     measured = data.get("chip")
-    if not isinstance(measured, dict) or any(measured.get(k) != chip[k] for k in ("host", "board", "mismatch_seed")):
+    if not isinstance(measured, dict):
+        raise fail("chip", "expected the chip it was measured on (host, board, mismatch seed)")
+    if chip is not None and any(measured.get(k) != chip[k] for k in ("host", "board", "mismatch_seed")):
         got = {k: measured.get(k) for k in ("host", "board", "mismatch_seed")} if isinstance(measured, dict) else measured
         raise fail("chip", f"expected a characterization of this chip ({chip['host']}, board {chip['board']}, "
                            f"mismatch seed {chip['mismatch_seed']}; got {got!r:.120}): another chip's figures do "

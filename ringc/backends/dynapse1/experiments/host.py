@@ -104,8 +104,16 @@ class EmulatorHost:
         self._chip: Chip | None = None
         self._trains: list[Train] = []
 
+    def _on_this_chip(self, configuration: Placement) -> Placement:
+        """The configuration as this chip runs it: the host's board is the chip's physics (its bias
+        factors, mismatch and noise), whatever board the configuration was compiled for, as a real
+        chip runs what the host writes by its own currents."""
+        if configuration.board == self.board:
+            return configuration
+        return Placement(configuration.document, self.board)
+
     def apply(self, configuration: Placement) -> None:
-        self._chip = Chip(configuration, self.mismatch_seed, self.mismatch)
+        self._chip = Chip(self._on_this_chip(configuration), self.mismatch_seed, self.mismatch)
         self._trains = generator_trains(configuration)
 
     def record(self, duration_s: float, k_steps=()) -> np.ndarray:
@@ -130,14 +138,14 @@ class EmulatorHost:
 
         def one(j: int) -> np.ndarray:
             raise_if_signalled()       # a signal: the queued records end at once, not after building their chips
-            chip = Chip(configurations[j], self.mismatch_seed, self.mismatch)
+            chip = Chip(self._on_this_chip(configurations[j]), self.mismatch_seed, self.mismatch)
             schedule = HostSchedule(list(steps[j]), generator_trains(configurations[j]))
             return chip.run(duration_s, schedule, init_seed=first + j, noise_seed=first + j).events
 
         with ThreadPoolExecutor(max_workers=max(1, min(THREADS, len(configurations)))) as pool:
             out = list(pool.map(one, range(len(configurations))))
         if configurations:      # the chip holds the last configuration, as after apply + record
-            self._chip, self._trains = Chip(configurations[-1], self.mismatch_seed, self.mismatch), \
+            self._chip, self._trains = Chip(self._on_this_chip(configurations[-1]), self.mismatch_seed, self.mismatch), \
                 generator_trains(configurations[-1])
         return out
 

@@ -14,6 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ....errors import Problem, SpecError
+from .unknowns import BY_NAME as UNKNOWN_NAMES
 
 SYNAPSE_NAMES = ("GABA_B", "GABA_A", "NMDA", "AMPA")
 BIAS_NAMES = (
@@ -111,6 +112,14 @@ class Mismatch(_Strict):
         return cls(**{name: cv for name in cls.model_fields})
 
 
+class FittedValue(_Strict):
+    """An unknown (hardware/unknowns.py) that `ringc fit-board` fitted: its value is in the board's own
+    field; this says how well it is known and from what."""
+
+    uncertainty: float = Field(ge=0, description="one standard error, in the value's units")
+    source: str = Field(description="the measurement it was fitted from (file, chip)")
+
+
 class Board(_Strict):
     format: Literal["ringc.target.dynapse1"] = "ringc.target.dynapse1"
     version: Literal[1] = 1
@@ -137,6 +146,13 @@ class Board(_Strict):
     weight_bias: dict[str, str]
     layout: Layout
     mismatch: Mismatch = Mismatch()
+    fitted: dict[str, FittedValue] = Field(
+        {}, description="the unknowns (ringc check --target BOARD lists them) fitted from a chip's measurements")
+
+    def record(self) -> dict:
+        """The board as a placement records it (`target`): a board without fitted values as before
+        the `fitted:` section existed, so those placements keep their bytes."""
+        return self.model_dump(mode="json", exclude={"fitted"} if not self.fitted else None)
 
     @model_validator(mode="before")
     @classmethod
@@ -154,6 +170,8 @@ class Board(_Strict):
     @model_validator(mode="after")
     def _check(self) -> "Board":
         problems = []
+        problems += [f"fitted: {name!r} is not one of the board's unknowns ({', '.join(UNKNOWN_NAMES)})"
+                     for name in self.fitted if name not in UNKNOWN_NAMES]
         ids = [c.id for c in self.chips]
         if len(set(ids)) != len(ids):
             problems.append(f"chip ids must be distinct (got {ids})")
