@@ -40,8 +40,10 @@ def hidden_board(base, name, values):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--short", action="store_true", help="0.4 s records instead of 1.2 s")
-    parser.add_argument("variants", nargs="*", choices=[*VARIANTS, []], help="default: all three")
+    parser.add_argument("variants", nargs="*", help=f"some of {', '.join(VARIANTS)} (default: all three)")
     args = parser.parse_args()
+    if set(args.variants) - set(VARIANTS):
+        parser.error(f"unknown variant(s) {sorted(set(args.variants) - set(VARIANTS))}: expected {', '.join(VARIANTS)}")
     timing = {"settle_s": 0.1, "count_s": 0.3} if args.short else {}
     base = load_board()
     placement = compile_placement(load_spec("specs/dynapse1_ring40.yaml"), base).placement
@@ -56,7 +58,8 @@ def main() -> None:
         cells = [f"{v:.3g} -> {result.values[p.name]:.3g} +- {result.sd[p.name]:.2g} ({result.values[p.name] / v:.2f})"
                  for p, v in zip(fb.PARAMETERS, values)]
         print(f"| {name} (chip {seed}) | " + " | ".join(cells) + f" | {time.perf_counter() - start:.0f} |", flush=True)
-        print(f"<!-- {result.emulated_characterizations} emulated characterizations, {result.steps} steps; statistics "
+        print(f"<!-- {result.emulated_characterizations} emulated characterizations, {result.steps} steps; not matched "
+              f"within 3 SE: {', '.join(result.unmatched()) or 'none'}; statistics "
               "measured / fitted: " + ", ".join(f"{n} {m:.4g}/{f:.4g}" for n, m, f in
                                                 zip(fb.STATISTICS, result.measured, result.simulated)) + " -->",
               flush=True)

@@ -2,7 +2,8 @@
 
 A characterization (characterize.py) holds, per neuron, an f-I curve fitted with the LIF shape
 (onset and time constant), the trial-to-trial spread at one level, and the DC-equivalent current of
-one CAM entry per synapse type. Eight summary statistics of it move each with mainly one unknown:
+one CAM entry per synapse type. Eight summary statistics of it move each with mainly one unknown
+(a ninth, the correlation of onset and time constant, separates the two neuron CVs):
 
 | statistic (over the characterized neurons)             | unknown it fits                      |
 | ln median fitted time constant                         | leak_factor (IF_TAU1/TAU2/AHTAU_N)   |
@@ -15,17 +16,17 @@ one CAM entry per synapse type. Eight summary statistics of it move each with ma
 | median trial-to-trial rate CV at the base level        | membrane_noise_A                     |
 
 The fit emulates the same characterization (the document's own design and the placement's biases) on
-a chip of the board under test and moves the eight values until its statistics are the measured
+a chip of the board under test and moves the eight values until its nine statistics are the measured
 ones: a Jacobian by finite differences at the start, then Gauss-Newton steps (each at most two
 difference steps, halved up to twice where it does not lower the misfit; Broyden updates of the
-Jacobian after every run), each value kept inside its range; then the Jacobian afresh at the fit.
-The emulated chip's mismatch seed is the fit's own (FIT_SEED): a real chip's seed is unknown, and
-eight statistics over every neuron of four cores hardly depend on which chip the neurons come from
-(the last step repeats on a second seed to say how much). Uncertainty: the measured statistics'
-standard errors (a bootstrap over neurons) plus the seed's share, through the inverse of the
-Jacobian at the fit (a linear estimate: where two unknowns trade against each other, as the three
-mismatch CVs do under strong noise, the figures can match at values far from the chip's; README
-gives the round trip's figures).
+Jacobian after every run, measured afresh where no step lowers the misfit), each value kept inside
+its range; then the Jacobian afresh at the fit. The emulated chip's mismatch seed is the fit's own
+(FIT_SEED): a real chip's seed is unknown, and nine statistics over every neuron of four cores
+hardly depend on which chip the neurons come from (the last step repeats on a second seed to say how
+much). Uncertainty: the measured statistics' standard errors (a bootstrap over neurons) plus the
+seed's share, through the inverse of the Jacobian at the fit (a linear estimate: where two unknowns
+trade against each other, as the three mismatch CVs do under strong noise, the figures can match at
+values far from the chip's; README gives the round trip's figures).
 
 Not identifiable from a characterization, so kept as the board assumes (and said so):
 - gain_factor: the onset in DC units is set by the leak, the DC factor and IF_THR_N together; the
@@ -80,7 +81,9 @@ PARAMETERS = (
     Parameter("membrane_noise_A", ("membrane_noise_A",), False, 0.5, 1e-10),
 )
 STATISTICS = ("ln_tau", "ln_onset", "ln_efficacy_exc", "ln_efficacy_inh", "cv_tau", "cv_onset", "cv_efficacy",
-              "spread")
+              "spread", "corr_onset_tau")
+"""STATISTICS[j] is PARAMETERS[j]'s own (j < 8); the last separates the membrane's mismatch (it moves
+onset and time constant together, so they correlate) from the DC input's (the onset alone)."""
 NOT_IDENTIFIABLE = {
     "gain_factor": "the onset in DC units is set by the leak, the DC factor and IF_THR_N together: dc_factor takes it",
     "pulse_factor": "an efficacy is charge per pulse (weight x width): the weight factors take it",
@@ -130,8 +133,18 @@ def _ln_median(x: np.ndarray) -> float:
     return float(np.log(np.median(x))) if len(x) else float("nan")
 
 
+def _per_core_correlation(x: np.ndarray, y: np.ndarray, core: np.ndarray) -> float:
+    """The mean over cores of the correlation of ln x and ln y (neurons where both exist)."""
+    out = []
+    for j in np.unique(core):
+        mine = (core == j) & np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
+        if mine.sum() >= 8:
+            out.append(float(np.corrcoef(np.log(x[mine]), np.log(y[mine]))[0, 1]))
+    return float(np.mean(out)) if out else float("nan")
+
+
 def statistics_of(columns: dict[str, np.ndarray], rows: np.ndarray | None = None) -> np.ndarray:
-    """The eight statistics (STATISTICS order) of the neurons `rows` (all by default)."""
+    """The statistics (STATISTICS order) of the neurons `rows` (all by default)."""
     c = columns if rows is None else {k: v[rows] for k, v in columns.items()}
     exc = [_ln_median(c[f"eff_{s}"]) for s in ("AMPA", "NMDA")]
     exc = [e for e in exc if np.isfinite(e)]
@@ -140,7 +153,8 @@ def statistics_of(columns: dict[str, np.ndarray], rows: np.ndarray | None = None
         _ln_median(c["tau"]), _ln_median(c["onset"]), float(np.mean(exc)) if exc else float("nan"),
         _ln_median(c["eff_GABA_B"]), _per_core_cv(c["tau"], c["core"]), _per_core_cv(c["onset"], c["core"]),
         float(np.nanmean([_per_core_cv(c[f"eff_{s}"], c["core"]) for s in ("AMPA", "NMDA", "GABA_B")])),
-        float(np.median(spread)) if len(spread) else float("nan")])
+        float(np.median(spread)) if len(spread) else float("nan"),
+        _per_core_correlation(c["onset"], c["tau"], c["core"])])
 
 
 def statistics(document: dict) -> np.ndarray:
@@ -231,6 +245,12 @@ class BoardFit:
     steps: int
     emulated_characterizations: int
 
+    def unmatched(self) -> list[str]:
+        """The statistics the fitted board misses by more than 3 standard errors (measured and seed)."""
+        se = np.sqrt(self.measured_sd ** 2 + self.seed_shift ** 2 / 2)
+        return [name for name, m, s, e in zip(STATISTICS, self.measured, self.simulated, se)
+                if np.isfinite(m) and abs(m - s) > 3 * e]
+
 
 def fit(document: dict, placement: Placement, base: Board, progress=None) -> BoardFit:
     """The fitted values of PARAMETERS for the chip `document` measured (module docstring).
@@ -238,7 +258,8 @@ def fit(document: dict, placement: Placement, base: Board, progress=None) -> Boa
     without weight on these cores, no neuron firing at the base level) is left as the board had it."""
     design = document["design"]
     target = statistics(document)
-    fitted = np.isfinite(target)
+    usable = np.isfinite(target)
+    fitted = usable[:len(PARAMETERS)]
     measured_sd = bootstrap_sd(document)
     low, high = np.array([_bounds(p) for p in PARAMETERS]).T
     runs = 0
@@ -253,26 +274,31 @@ def fit(document: dict, placement: Placement, base: Board, progress=None) -> Boa
     x = np.clip(parameter_values(base), low, high)
     s = sim(x)
     steps = np.array([p.step for p in PARAMETERS])
-    jac = np.zeros((len(STATISTICS), len(PARAMETERS)))
-    for j in np.flatnonzero(fitted):
-        h = steps[j] if x[j] + steps[j] <= high[j] else -steps[j]
-        xj = x.copy()
-        xj[j] += h
-        jac[:, j] = np.nan_to_num((sim(xj) - s) / h)     # a statistic an emulated chip did not give: no slope
+
+    def jacobian_at(x, s):
+        """d statistics / d values by forward differences (backward at a range's top)."""
+        jac = np.zeros((len(STATISTICS), len(PARAMETERS)))
+        for j in np.flatnonzero(fitted):
+            h = steps[j] if x[j] + steps[j] <= high[j] else -steps[j]
+            xj = x.copy()
+            xj[j] += h
+            jac[:, j] = np.nan_to_num((sim(xj) - s) / h)     # a statistic an emulated chip did not give: no slope
+        return jac
+
+    jac, fresh = jacobian_at(x, s), True
     weight = 1.0 / np.maximum(measured_sd, 1e-6)
 
     def misfit(stats):
-        return float(np.sum(np.where(fitted, (target - stats) * weight, 0.0) ** 2))
+        return float(np.sum(np.where(usable, (target - stats) * weight, 0.0) ** 2))
 
     done = 0
-    for done in range(1, MAX_STEPS + 1):
-        residual = np.where(fitted, target - s, 0.0)
-        if np.all(np.abs(residual[fitted]) <= 2 * measured_sd[fitted] + 1e-12):
-            done -= 1
+    while done < MAX_STEPS:
+        residual = np.where(usable, target - s, 0.0)
+        if np.all(np.abs(residual[usable]) <= 2 * measured_sd[usable] + 1e-12):
             break
         delta = np.zeros(len(PARAMETERS))
-        a = (jac * weight[:, None])[np.ix_(fitted, fitted)]
-        delta[fitted] = np.linalg.lstsq(a, (residual * weight)[fitted], rcond=None)[0]
+        a = (jac * weight[:, None])[np.ix_(usable, fitted)]
+        delta[fitted] = np.linalg.lstsq(a, (residual * weight)[usable], rcond=None)[0]
         delta /= max(1.0, float(np.max(np.abs(delta) / (2 * steps))))   # at most two difference steps, same direction
         for shrink in (1.0, 0.5, 0.25):                        # keep a step that lowers the misfit, or a part of it
             x_new = np.clip(x + shrink * delta, low, high)
@@ -283,16 +309,17 @@ def fit(document: dict, placement: Placement, base: Board, progress=None) -> Boa
             if misfit(s_new) < misfit(s):
                 break
         else:
-            break                                              # none lowers it: the fit is as close as it gets
-        x, s = x_new, s_new
-    for j in np.flatnonzero(fitted):         # the Jacobian at the fit, afresh, for the uncertainty
-        h = steps[j] if x[j] + steps[j] <= high[j] else -steps[j]
-        xj = x.copy()
-        xj[j] += h
-        jac[:, j] = np.nan_to_num((sim(xj) - s) / h)
+            if fresh:
+                break                                          # none lowers it on a fresh Jacobian: as close as it gets
+            jac, fresh = jacobian_at(x, s), True               # the updated one may have drifted: measure it again
+            continue
+        x, s, fresh = x_new, s_new, False
+        done += 1
+    if not fresh:
+        jac = jacobian_at(x, s)              # the Jacobian at the fit, afresh, for the uncertainty
     seed_shift = sim(x, CHECK_SEED) - s
     noise = measured_sd ** 2 + seed_shift ** 2 / 2
-    a = jac[np.ix_(fitted, fitted)] / np.sqrt(noise[fitted])[:, None]
+    a = jac[np.ix_(usable, fitted)] / np.sqrt(noise[usable])[:, None]
     cov = np.zeros((len(PARAMETERS), len(PARAMETERS)))
     cov[np.ix_(fitted, fitted)] = np.linalg.pinv(a.T @ a)
     values, sd = {}, {}
@@ -316,9 +343,13 @@ def fit_lines(result: BoardFit, base: Board) -> list[str]:
             continue
         lines.append(f"  {p.name} = {result.values[p.name]:.3g} +- {result.sd[p.name]:.2g} "
                      f"(board before: {before:.3g}){tied}")
-    lines.append("  statistic: measured / fitted board (measured SE, second chip's shift)")
+    unmatched = result.unmatched()
+    lines.append("  statistic: measured / fitted board (measured SE, second chip's shift)"
+                 + (f"; {len(unmatched)} not matched within 3 standard errors: the values above are where the fit "
+                    "stopped, not a match" if unmatched else "; every one matched within 3 standard errors"))
     for name, m, s, e, d in zip(STATISTICS, result.measured, result.simulated, result.measured_sd, result.seed_shift):
-        lines.append(f"    {name}: {m:.4g} / {s:.4g} ({e:.2g}, {d:+.2g})")
+        lines.append(f"    {name}: {m:.4g} / {s:.4g} ({e:.2g}, {d:+.2g})" + ("  <- not matched" if name in unmatched
+                                                                            else ""))
     lines.append("not identifiable from a characterization (kept as the board had them):")
     lines += [f"  {name}: {why}" for name, why in NOT_IDENTIFIABLE.items()]
     return lines
