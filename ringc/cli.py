@@ -371,17 +371,11 @@ def _run_chip(args) -> int:
 
 
 def cmd_probe(args) -> int:
-    from .backends import EMULATED_TARGET, get_target
     from .backends.dynapse1.experiments.runs import load_chip
     from .emulator.probe import plot_probe, probe, probe_lines
     from .fileio import make_dir, write_json
 
-    args.target = args.target or EMULATED_TARGET
-    if not get_target(args.target).emulated:
-        raise_input(f"probe measures an emulated chip: --target {EMULATED_TARGET} or a board .yaml file")
-    if args.spec is None and args.placement is None:
-        raise_input("give a spec or --placement FILE")
-    _spec_or_placement(args)
+    _emulated_chip_input(args, "probe measures an emulated chip: --target {target} or a board .yaml file")
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
                        warn=lambda line: print(line, file=sys.stderr))
     seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec, loaded.placement if args.placement else None)
@@ -401,6 +395,20 @@ def cmd_probe(args) -> int:
                  plot_probe(args.output / "probe.png", result)):
         print(f"wrote {path}")
     return EXIT_OK
+
+
+def _emulated_chip_input(args, refusal: str, missing: str = "give a spec or --placement FILE") -> None:
+    """The input checks of a command that measures or fits a DYNAP-SE1 (probe, characterize,
+    fit-board): --target defaults to the emulated board and must be one (refusal: the message,
+    {target} its name), a spec or --placement must be given, and not both."""
+    from .backends import EMULATED_TARGET, get_target
+
+    args.target = args.target or EMULATED_TARGET
+    if not get_target(args.target).emulated:
+        raise_input(refusal.format(target=EMULATED_TARGET))
+    if args.spec is None and args.placement is None:
+        raise_input(missing)
+    _spec_or_placement(args)
 
 
 def _chip_host(args, loaded, seed: int):
@@ -437,18 +445,12 @@ def _characterized(host, loaded, emulated: bool) -> dict:
 def cmd_characterize(args) -> int:
     """Every neuron of the cores the ring may use, measured from the host with spikes only
     (characterize.py): f-I curves, per-type efficacies, trial-to-trial spread."""
-    from .backends import EMULATED_TARGET, get_target
     from .backends.dynapse1.experiments import characterize as ch
     from .backends.dynapse1.experiments.runs import load_chip
     from .fileio import check_output_dir, make_dir, write_json
 
-    args.target = args.target or EMULATED_TARGET
-    if not get_target(args.target).emulated:
-        raise_input(f"characterize measures a DYNAP-SE1 (emulated, or a board with --board samna): --target "
-                    f"{EMULATED_TARGET} or a board .yaml file")
-    if args.spec is None and args.placement is None:
-        raise_input("give a spec or --placement FILE")
-    _spec_or_placement(args)
+    _emulated_chip_input(args, "characterize measures a DYNAP-SE1 (emulated, or a board with --board samna): "
+                         "--target {target} or a board .yaml file")
     check_output_dir(args.output)
     loaded = load_chip(args.spec, args.target, args.placement, unchecked=args.unchecked,
                        warn=lambda line: print(line, file=sys.stderr))
@@ -485,19 +487,14 @@ def cmd_fit_board(args) -> int:
 
     import yaml
 
-    from .backends import EMULATED_TARGET, get_target
     from .backends.dynapse1.experiments import characterize as ch
     from .backends.dynapse1.experiments import fit_board as fb
     from .backends.dynapse1.experiments.runs import load_chip
     from .fileio import check_output_dir, make_dir, transaction, write_text
     from .progress import Progress
 
-    args.target = args.target or EMULATED_TARGET
-    if not get_target(args.target).emulated:
-        raise_input(f"fit-board fits a DYNAP-SE1 board file: --target {EMULATED_TARGET} or a board .yaml file")
-    if args.spec is None and args.placement is None:
-        raise_input("give the spec the chip was characterized for, or --placement FILE")
-    _spec_or_placement(args)
+    _emulated_chip_input(args, "fit-board fits a DYNAP-SE1 board file: --target {target} or a board .yaml file",
+                         "give the spec the chip was characterized for, or --placement FILE")
     check_output_dir(args.output)
     name = args.name or f"{(args.target if not args.target.endswith(('.yaml', '.yml')) else Path(args.target).stem)}_fitted"
     if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}", name):

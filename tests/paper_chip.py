@@ -112,7 +112,7 @@ def paper_chip_document(board=None) -> dict:
     cores = [{"chip": 0, "core": RING_CORE, "bias_group": "ring", "biases": biases["ring_core"]},
              {"chip": 0, "core": POOL_CORE, "bias_group": "pool", "biases": biases["inhibitory_core"]}]
     return {"format": "ringc.dynapse1.placement", "version": 1, "spec": "paper_chip",
-            "target": json.loads(board.model_dump_json()), "rings": [ring], "neurons": neurons, "cores": cores,
+            "target": board.record(), "rings": [ring], "neurons": neurons, "cores": cores,
             "spike_generators": generators, "velocity": {"connections": velocity}, "connections": connections,
             "unplaced": []}
 

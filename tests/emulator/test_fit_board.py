@@ -57,20 +57,26 @@ def test_a_board_without_fitted_values_compiles_to_the_same_placement_bytes():
 
 @pytest.fixture(scope="module")
 def hidden_chip(tmp_path_factory):
-    """A short characterization of chip 8 of a board the fit is not given, written where the CLI reads it."""
-    base = load_board()
+    """(characterization path, document, board file): a short characterization of chip 8 of a board the fit
+    is not given, written where the CLI reads it; the board is the bundled one cut to one chip of one core
+    (256 neurons: a quarter of the emulation, statistics of one core)."""
+    folder = tmp_path_factory.mktemp("hidden")
+    data = yaml.safe_load((ROOT / "targets" / "dynapse1.yaml").read_text())
+    data.update(name="one_core", chips=[{"id": 0, "x": 0, "y": 0}], cores_per_chip=1)
+    (folder / "one_core.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    base = load_board(folder / "one_core.yaml")
     placement = compile_placement(load_spec(RING40_SPEC), base).placement
     document = ch.characterize(EmulatorHost(with_values(base, HIDDEN, "hidden"), 8), placement, **SHORT)
-    path = tmp_path_factory.mktemp("hidden") / "characterization.json"
-    path.write_text(json.dumps(document))
-    return path, document
+    (folder / "characterization.json").write_text(json.dumps(document))
+    return folder / "characterization.json", document, folder / "one_core.yaml"
 
 
 @pytest.mark.long
 def test_fit_board_recovers_a_hidden_board_and_writes_a_board_that_check_and_compile_take(hidden_chip, tmp_path,
                                                                                          capsys):
-    path, _ = hidden_chip
-    assert main(["fit-board", str(path), str(RING40_SPEC), "--name", "my_chip", "-o", str(tmp_path / "b")]) == 0
+    path, _, board_file = hidden_chip
+    assert main(["fit-board", str(path), str(RING40_SPEC), "--target", str(board_file), "--name", "my_chip",
+                 "-o", str(tmp_path / "b")]) == 0
     out = capsys.readouterr().out
     assert "not identifiable from a characterization" in out and "gain_factor" in out
     fitted = load_board(tmp_path / "b" / "my_chip.yaml")
@@ -84,6 +90,7 @@ def test_fit_board_recovers_a_hidden_board_and_writes_a_board_that_check_and_com
         else:   # the CVs miss the 20 % goal on some chips (README); what must hold: the stated error covers them
             assert abs(got - truth) < 3 * fitted.fitted[name].uncertainty, (name, got, truth)
     assert fitted.bias_factors.get("IF_THR_N", 1.0) == load_board().bias_factors.get("IF_THR_N", 1.0)   # not identifiable
+    assert fitted.cores_per_chip == 1                                   # the starting board's facts kept
     assert main(["check", str(RING40_SPEC), "--target", str(tmp_path / "b" / "my_chip.yaml")]) == 0
     assert "(18 fitted" not in capsys.readouterr().out                   # the unidentifiable four stay assumed
     assert yaml.safe_load((tmp_path / "b" / "my_chip.yaml").read_text())["format"] == "ringc.target.dynapse1"
@@ -102,13 +109,14 @@ def _forged(document, tmp_path, change):
     (lambda d: d["design"].update(repeats=5), "design"),
     (lambda d: d["neurons"][3].update(base_rates_hz=[1.0]), "neurons[3].base_rates_hz"),
     (lambda d: d["neurons"][5]["efficacy_A"].update(AMPA="x"), "neurons[5].efficacy_A"),
-    (lambda d: d["cores"][1]["weighted"].pop("NMDA"), "cores[1].weighted"),
+    (lambda d: d["cores"][0]["weighted"].pop("NMDA"), "cores[0].weighted"),
     (lambda d: d.update(format="something else"), "format"),
 ])
 def test_a_forged_or_foreign_characterization_is_exit_2_naming_the_field_and_nothing_is_written(
         hidden_chip, tmp_path, capsys, change, field):
     path = _forged(hidden_chip[1], tmp_path, change)
-    assert main(["fit-board", str(path), str(RING40_SPEC), "-o", str(tmp_path / "out")]) == 2
+    assert main(["fit-board", str(path), str(RING40_SPEC), "--target", str(hidden_chip[2]), "-o",
+                 str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert str(path) in err and field in err and "Traceback" not in err
     assert not (tmp_path / "out").exists()
@@ -117,7 +125,7 @@ def test_a_forged_or_foreign_characterization_is_exit_2_naming_the_field_and_not
 def test_the_statistics_move_with_their_own_unknown(hidden_chip):
     """What the fit stands on: each statistic of a characterization of the hidden chip against the bundled
     board's figure moves the way its unknown moved (leak down: tau up; more noise ... here less: spread down)."""
-    base = load_board()
+    base = load_board(hidden_chip[2])
     placement = compile_placement(load_spec(RING40_SPEC), base).placement
     nominal = fb.statistics(ch.characterize(EmulatorHost(base, 8), placement, **SHORT))
     hidden = fb.statistics(hidden_chip[1])
