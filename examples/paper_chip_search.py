@@ -2,6 +2,7 @@
 (`tests/paper_chip.py`: their network and biases) does what their chip did.
 
     python examples/paper_chip_search.py [--points 120] [--seed 0] [--target BOARD.yaml]
+    python examples/paper_chip_search.py --scan excitatory_weight_factor   # one unknown over its range
 
 Fitted part of their published behaviour (NOTEBOOK, paper): the cue phase (a 500 Hz FPGA cue onto
 one population evokes 53-59 events in the 2 s from its onset) and the bump held after the cue (a
@@ -55,8 +56,18 @@ def main() -> None:
     parser.add_argument("--points", type=int, default=120)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--target", default="dynapse1", help="the board the other unknowns come from")
+    parser.add_argument("--scan", choices=SEARCHED, help="instead: this unknown alone, 40 values over its range")
     args = parser.parse_args()
     base = load_board(args.target)
+    if args.scan:
+        u = BY_NAME[args.scan]
+        grid = np.geomspace(u.low, u.high, 40)
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            results = list(pool.map(lambda v: behaviour(with_values(base, {args.scan: float(v)}), 1), grid))
+        for v, r in zip(grid, results):
+            print(f"{args.scan} {v:.3g}: {r['cue']} cue events, after the cue {r['bump_populations']} of 10 "
+                  f"populations at or above half the peak ({r['bump_hz']:.1f} Hz), held {r['held']}")
+        return
     rng = np.random.default_rng(args.seed)
     points = [{name: float(np.exp(rng.uniform(np.log(BY_NAME[name].low), np.log(BY_NAME[name].high))))
                for name in SEARCHED} for _ in range(args.points)]
