@@ -421,7 +421,15 @@ def _chip_host(args, loaded, seed: int):
     if args.board == "samna":
         return samna_host(getattr(args, "placement", None), loaded.board)
     chip_board = getattr(args, "chip_board", None)
-    return EmulatorHost(load_board(chip_board) if chip_board else loaded.board, seed)
+    if not chip_board:
+        return EmulatorHost(loaded.board, seed)
+    physics = load_board(chip_board)
+    layout = ("chips", "cores_per_chip", "neurons_per_core", "cam_per_neuron", "sram_per_neuron")
+    differ = [k for k in layout if getattr(physics, k) != getattr(loaded.board, k)]
+    if differ:
+        raise_input(f"--chip-board {chip_board}: its {', '.join(differ)} differ from the board the placement is "
+                    f"compiled for ({loaded.board.name}): a chip's physics may differ, not its layout")
+    return EmulatorHost(physics, seed)
 
 
 def _characterized(host, loaded, emulated: bool) -> dict:
@@ -487,27 +495,35 @@ def cmd_fit_board(args) -> int:
 
     import yaml
 
+    from . import cost
     from .backends.dynapse1.experiments import characterize as ch
     from .backends.dynapse1.experiments import fit_board as fb
     from .backends.dynapse1.experiments.runs import load_chip
     from .fileio import check_output_dir, make_dir, transaction, write_text
     from .progress import Progress
 
+    if args.placement is not None and args.target is not None:
+        raise_input("--target with --placement: the fit starts from the placement's own board (its `target`); "
+                    "drop --target, or give the spec instead of the placement")
     _emulated_chip_input(args, "fit-board fits a DYNAP-SE1 board file: --target {target} or a board .yaml file",
                          "give the spec the chip was characterized for, or --placement FILE")
+    if args.name is not None and not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}", args.name):
+        raise_input(f"--name {args.name!r}: expected a board name of letters, digits, '_', '.' or '-' (it is the "
+                    "file's name too)")
     check_output_dir(args.output)
-    name = args.name or f"{(args.target if not args.target.endswith(('.yaml', '.yml')) else Path(args.target).stem)}_fitted"
-    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}", name):
-        raise_input(f"--name {name!r}: expected a board name of letters, digits, '_', '.' or '-' (it is the file's "
-                    "name too)")
     loaded = load_chip(args.spec, args.target, args.placement, warn=lambda line: print(line, file=sys.stderr))
+    name = args.name or re.sub(r"[^A-Za-z0-9_.-]", "_", f"{loaded.board.name}_fitted")[:64]
     document = ch.read_characterization(args.characterization, loaded.placement, None)
     fb.check_fit_fields(document, str(args.characterization))
+    design = document["design"]
+    neurons = len(document["neurons"])
+    cost.check(cost.emulator_runs(neurons, design["settle_s"] + design["count_s"],
+                                  ch.run_count() * fb.emulated_characterizations()))
     chip = document["chip"]
-    label = chip.get("label") or chip.get("host")
+    label = " ".join(str(chip.get("label") or chip.get("host")).split())[:120]     # one line in the file's header
     print(f"fitting {len(fb.PARAMETERS)} unknowns of board {loaded.board.name} to the characterization of {label} "
           f"({args.characterization})")
-    progress = Progress("emulating the characterization", total=2 + 2 * len(fb.PARAMETERS) + 3 * fb.MAX_STEPS)
+    progress = Progress("emulating the characterization", total=fb.emulated_characterizations())
     result = fb.fit(document, loaded.placement, loaded.board, progress=progress)
     progress.close()
     print("\n".join(fb.fit_lines(result, loaded.board)))

@@ -88,11 +88,11 @@ def test_fit_board_recovers_a_hidden_board_and_writes_a_board_that_check_and_com
         elif name == "membrane_noise_A":
             assert abs(got / truth - 1) < 0.2, (got, truth)               # and for the noise
         else:   # the CVs miss the 20 % goal on some chips (README); what must hold: the stated error covers them
-            assert abs(got - truth) < 3 * fitted.fitted[name].uncertainty, (name, got, truth)
-    assert fitted.bias_factors.get("IF_THR_N", 1.0) == load_board().bias_factors.get("IF_THR_N", 1.0)   # not identifiable
+            error = fitted.fitted[name].uncertainty
+            assert error < 0.1 and abs(got - truth) < 3 * error, (name, got, truth, error)
     assert fitted.cores_per_chip == 1                                   # the starting board's facts kept
     assert main(["check", str(RING40_SPEC), "--target", str(tmp_path / "b" / "my_chip.yaml")]) == 0
-    assert "(18 fitted" not in capsys.readouterr().out                   # the unidentifiable four stay assumed
+    assert "(14 fitted, 4 assumed, 0 sourced)" in capsys.readouterr().out   # gain, pulse, synapse tau, refractory
     assert yaml.safe_load((tmp_path / "b" / "my_chip.yaml").read_text())["format"] == "ringc.target.dynapse1"
 
 
@@ -111,6 +111,8 @@ def _forged(document, tmp_path, change):
     (lambda d: d["neurons"][5]["efficacy_A"].update(AMPA="x"), "neurons[5].efficacy_A"),
     (lambda d: d["cores"][0]["weighted"].pop("NMDA"), "cores[0].weighted"),
     (lambda d: d.update(format="something else"), "format"),
+    (lambda d: d["neurons"][7]["efficacy_A"].pop("GABA_B"), "neurons[7].efficacy_A"),
+    (lambda d: d["design"].update(count_s=1e6), "design"),
 ])
 def test_a_forged_or_foreign_characterization_is_exit_2_naming_the_field_and_nothing_is_written(
         hidden_chip, tmp_path, capsys, change, field):
@@ -135,3 +137,18 @@ def test_the_statistics_move_with_their_own_unknown(hidden_chip):
     assert hidden[i["cv_efficacy"]] < nominal[i["cv_efficacy"]]        # synapse CVs 0.2 -> 0.15
     assert hidden[i["ln_efficacy_inh"]] > nominal[i["ln_efficacy_inh"]]   # inhibitory weight 3.75e-4 -> 6e-4
     assert np.all(np.isfinite(hidden))
+
+
+def test_fit_board_and_chip_board_refuse_what_they_cannot_use(hidden_chip, tmp_path, capsys):
+    path, _, board_file = hidden_chip
+    compiled = tmp_path / "chip"
+    assert main(["compile", str(RING40_SPEC), "--target", str(board_file), "-o", str(compiled)]) == 0
+    capsys.readouterr()
+    assert main(["fit-board", str(path), "--placement", str(compiled / "placement.json"), "--target", "dynapse1",
+                 "-o", str(tmp_path / "out")]) == 2
+    assert "--target with --placement" in capsys.readouterr().err
+    assert main(["fit-board", str(path), str(RING40_SPEC), "--name", "a b", "-o", str(tmp_path / "out")]) == 2
+    assert "--name 'a b'" in capsys.readouterr().err and not (tmp_path / "out").exists()
+    # the emulated chip's own board may change its physics, not its layout
+    assert main(["characterize", str(RING40_SPEC), "--chip-board", str(board_file), "-o", str(tmp_path / "c")]) == 2
+    assert "cores_per_chip differ" in capsys.readouterr().err and not (tmp_path / "c").exists()

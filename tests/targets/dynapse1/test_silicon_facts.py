@@ -78,8 +78,9 @@ def test_every_fact_names_a_test_and_says_whether_the_board_reproduces_it():
         assert all(m.kwargs.get("strict") for m in marks), fact
 
 
-@pytest.mark.xfail(strict=True, reason="not reproduced: IF_DC_P keeps factor 1 (Rockpool, the samna 'DC on' set), "
-                   "under which (3, 200) is 5 nA, far above a neuron's onset (targets/dynapse1.yaml says why)")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="not reproduced: IF_DC_P keeps factor 1 (Rockpool, "
+                   "the samna 'DC on' set), under which (3, 200) is 5 nA, far above a neuron's onset "
+                   "(targets/dynapse1.yaml says why)")
 def test_howto_dc_3_200_is_subthreshold():
     """HOWTO l.30: IF_DC_P (200, 3) (fine, coarse) is subthreshold: no neuron fires at the medium leak."""
     result = probe(one_core_placement(with_biases(IF_TAU1_N=(4, 128))), 1, duration_s=0.5, dc=(3, 200))

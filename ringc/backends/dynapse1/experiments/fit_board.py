@@ -53,6 +53,13 @@ CHECK_SEED = 1_000_033        # the second chip of the last step: how much the s
 MAX_STEPS = 8
 BOOTSTRAPS = 200
 MIN_BASE_RATE_HZ = 10.0       # the spread is taken where a neuron fires enough to have one
+MAX_RECORD_S = 10.0           # a design's settle and count times (characterize uses 0.2 and 1.0)
+
+
+def emulated_characterizations() -> int:
+    """At most how many characterizations a fit emulates: the start, two Jacobians, three tries per
+    step, the second chip."""
+    return 2 + 2 * len(PARAMETERS) + 3 * MAX_STEPS
 
 
 @dataclass(frozen=True)
@@ -161,13 +168,14 @@ def statistics(document: dict) -> np.ndarray:
     return statistics_of(_columns(document))
 
 
-def bootstrap_sd(document: dict, seed: int = 0) -> np.ndarray:
-    """Each statistic's standard error from the neurons measured (resampled with replacement)."""
+def bootstrap_covariance(document: dict, seed: int = 0) -> np.ndarray:
+    """The statistics' covariance from the neurons measured (resampled with replacement): several
+    come from the same f-I fits, so they are not independent."""
     columns = _columns(document)
     rng = np.random.default_rng(seed)
     n = len(columns["core"])
     draws = np.array([statistics_of(columns, rng.integers(0, n, n)) for _ in range(BOOTSTRAPS)])
-    return np.nanstd(draws, axis=0)
+    return np.cov(np.nan_to_num(draws), rowvar=False)
 
 
 def parameter_values(board: Board) -> np.ndarray:
@@ -184,18 +192,28 @@ def _bounds(p: Parameter) -> tuple[float, float]:
     return (np.log(u.low), np.log(u.high)) if p.log else (u.low / p.scale, u.high / p.scale)
 
 
-def board_at(base: Board, x: np.ndarray, name: str | None = None) -> Board:
+def board_at(base: Board, x: np.ndarray, fitted: np.ndarray | None = None, name: str | None = None) -> Board:
+    """The base board with PARAMETERS set to x (only those `fitted` marks; the others as the base has them)."""
     values = {}
-    for p, xi in zip(PARAMETERS, x):
-        v = float(np.exp(xi)) if p.log else float(xi) * p.scale
-        values.update({u: v for u in p.unknowns})
+    for j, (p, xi) in enumerate(zip(PARAMETERS, x)):
+        if fitted is None or fitted[j]:
+            v = float(np.exp(xi)) if p.log else float(xi) * p.scale
+            values.update({u: v for u in p.unknowns})
     return with_values(base, values, name)
 
 
-def simulate(base: Board, x: np.ndarray, placement: Placement, design: dict, seed: int = FIT_SEED) -> np.ndarray:
-    """The statistics of the same characterization on an emulated chip of board_at(base, x)."""
-    host = EmulatorHost(board_at(base, x), seed)
-    return statistics(ch.characterize(host, placement, settle_s=design["settle_s"], count_s=design["count_s"]))
+def simulate(base: Board, x: np.ndarray, fitted: np.ndarray, placement: Placement, design: dict,
+             seed: int = FIT_SEED) -> np.ndarray:
+    """The statistics of the same characterization on an emulated chip of board_at(base, x, fitted);
+    all NaN where that chip sends no spike (a trial point the fit must reject, not a failure)."""
+    from ....errors import NothingMeasured
+
+    host = EmulatorHost(board_at(base, x, fitted), seed)
+    try:
+        document = ch.characterize(host, placement, settle_s=design["settle_s"], count_s=design["count_s"])
+    except NothingMeasured:
+        return np.full(len(STATISTICS), np.nan)
+    return statistics(document)
 
 
 def check_fit_fields(document: dict, file: str) -> None:
@@ -211,9 +229,10 @@ def check_fit_fields(document: dict, file: str) -> None:
         return isinstance(x, (int, float)) and not isinstance(x, bool) and bool(np.isfinite(x)) and x >= low
 
     design = document.get("design")
-    if not isinstance(design, dict) or not all(number(design.get(k)) and design.get(k) > 0
+    if not isinstance(design, dict) or not all(number(design.get(k)) and 0 < design.get(k) <= MAX_RECORD_S
                                                for k in ("settle_s", "count_s")):
-        raise fail("design", "expected settle_s and count_s (s, > 0): the fit repeats the document's own records")
+        raise fail("design", f"expected settle_s and count_s (s, above 0, at most {MAX_RECORD_S:g}): the fit repeats "
+                             "the document's own records")
     if design.get("levels_x_nominal_rheobase") != list(ch.LEVELS) or design.get("repeats") != ch.REPEATS \
             or design.get("multiplicities") != list(ch.MULTIPLICITIES):
         raise fail("design", "expected this ringc's levels, repeats and multiplicities (`ringc characterize` of "
@@ -228,7 +247,8 @@ def check_fit_fields(document: dict, file: str) -> None:
         if n.get("spread_cv") is not None and not number(n["spread_cv"]):
             raise fail(f"neurons[{i}].spread_cv", "expected a number >= 0 or null")
         eff = n.get("efficacy_A")
-        if not (isinstance(eff, dict) and all(eff.get(t) is None or number(eff[t], -np.inf) for t in ch.SYNAPSES)):
+        if not (isinstance(eff, dict) and all(t in eff and (eff[t] is None or number(eff[t], -np.inf))
+                                              for t in ch.SYNAPSES)):
             raise fail(f"neurons[{i}].efficacy_A", f"expected a number or null for each of {', '.join(ch.SYNAPSES)}")
 
 
@@ -249,18 +269,21 @@ class BoardFit:
         """The statistics the fitted board misses by more than 3 standard errors (measured and seed)."""
         se = np.sqrt(self.measured_sd ** 2 + self.seed_shift ** 2 / 2)
         return [name for name, m, s, e in zip(STATISTICS, self.measured, self.simulated, se)
-                if np.isfinite(m) and abs(m - s) > 3 * e]
+                if np.isfinite(m) and not abs(m - s) <= 3 * e]      # a statistic the fitted board does not give too
 
 
 def fit(document: dict, placement: Placement, base: Board, progress=None) -> BoardFit:
     """The fitted values of PARAMETERS for the chip `document` measured (module docstring).
     PARAMETERS[j] is the one STATISTICS[j] mainly moves; one the document does not give (a type
     without weight on these cores, no neuron firing at the base level) is left as the board had it."""
+    from ....errors import InputError
+
     design = document["design"]
     target = statistics(document)
     usable = np.isfinite(target)
-    fitted = usable[:len(PARAMETERS)]
-    measured_sd = bootstrap_sd(document)
+    fitted = usable[:len(PARAMETERS)].copy()
+    measured_cov = bootstrap_covariance(document)
+    measured_sd = np.sqrt(np.diag(measured_cov))
     low, high = np.array([_bounds(p) for p in PARAMETERS]).T
     runs = 0
 
@@ -269,10 +292,15 @@ def fit(document: dict, placement: Placement, base: Board, progress=None) -> Boa
         runs += 1
         if progress:
             progress(1)
-        return simulate(base, x, placement, design, seed)
+        return simulate(base, x, fitted, placement, design, seed)
 
-    x = np.clip(parameter_values(base), low, high)
+    start = parameter_values(base)
+    x = np.where(fitted, np.clip(start, low, high), start)
     s = sim(x)
+    if not np.isfinite(s[usable]).all():
+        raise InputError(f"the starting board {base.name}'s emulated chip gives no "
+                         f"{', '.join(n for n, u, v in zip(STATISTICS, usable, s) if u and not np.isfinite(v))} "
+                         "under this characterization's design: start the fit from another --target")
     steps = np.array([p.step for p in PARAMETERS])
 
     def jacobian_at(x, s):
@@ -285,12 +313,15 @@ def fit(document: dict, placement: Placement, base: Board, progress=None) -> Boa
             jac[:, j] = np.nan_to_num((sim(xj) - s) / h)     # a statistic an emulated chip did not give: no slope
         return jac
 
-    jac, fresh = jacobian_at(x, s), True
     weight = 1.0 / np.maximum(measured_sd, 1e-6)
 
     def misfit(stats):
-        return float(np.sum(np.where(usable, (target - stats) * weight, 0.0) ** 2))
+        terms = (target - stats)[usable] * weight[usable]
+        return float(np.sum(terms ** 2)) if np.isfinite(terms).all() else float("inf")
 
+    jac = jacobian_at(x, s)
+    measured_at = x.copy()                  # where jac was last measured (Broyden moves it from there)
+    measured_jac = jac.copy()
     done = 0
     while done < MAX_STEPS:
         residual = np.where(usable, target - s, 0.0)
@@ -301,34 +332,40 @@ def fit(document: dict, placement: Placement, base: Board, progress=None) -> Boa
         delta[fitted] = np.linalg.lstsq(a, (residual * weight)[usable], rcond=None)[0]
         delta /= max(1.0, float(np.max(np.abs(delta) / (2 * steps))))   # at most two difference steps, same direction
         for shrink in (1.0, 0.5, 0.25):                        # keep a step that lowers the misfit, or a part of it
-            x_new = np.clip(x + shrink * delta, low, high)
+            x_new = np.where(fitted, np.clip(x + shrink * delta, low, high), x)
             s_new = sim(x_new)
             dx, ds = x_new - x, np.nan_to_num(s_new - s)
-            if dx @ dx > 0:                                    # Broyden's update: the Jacobian learns from every run
+            if dx @ dx > 0 and np.isfinite(s_new).all():      # Broyden's update: the Jacobian learns from every run
                 jac += np.outer(ds - jac @ dx, dx) / (dx @ dx)
             if misfit(s_new) < misfit(s):
                 break
         else:
-            if fresh:
-                break                                          # none lowers it on a fresh Jacobian: as close as it gets
-            jac, fresh = jacobian_at(x, s), True               # the updated one may have drifted: measure it again
+            if np.array_equal(measured_at, x):
+                break                                          # none lowers it on a measured Jacobian: as close as it gets
+            jac = jacobian_at(x, s)                            # the updated one may have drifted: measure it again
+            measured_at, measured_jac = x.copy(), jac.copy()
             continue
-        x, s, fresh = x_new, s_new, False
+        x, s = x_new, s_new
         done += 1
-    if not fresh:
-        jac = jacobian_at(x, s)              # the Jacobian at the fit, afresh, for the uncertainty
-    seed_shift = sim(x, CHECK_SEED) - s
-    noise = measured_sd ** 2 + seed_shift ** 2 / 2
-    a = jac[np.ix_(usable, fitted)] / np.sqrt(noise[usable])[:, None]
-    cov = np.zeros((len(PARAMETERS), len(PARAMETERS)))
-    cov[np.ix_(fitted, fitted)] = np.linalg.pinv(a.T @ a)
+    if not np.array_equal(measured_at, x):
+        measured_jac = jacobian_at(x, s)     # the Jacobian at the fit, afresh, for the uncertainty
+    seed_shift = np.nan_to_num(sim(x, CHECK_SEED) - s)
+    noise = measured_cov + np.diag(seed_shift ** 2 / 2 + 1e-12)
+    a = measured_jac[np.ix_(usable, fitted)]
+    information = a.T @ np.linalg.pinv(noise[np.ix_(usable, usable)]) @ a
+    cov = np.full((len(PARAMETERS), len(PARAMETERS)), np.inf)
+    cov[np.ix_(fitted, fitted)] = np.linalg.pinv(information)
+    moved = np.linalg.norm(a, axis=0) > 1e-9 * max(1e-30, float(np.abs(a).max(initial=0.0)))
+    for j, f in zip(np.flatnonzero(fitted), moved):            # a value its statistics do not move: not measured
+        if not f:
+            fitted[j] = False
     values, sd = {}, {}
     for j, p in enumerate(PARAMETERS):
         v = float(np.exp(x[j])) if p.log else float(x[j]) * p.scale
         values[p.name] = v
         sd[p.name] = float(v * np.sqrt(cov[j, j])) if p.log else float(np.sqrt(cov[j, j]) * p.scale)
     unmeasured = [p.name for p, f in zip(PARAMETERS, fitted) if not f]
-    return BoardFit(board_at(base, x), values, sd, unmeasured, target, s, measured_sd, seed_shift, done, runs)
+    return BoardFit(board_at(base, x, fitted), values, sd, unmeasured, target, s, measured_sd, seed_shift, done, runs)
 
 
 def fit_lines(result: BoardFit, base: Board) -> list[str]:
@@ -350,7 +387,7 @@ def fit_lines(result: BoardFit, base: Board) -> list[str]:
     for name, m, s, e, d in zip(STATISTICS, result.measured, result.simulated, result.measured_sd, result.seed_shift):
         lines.append(f"    {name}: {m:.4g} / {s:.4g} ({e:.2g}, {d:+.2g})" + ("  <- not matched" if name in unmatched
                                                                             else ""))
-    lines.append("not identifiable from a characterization (kept as the board had them):")
+    lines.append("not identifiable from a characterization:")
     lines += [f"  {name}: {why}" for name, why in NOT_IDENTIFIABLE.items()]
     return lines
 
@@ -365,7 +402,7 @@ def fitted_board(result: BoardFit, name: str, source: str) -> Board:
             how = source if u == p.unknowns[0] or p.name == u else f"{source}; tied to {p.unknowns[0]}"
             fitted[u] = {"uncertainty": result.sd[p.name], "source": how}
     data = result.board.model_dump(mode="python")
-    data["name"], data["fitted"] = name, fitted
+    data["name"], data["fitted"] = name, {**data.get("fitted", {}), **fitted}   # earlier fits of the others stay
     return Board.model_validate(data)
 
 
