@@ -95,11 +95,13 @@ def cmd_check(args) -> int:
     spec = load_spec(args.spec)
     target = get_target(args.target)
     status = target.check(spec, args.spec, args.target or target.name, args.format)
-    if args.format == "text" and target.emulated and args.target and str(args.target).endswith((".yaml", ".yml")):
+    if args.format == "text" and target.emulated and args.target:
         from .backends.dynapse1 import load_board
+        from .backends.dynapse1.hardware.board import is_board_file
         from .backends.dynapse1.hardware.unknowns import unknowns_lines
 
-        print("\n".join(unknowns_lines(load_board(args.target))))
+        if is_board_file(args.target):          # a user's board file: which of its numbers are known
+            print("\n".join(unknowns_lines(load_board(args.target))))
     note = _defaults_note(spec) if args.format == "text" else None
     if note:
         print(note, file=sys.stderr)
@@ -514,7 +516,6 @@ def cmd_fit_board(args) -> int:
     loaded = load_chip(args.spec, args.target, args.placement, warn=lambda line: print(line, file=sys.stderr))
     name = args.name or re.sub(r"[^A-Za-z0-9_.-]", "_", f"{loaded.board.name}_fitted")[:64]
     document = ch.read_characterization(args.characterization, loaded.placement, None)
-    fb.check_fit_fields(document, str(args.characterization))
     design = document["design"]
     neurons = len(document["neurons"])
     cost.check(cost.emulator_runs(neurons, design["settle_s"] + design["count_s"],

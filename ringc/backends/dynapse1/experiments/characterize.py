@@ -485,4 +485,37 @@ def read_characterization(path, placement: Placement, chip: dict | None) -> dict
                                                           f"biases' nominal onset; got {value!r:.40})")
     if not any(n["rheobase_A"] for n in neurons):
         raise fail("neurons", "expected fitted neurons: none has a rheobase (nothing was characterized)")
+    _check_design_and_measurements(data, fail, number)
     return data
+
+
+MAX_RECORD_S = 10.0           # a design's settle and count times (this module's: SETTLE_S, COUNT_S)
+
+
+def _check_design_and_measurements(data: dict, fail, number) -> None:
+    """The rest of what `ringc characterize` writes and its readers use (trim, offsets, fit-board,
+    which repeats the document's own design): the design (record timing; this version's levels,
+    repeats and multiplicities), each neuron's base rates, spread and efficacies, each core's
+    weighted types."""
+    design = data.get("design")
+    if not isinstance(design, dict) or not all(number(design.get(k)) and 0 < design.get(k) <= MAX_RECORD_S
+                                               for k in ("settle_s", "count_s")):
+        raise fail("design", f"expected settle_s and count_s (s, above 0, at most {MAX_RECORD_S:g}): the records' "
+                             "timing")
+    if design.get("levels_x_nominal_rheobase") != list(LEVELS) or design.get("repeats") != REPEATS \
+            or design.get("multiplicities") != list(MULTIPLICITIES):
+        raise fail("design", "expected this ringc's levels, repeats and multiplicities (`ringc characterize` of "
+                             "this version)")
+    for j, c in enumerate(data["cores"]):
+        if not (isinstance(c.get("weighted"), dict) and all(isinstance(c["weighted"].get(t), bool) for t in SYNAPSES)):
+            raise fail(f"cores[{j}].weighted", f"expected true/false for each of {', '.join(SYNAPSES)}")
+    for i, n in enumerate(data["neurons"]):
+        base = n.get("base_rates_hz")
+        if not (isinstance(base, list) and len(base) == REPEATS and all(number(r) for r in base)):
+            raise fail(f"neurons[{i}].base_rates_hz", f"expected {REPEATS} rates (Hz, finite, >= 0)")
+        if n.get("spread_cv") is not None and not number(n["spread_cv"]):
+            raise fail(f"neurons[{i}].spread_cv", "expected a number >= 0 or null")
+        eff = n.get("efficacy_A")
+        if not (isinstance(eff, dict) and all(t in eff and (eff[t] is None or number(eff[t], -np.inf))
+                                              for t in SYNAPSES)):
+            raise fail(f"neurons[{i}].efficacy_A", f"expected a number or null for each of {', '.join(SYNAPSES)}")

@@ -53,7 +53,6 @@ CHECK_SEED = 1_000_033        # the second chip of the last step: how much the s
 MAX_STEPS = 8
 BOOTSTRAPS = 200
 MIN_BASE_RATE_HZ = 10.0       # the spread is taken where a neuron fires enough to have one
-MAX_RECORD_S = 10.0           # a design's settle and count times (characterize uses 0.2 and 1.0)
 
 
 def emulated_characterizations() -> int:
@@ -216,42 +215,6 @@ def simulate(base: Board, x: np.ndarray, fitted: np.ndarray, placement: Placemen
     return statistics(document)
 
 
-def check_fit_fields(document: dict, file: str) -> None:
-    """What the fit reads beyond read_characterization's checks: the design (its records' timing,
-    this ringc's levels, repeats and multiplicities), each neuron's base rates, spread and
-    efficacies, each core's weighted types. Errors name the file and the field (exit 2)."""
-    from ....errors import DataFileError, Problem
-
-    def fail(where: str, message: str) -> DataFileError:
-        return DataFileError([Problem(file, None, None, where, message)])
-
-    def number(x, low=0.0) -> bool:
-        return isinstance(x, (int, float)) and not isinstance(x, bool) and bool(np.isfinite(x)) and x >= low
-
-    design = document.get("design")
-    if not isinstance(design, dict) or not all(number(design.get(k)) and 0 < design.get(k) <= MAX_RECORD_S
-                                               for k in ("settle_s", "count_s")):
-        raise fail("design", f"expected settle_s and count_s (s, above 0, at most {MAX_RECORD_S:g}): the fit repeats "
-                             "the document's own records")
-    if design.get("levels_x_nominal_rheobase") != list(ch.LEVELS) or design.get("repeats") != ch.REPEATS \
-            or design.get("multiplicities") != list(ch.MULTIPLICITIES):
-        raise fail("design", "expected this ringc's levels, repeats and multiplicities (`ringc characterize` of "
-                             "this version): the fit emulates the same design")
-    for j, c in enumerate(document["cores"]):
-        if not (isinstance(c.get("weighted"), dict) and all(isinstance(c["weighted"].get(t), bool) for t in ch.SYNAPSES)):
-            raise fail(f"cores[{j}].weighted", f"expected true/false for each of {', '.join(ch.SYNAPSES)}")
-    for i, n in enumerate(document["neurons"]):
-        base = n.get("base_rates_hz")
-        if not (isinstance(base, list) and len(base) == ch.REPEATS and all(number(r) for r in base)):
-            raise fail(f"neurons[{i}].base_rates_hz", f"expected {ch.REPEATS} rates (Hz, finite, >= 0)")
-        if n.get("spread_cv") is not None and not number(n["spread_cv"]):
-            raise fail(f"neurons[{i}].spread_cv", "expected a number >= 0 or null")
-        eff = n.get("efficacy_A")
-        if not (isinstance(eff, dict) and all(t in eff and (eff[t] is None or number(eff[t], -np.inf))
-                                              for t in ch.SYNAPSES)):
-            raise fail(f"neurons[{i}].efficacy_A", f"expected a number or null for each of {', '.join(ch.SYNAPSES)}")
-
-
 @dataclass
 class BoardFit:
     board: Board                     # the fitted board (its `fitted:` section not yet written)
@@ -399,7 +362,7 @@ def fitted_board(result: BoardFit, name: str, source: str) -> Board:
         if p.name in result.unmeasured:
             continue
         for u in p.unknowns:
-            how = source if u == p.unknowns[0] or p.name == u else f"{source}; tied to {p.unknowns[0]}"
+            how = source if u == p.unknowns[0] else f"{source}; tied to {p.unknowns[0]}"
             fitted[u] = {"uncertainty": result.sd[p.name], "source": how}
     data = result.board.model_dump(mode="python")
     data["name"], data["fitted"] = name, {**data.get("fitted", {}), **fitted}   # earlier fits of the others stay
