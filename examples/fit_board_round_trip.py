@@ -3,8 +3,9 @@ fit, and compare with the hidden values.
 
     python examples/fit_board_round_trip.py [--short] [VARIANT ...]
 
-Three hidden board variants (each moves every fitted unknown away from the bundled board's value,
-in different directions), one emulated chip each (mismatch seeds 7, 8, 9; the fit's own emulated
+Four hidden board variants (each moves every fitted unknown away from the bundled board's value,
+in different directions; hidden_d held out from the fit's development), one emulated chip each
+(mismatch seeds 7, 8, 9, 10; the fit's own emulated
 chips are fit_board.FIT_SEED and CHECK_SEED). The placement is the bundled ring40 compiled for the
 bundled board: the host writes the same biases to every chip, and each chip turns them into its own
 currents. --short records 0.4 s instead of 1.2 s (the fit repeats whatever design it is given)."""
@@ -26,6 +27,8 @@ VARIANTS = {   # hidden values: name -> (leak, dc, exc, inh, membrane CV, dc CV,
     "hidden_a": (1.4e-4, 0.8, 5.0e-4, 3.0e-4, 0.12, 0.15, 0.25, 1.5e-10),
     "hidden_b": (7.0e-5, 1.3, 3.0e-4, 6.0e-4, 0.25, 0.25, 0.15, 0.6e-10),
     "hidden_c": (1.2e-4, 1.1, 2.5e-4, 2.5e-4, 0.08, 0.30, 0.10, 2.2e-10),
+    # held out: added after the fit's last change (a-c were looked at while the fit was written)
+    "hidden_d": (9.0e-5, 0.6, 4.0e-4, 2.0e-4, 0.18, 0.10, 0.30, 1.2e-10),
 }
 
 
@@ -40,7 +43,7 @@ def hidden_board(base, name, values):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--short", action="store_true", help="0.4 s records instead of 1.2 s")
-    parser.add_argument("variants", nargs="*", help=f"some of {', '.join(VARIANTS)} (default: all three)")
+    parser.add_argument("variants", nargs="*", help=f"some of {', '.join(VARIANTS)} (default: all)")
     args = parser.parse_args()
     if set(args.variants) - set(VARIANTS):
         parser.error(f"unknown variant(s) {sorted(set(args.variants) - set(VARIANTS))}: expected {', '.join(VARIANTS)}")
@@ -49,7 +52,7 @@ def main() -> None:
     placement = compile_placement(load_spec("specs/dynapse1_ring40.yaml"), base).placement
     print("| variant | " + " | ".join(p.name for p in fb.PARAMETERS) + " | wall s |")
     print("| --- |" + " --- |" * (len(fb.PARAMETERS) + 1))
-    for seed, (name, values) in zip((7, 8, 9), VARIANTS.items()):
+    for seed, (name, values) in zip((7, 8, 9, 10), VARIANTS.items()):
         if args.variants and name not in args.variants:
             continue
         start = time.perf_counter()
