@@ -74,6 +74,33 @@ def minimal_loop(steps, dt, imem, isyn, decay, idc, tau, itau, gain_ratio, thres
     return spikes
 
 
+@numba.njit(parallel=True, nogil=True)
+def split_steps(steps, imem):
+    """One 0.1 ms step after another, each step's neurons split over every core (prange): the
+    per-step fork and join that one chip split over cores pays (a step needs all of the last
+    step's spikes). The arithmetic is one multiply-add per neuron, so the time is the barrier."""
+    parts = numba.get_num_threads()
+    size = (imem.shape[0] + parts - 1) // parts
+    for _ in range(steps):
+        for part in numba.prange(parts):
+            for i in range(part * size, min((part + 1) * size, imem.shape[0])):
+                imem[i] = imem[i] * 0.999 + 1e-15
+    return imem
+
+
+def barrier_us(n: int, steps: int) -> float:
+    """Microseconds per step of split_steps on n neurons (best of REPEATS), the arithmetic's own share
+    (a serial multiply-add, well under 1 ns a neuron) included."""
+    imem = np.ones(n)
+    split_steps(2, imem)
+    best = math.inf
+    for _ in range(REPEATS):
+        start = time.perf_counter()
+        split_steps(steps, imem)
+        best = min(best, time.perf_counter() - start)
+    return best / steps * 1e6
+
+
 def limit_ns(chip: Chip, steps: int) -> float:
     """The minimal loop's ns per neuron-step on this chip's own parameters."""
     from ringc.emulator.kernel import DECAY, GAIN_RATIO, IDC, ISPKTHR, ITAU_MEM, TAU_MEM
@@ -144,6 +171,13 @@ def main() -> None:
               f"{full / limit:.1f}x the limit; {emulated:.1f} emulated s per wall s (at the limit {at_limit:.1f}) "
               f"on one core; independent runs on all {os.cpu_count()} cores at most {os.cpu_count()}x that",
               flush=True)
+        cores = numba.get_num_threads()
+        barrier = barrier_us(chip.router.n_neurons, steps)
+        per_step_us = limit * 1e-3 * chip.router.n_neurons / cores + barrier
+        print(f"{label:<26}{'one copy split over cores':<30}{'':>15}   a step's fork and join over {cores} cores "
+              f"(Numba prange, {numba.threading_layer()}) takes {barrier:.2f} us; with the limit's arithmetic split "
+              f"{cores} ways a step takes {per_step_us:.2f} us: at most {chip.dt_s / (per_step_us * 1e-6):.1f} "
+              f"emulated s per wall s", flush=True)
 
 if __name__ == "__main__":
     main()
