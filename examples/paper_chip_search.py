@@ -3,6 +3,7 @@
 
     python examples/paper_chip_search.py [--points 120] [--seed 0] [--target BOARD.yaml]
     python examples/paper_chip_search.py --scan excitatory_weight_factor   # one unknown over its range
+    python examples/paper_chip_search.py --grid     # outside the ranges: NMDA gain x weight x inhibition
 
 Fitted part of their published behaviour (NOTEBOOK, paper): the cue phase (a 500 Hz FPGA cue onto
 one population evokes 53-59 events in the 2 s from its onset) and the bump held after the cue (a
@@ -47,6 +48,39 @@ def behaviour(board, seed: int) -> dict:
             "bump_hz": float(by_population[bump].mean()) if top > 0 else 0.0}
 
 
+GRID_NMDA_GAIN = (0.1, 0.03, 0.01, 0.003)      # x the board's NPDPIE_THR_S_P factor
+GRID_EXC_WEIGHT = (3.0, 10.0, 30.0, 100.0)     # x PS_WEIGHT_EXC_S_N's (the NMDA weight)
+GRID_INHIBITION = (10.0, 30.0, 100.0)          # x both GABA_B factors, PS_WEIGHT_INH_S_N and NPDPII_THR_S_P
+
+
+def scaled(board, nmda_gain: float, exc_weight: float, inhibition: float):
+    """The board with the NMDA synapse's gain and weight and the GABA_B synapse's weight and gain
+    scaled apart from the other synapses (the bundled board ties all eight TAU/THR factors and all
+    four weights): the question is whether any such split gives a held low-rate bump."""
+    data = board.model_dump(mode="python")
+    factors = data["bias_factors"]
+    for name, scale in (("NPDPIE_THR_S_P", nmda_gain), ("PS_WEIGHT_EXC_S_N", exc_weight),
+                        ("PS_WEIGHT_INH_S_N", inhibition), ("NPDPII_THR_S_P", inhibition)):
+        factors[name] = factors.get(name, 1.0) * scale
+    return type(board).model_validate(data)
+
+
+def split_grid(base) -> None:
+    """Every grid point on emulated chip 1; the points that hold a localised bump (at most 6 of 10
+    populations at half the peak or more), and the lowest rate among them."""
+    points = [(g, w, i) for g in GRID_NMDA_GAIN for w in GRID_EXC_WEIGHT for i in GRID_INHIBITION]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(lambda p: behaviour(scaled(base, *p), 1), points))
+    local = [(p, r) for p, r in zip(points, results) if 0 < r["bump_populations"] <= 6]
+    for (g, w, i), r in local:
+        print(f"NMDA gain x{g:g}, NMDA weight x{w:g}, GABA_B x{i:g}: {r['cue']} cue events, after the cue "
+              f"{r['bump_populations']} of 10 populations at {r['bump_hz']:.1f} Hz")
+    silent = sum(r["bump_populations"] == 0 for r in results)
+    print(f"{len(points)} points: {len(local)} localised, {silent} silent, {len(points) - len(local) - silent} more "
+          f"than 6 populations on; held by the 1-30 Hz criterion: {sum(r['held'] for r in results)}; lowest "
+          f"localised rate: {min((r['bump_hz'] for _, r in local), default=float('nan')):.1f} Hz")
+
+
 def cue_ok(events: int) -> bool:
     return CHIP_CUE_EVENTS[0] / 1.5 <= events <= CHIP_CUE_EVENTS[1] * 1.5
 
@@ -57,8 +91,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--target", default="dynapse1", help="the board the other unknowns come from")
     parser.add_argument("--scan", choices=SEARCHED, help="instead: this unknown alone, 40 values over its range")
+    parser.add_argument("--grid", action="store_true",
+                        help="instead: the NMDA gain and weight and the GABA_B strength scaled apart, beyond the ranges")
     args = parser.parse_args()
     base = load_board(args.target)
+    if args.grid:
+        split_grid(base)
+        return
     if args.scan:
         u = BY_NAME[args.scan]
         grid = np.geomspace(u.low, u.high, 40)
