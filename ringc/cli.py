@@ -829,10 +829,12 @@ def cmd_calibrate(args) -> int:
         raise_input("give a spec or --placement FILE")
     chip = args.placement is not None or get_target(args.target).emulated
     given = {"--no-grid": args.no_grid, "--velocity-map": args.velocity_map, "--codegen": args.codegen is not None,
+             "--no-boundary": args.no_boundary, "--force": args.force, "--check-trials": args.check_trials is not None,
              "--repetitions": args.repetitions is not None, "--mismatch-seed": args.mismatch_seed is not None,
              "--unchecked": args.unchecked, "--allow-nonlinear": args.allow_nonlinear}
     wrong = [flag for flag in (("--repetitions", "--mismatch-seed", "--unchecked", "--allow-nonlinear") if not chip else
-                               ("--no-grid", "--velocity-map", "--codegen")) if given[flag]]
+                               ("--no-grid", "--velocity-map", "--codegen", "--no-boundary", "--force",
+                                "--check-trials")) if given[flag]]
     if wrong:
         raise_input(f"{', '.join(wrong)}: options of the {'Brian2' if chip else 'DYNAP-SE1'} calibration; this one "
                     f"calibrates {'a chip placement (k -> speed)' if chip else 'a spec on Brian2 (g_sin, the map)'}")
@@ -899,10 +901,12 @@ def _calibrate_brian2(args) -> int:
     codegen = _study_codegen(args.codegen)
     from .experiments.calibration import calibration_steps
 
+    boundary = not args.no_boundary
     progress = Progress("calibrating (Brian2 runs; the secant may finish before the total)",
-                        total=calibration_steps(not args.no_grid, args.velocity_map))
+                        total=calibration_steps(not args.no_grid, args.velocity_map, spec=spec, boundary=boundary))
     with study.study_codegen(codegen):
-        calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map, progress=progress)
+        calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map, progress=progress,
+                                            boundary=boundary)
     progress.close()
     start, best = report["g_sin"]["start"], report["g_sin"]["best"]
     if "grid" in report:
@@ -912,11 +916,34 @@ def _calibrate_brian2(args) -> int:
     print(f"velocity gain before: {start['gain']:.4f} (g_sin {start['g_sin']:.5g}), gain error "
           f"{100 * (start['gain'] - 1):+.1f}%")
     print(f"velocity gain after:  {best['gain']:.4f} (g_sin {best['g_sin']:.5g}), gain error "
-          f"{100 * (best['gain'] - 1):+.1f}%, intercept {best['intercept_rad_s']:+.4f} rad/s")
+          f"{100 * (best['gain'] - 1):+.1f}%; fitted through the origin, no intercept applied (a line would have "
+          f"{best['intercept_rad_s']:+.4f} rad/s; measured at v = 0: {report['drift_at_rest_rad_s']:+.4f} rad/s)")
+    if "boundary" in report:
+        from .experiments.boundary_fit import stop_lines
+
+        print("\n".join(stop_lines(report["boundary"])))
+    elif spec.joint_limits is not None:
+        print("boundary: not fitted (--no-boundary); where the bump stops against the limits was not measured")
+    from .experiments import calibration_check as check
+
+    trials = args.check_trials or check.HELDOUT_TRIALS
+    with study.study_codegen(codegen):
+        cells = check.compare(spec, calibrated, trials=trials, duration_s=check.HELDOUT_DURATION_S)
+    print("\n".join(check.check_lines(cells, trials)))
+    report["check"] = check.check_record(cells, trials)
+    if check.made_worse(cells) and not args.force:
+        from .errors import CalibrationWorse
+
+        raise CalibrationWorse(f"the calibrated spec tracks the held-out trajectories worse than {args.spec} "
+                               f"({check.overall(cells, 'before'):.2f} -> {check.overall(cells, 'after'):.2f} deg, "
+                               "table above); nothing was written. Calibrate with other options (--no-grid, "
+                               "--velocity-map, --no-boundary) or give --force to write it anyway (its header then "
+                               "says it is worse)")
     from .experiments.calibration import calibrated_suffix
 
     out = Path(args.output or "ringc-calibration") / f"{spec.name}.{calibrated_suffix(report)}.yaml"
-    options = "".join(flag for flag, given in ((" --no-grid", args.no_grid), (" --velocity-map", args.velocity_map))
+    options = "".join(flag for flag, given in ((" --no-grid", args.no_grid), (" --velocity-map", args.velocity_map),
+                                               (" --no-boundary", args.no_boundary), (" --force", args.force))
                       if given)
     replaced = out.exists()
     print(f"wrote {write_text(out, calibrated_yaml(calibrated, report, str(args.spec), options))}"
@@ -1284,6 +1311,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-grid", action="store_true", help="brian2: refine g_sin only, keep g_inh and g_cos")
     p.add_argument("--velocity-map", action="store_true", help="brian2: also measure the bump's speed-vs-input "
                    "curve and write its inverse as kernel.velocity_map (precompensation)")
+    p.add_argument("--no-boundary", action="store_true", help="brian2: keep the spec's joint-limit region as it is "
+                   "(default with joint limits: fit out_of_range.margin so the bump stops at each limit)")
+    p.add_argument("--check-trials", type=TRIALS, help="brian2: held-out trajectories per regime of "
+                   "ringc's protocol in the before/after check (default 5; seeds 1000 on)")
+    p.add_argument("--force", action="store_true", help="brian2: write the calibrated spec even when the held-out "
+                   "check finds it worse than the spec given (default: refuse, exit 1)")
     p.add_argument("-o", "--output", type=Path, help="folder for the calibrated placement.json (default ringc-calibration)")
     p.add_argument("--repetitions", type=REPETITIONS, help="dynapse1: repetitions per population and k (default 3)")
     p.add_argument("--joint", help="the ring to calibrate, of a spec or placement with several (each stores its own)")

@@ -96,6 +96,14 @@ class NothingMeasured(BackendError):
     code = "RINGC-E303"
 
 
+class CalibrationWorse(BackendError):
+    """A calibration's result tracked held-out trajectories worse than the spec it started from
+    (experiments/calibration_check.py): the CLI prints both figures and exits 1, writing nothing,
+    unless told to write it anyway."""
+
+    code = "RINGC-E304"
+
+
 class DesignRuleError(BackendError):
     """A placement that breaks the chip's design rules was given to run. The CLI exits 1."""
 

@@ -15,7 +15,12 @@
    used; two cues half a neuron apart), made monotone, mirrored for v < 0 (the kernel is antisymmetric), and
    inverted into `kernel.velocity_map`: the network is fed input(v), so the dead
    zone near v = 0 and the residual gain error are precompensated.
-(The bump-quality runs are 1.5 s at v = 0 after the cue.)
+4. (a spec with joint limits, unless `--no-boundary`) The out-of-range region's margin, so the
+   bump stops at each limit (boundary_fit.py: constant-velocity approaches, both sides).
+(The bump-quality runs are 1.5 s at v = 0 after the cue.) The intercept is not applied: the gain
+is a fit through the origin, and the header gives the drift measured at v = 0 beside the
+intercept of a line through the same speeds. `ringc calibrate` then compares the spec before
+and after on held-out trajectories (calibration_check.py) and writes nothing that is worse.
 The calibrated spec is written with a header saying what was fitted, on what
 and with which residual."""
 from __future__ import annotations
@@ -174,17 +179,32 @@ NECK_VELOCITIES_RAD_S = (0.35, 0.7, 1.05, 1.4, 1.75, -1.05)
 """The neck trajectories' command range: 20-100 deg/s, both directions."""
 
 
-def calibration_steps(grid: bool = True, transfer: bool = False, max_steps: int = 4) -> int:
+def calibration_steps(grid: bool = True, transfer: bool = False, max_steps: int = 4, spec=None,
+                      boundary: bool = False) -> int:
     """At most how many progress steps calibrate_spec reports (the secant may stop earlier): the
     progress line's total, so it shows a fraction and a time left."""
-    return (9 if grid else 0) + 2 + (max_steps - 1) + (2 * len(MAP_INPUTS_RAD_S) if transfer else 0)
+    from .boundary_fit import boundary_steps
+
+    fits_boundary = boundary and spec is not None and spec.joint_limits is not None
+    return (9 if grid else 0) + 2 + (max_steps - 1) + (2 * len(MAP_INPUTS_RAD_S) if transfer else 0) + 1 + \
+        (boundary_steps(spec) if fits_boundary else 0)
+
+
+REST_S = 3.0
+
+
+def drift_at_rest(spec) -> float:
+    """The bump's speed (rad/s) at v = 0, REST_S after the cue: what an intercept would add."""
+    (_, trace, settle), = _runs([(_with(spec), 0.0)], REST_S)
+    return bump_velocity(trace.time_s, trace.angle_rad, settle + 0.3, settle + REST_S).slope
 
 
 def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, progress=None,
-                   transfer: bool = False) -> tuple[object, dict]:
-    """(calibrated Spec, report). Measurements run on the ring without joint limits (the
-    kernel is the same; limits only attenuate near them, and a 3 s sweep would reach them);
-    the fitted gains go back into the spec as given."""
+                   transfer: bool = False, boundary: bool = True) -> tuple[object, dict]:
+    """(calibrated Spec, report). The kernel's measurements run on the ring without joint limits
+    (the kernel is the same; limits only attenuate near them, and a 3 s sweep would reach them);
+    the fitted gains go back into the spec as given. Then, with joint limits and `boundary`,
+    the out-of-range margin is fitted on the calibrated bounded ring."""
     original, spec = spec, spec.model_copy(update={"joint_limits": None})
     report = {"velocities_rad_s": list(velocities_rad_s), "measured_without_joint_limits": True}
     if grid:
@@ -203,7 +223,15 @@ def calibrate_spec(spec, velocities_rad_s=NECK_VELOCITIES_RAD_S, grid=True, prog
 
         table = velocity_map(MAP_INPUTS_RAD_S, speeds)
         kernel = kernel.model_copy(update={"velocity_map": VelocityMap(**table) if table else None})
-    return original.model_copy(update={"kernel": kernel}), report
+    report["drift_at_rest_rad_s"] = drift_at_rest(spec.model_copy(update={"kernel": kernel}))
+    if progress:
+        progress()
+    calibrated = original.model_copy(update={"kernel": kernel})
+    if boundary and calibrated.joint_limits is not None:
+        from .boundary_fit import fit_margin
+
+        calibrated, report["boundary"] = fit_margin(calibrated, progress=progress)
+    return calibrated, report
 
 
 def calibrated_suffix(report: dict) -> str:
@@ -220,8 +248,11 @@ def calibrated_yaml(spec, report: dict, origin: str, command_options: str = "") 
     lines = [f"# Calibrated by `ringc calibrate {origin}{command_options}`.",
              "# Fitted: g_sin by secant steps so that bump angular velocity = joint velocity, on cued bumps",
              f"#   at v = {v} rad/s (3 s each, line fit to the unwrapped PVA trace; ring without joint limits).",
-             f"#   gain {start['gain']:.4f} -> {best['gain']:.4f} (g_sin {start['g_sin']:.5g} -> {best['g_sin']:.5g}); "
-             f"intercept {best['intercept_rad_s']:+.4f} rad/s."]
+             f"#   gain {start['gain']:.4f} -> {best['gain']:.4f} (g_sin {start['g_sin']:.5g} -> {best['g_sin']:.5g}), "
+             "a fit through the origin: no intercept is applied (a line through the same speeds would have",
+             f"#   {best['intercept_rad_s']:+.4f} rad/s" + (
+                 f"; measured at v = 0: {report['drift_at_rest_rad_s']:+.4f} rad/s over {REST_S:g} s)."
+                 if "drift_at_rest_rad_s" in report else ").")]
     if "grid" in report:
         b = report["grid"]["best"]
         lines.append(f"#   (g_inh, g_cos) = ({b['g_inh']:.4g}, {b['g_cos']:.4g}) from a 3x3 grid: stable bump, peak "
@@ -231,4 +262,13 @@ def calibrated_yaml(spec, report: dict, origin: str, command_options: str = "") 
         pairs = ", ".join(f"{v:g}->{sp:.3f}" for v, sp in zip(t["inputs_rad_s"], t["speeds_rad_s"]))
         lines.append("#   kernel.velocity_map: the inverse of the bump speed measured at constant inputs (rad/s,")
         lines.append(f"#   input->speed, 4 s each, mean of 2 cues half a neuron apart, mirrored for v < 0): {pairs}.")
+    if "boundary" in report:
+        from .boundary_fit import header_lines
+
+        lines += header_lines(report["boundary"])
+    if "check" in report:
+        c = report["check"]
+        lines.append(f"# Held-out check (ringc protocol seeds {c['seeds'][0]}-{c['seeds'][-1]}, paper sweeps at "
+                     f"{c['paper_speed_deg_s']:g} deg/s; mean MAE of {len(c['cells'])} cells): {c['before_deg']:.2f} -> "
+                     f"{c['after_deg']:.2f} deg" + (": WORSE, written with --force." if c["worse"] else ", not worse."))
     return derived_spec_yaml(spec, calibrated_suffix(report), lines)

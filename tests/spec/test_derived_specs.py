@@ -35,18 +35,23 @@ def test_every_bundled_spec_is_named_after_its_file():
 
 
 @pytest.mark.long
-def test_calibrating_twice_keeps_both_specs_and_says_how_each_was_made(tmp_path, capsys):
+def test_calibrating_twice_keeps_both_specs_and_says_how_each_was_made(tmp_path, capsys, monkeypatch):
+    from ringc.experiments import calibration_check
+
+    monkeypatch.setattr(calibration_check, "HELDOUT_DURATION_S", 4.0)      # the names are the point here,
+    monkeypatch.setattr(calibration_check, "HELDOUT_PAPER_DURATION_S", 4.0)  # not the fits or the check
     spec = tmp_path / "small.yaml"
     text = (SPECS / "icub_neck_yaw.yaml").read_text().replace("name: icub_neck_yaw", "name: small")
     spec.write_text(text.replace("neurons: 120", "neurons: 60"))
     out = tmp_path / "cal"
     plain, mapped = out / "small.calibrated.yaml", out / "small.calibrated_map.yaml"
-    assert main(["calibrate", str(spec), "--no-grid", "-o", str(out)]) == 0
+    fast = ["--no-boundary", "--check-trials", "1"]
+    assert main(["calibrate", str(spec), "--no-grid", *fast, "-o", str(out)]) == 0
     assert "replaced" not in capsys.readouterr().out
     mapped.write_text("# an earlier calibration\n")
-    assert main(["calibrate", str(spec), "--no-grid", "--velocity-map", "-o", str(out)]) == 0
+    assert main(["calibrate", str(spec), "--no-grid", "--velocity-map", *fast, "-o", str(out)]) == 0
     assert "(replaced the earlier one)" in capsys.readouterr().out
     assert load_spec(plain).name == "small_calibrated" and load_spec(mapped).name == "small_calibrated_map"
     assert load_spec(mapped).kernel.velocity_map is not None and load_spec(plain).kernel.velocity_map is None
-    assert "--no-grid --velocity-map`" in mapped.read_text().splitlines()[0]
+    assert "--no-grid --velocity-map --no-boundary`" in mapped.read_text().splitlines()[0]
     assert "--velocity-map" not in plain.read_text().splitlines()[0]
