@@ -31,7 +31,7 @@ joint_limits:
     zero_inside: 0 deg    #   a zero further inside stopped slow bumps 10-28 deg short
   out_of_range:
     drive_offset: -1.6    # drive 2.5 -> 0.9 (below threshold): -0.3 (ring-models 4.1) let a bump cued at 180 deg hold
-    margin: 32 deg        # region starts 32 deg past a limit: the bump (half-width ~50 deg) then rests 1-5 deg inside
+    margin: 32 deg        # region starts 32 deg past a limit: the bump (half-width ~50 deg) rests 1-5 deg inside; `ringc calibrate` fits it (35.5 deg: within 1 deg)
 
 cue:
   angle: 0 deg            # neck straight ahead

@@ -40,8 +40,9 @@ class Product:
 class Boundary:
     """A bounded joint's rule (paper, bounded ring): a+(theta), used when v > 0, is 1 up to
     theta_l - zero_inside - ramp_width, falls linearly to 0 at theta_l - zero_inside and is 0
-    beyond; a-(theta) mirrors it at theta_0. Neurons more than out_of_range_margin past a
-    limit form the unstable region: out_of_range_drive_offset is added to their drive."""
+    beyond; a-(theta) mirrors it at theta_0 (a negative zero_inside puts the zero past the
+    limit). Neurons more than out_of_range_margin past a limit form the unstable region:
+    out_of_range_drive_offset is added to their drive."""
 
     ramp_width_rad: float
     zero_inside_rad: float
@@ -49,8 +50,8 @@ class Boundary:
     out_of_range_margin_rad: float
 
     def __post_init__(self):
-        if self.ramp_width_rad <= 0 or self.zero_inside_rad < 0 or self.out_of_range_margin_rad < 0:
-            raise IRError("boundary: ramp width must be positive, zero_inside and margin non-negative")
+        if self.ramp_width_rad <= 0 or self.out_of_range_margin_rad < 0:
+            raise IRError("boundary: ramp width must be positive and margin non-negative")
 
     def as_dict(self) -> dict:
         return {"ramp_width_rad": self.ramp_width_rad, "zero_inside_rad": self.zero_inside_rad,

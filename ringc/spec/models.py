@@ -116,10 +116,15 @@ class Attenuation(Strict):
     is ~100 deg wide (ring-models 4.1); with the out-of-range region's drive
     offset beginning `margin` past the limit the bump stops 1-5 deg inside it
     for 0.3-3 rad/s (tests/test_bounded.py). A zero further inside stops slow
-    bumps early: the approach slows as the flank enters the ramp."""
+    bumps early: the approach slows as the flank enters the ramp. As the
+    presynaptic angle is attenuated, the bump slows from the moment its leading
+    flank (~50 deg ahead of its centre) reaches the ramp; a negative zero_inside
+    puts the zero past the limit, so the bump keeps its speed longer and the
+    out-of-range region stops it."""
 
     ramp_width: Angle = Field(math.radians(5.0), gt=0.0, le=math.pi)
-    zero_inside: Angle = Field(0.0, ge=0.0, le=math.pi)
+    zero_inside: Angle = Field(0.0, ge=-math.pi, le=math.pi,
+                               description="how far inside the limit a+ (a-) reaches 0; negative: past the limit")
 
 
 class OutOfRange(Strict):
@@ -152,6 +157,10 @@ class JointLimits(Strict):
             raise ValueError(f"expected out_of_range.margin < {math.degrees(outside):g} deg, the half-width of the "
                              f"out-of-range arc (got {math.degrees(self.out_of_range.margin):g} deg)")
         a = self.attenuation
+        if -a.zero_inside >= outside:
+            raise ValueError(f"expected attenuation.zero_inside > -{math.degrees(outside):g} deg, the half-width of the "
+                             f"out-of-range arc: a zero further past the limit is never reached "
+                             f"(got {math.degrees(a.zero_inside):g} deg)")
         if a.zero_inside + a.ramp_width > half:
             raise ValueError(
                 f"expected attenuation.zero_inside + ramp_width <= half the range ({math.degrees(half):g} deg) "

@@ -8,6 +8,7 @@ from dataclasses import fields, replace
 
 import numpy as np
 import pytest
+from helpers import SPECS
 
 from ringc import build_ir
 from ringc.backends import product_types
@@ -47,6 +48,27 @@ def test_attenuation_is_piecewise_linear():
     angles = np.radians([-90, 0, 20, 30, 40, 45, 90])
     assert np.allclose(attenuation_plus(angles, up, zero, ramp), [1, 1, 1, 0.5, 0, 0, 0])
     assert np.allclose(attenuation_minus(-angles, lo, zero, ramp), [1, 1, 1, 0.5, 0, 0, 0])
+
+
+def test_a_negative_zero_inside_puts_the_zero_past_the_limit(neck_spec):
+    limits = neck_spec.joint_limits
+    past = neck_spec.model_copy(update={"joint_limits": limits.model_copy(update={
+        "attenuation": limits.attenuation.model_copy(update={"zero_inside": math.radians(-20)})})})
+    ring = build_ir(past).ring("icub_neck_yaw")
+    joint_deg = np.degrees(np.angle(np.exp(1j * ring.population.preferred_angle_rad)))
+    a_plus = ring.product(Limits).a_plus
+    assert np.all(a_plus[(joint_deg > 20) & (joint_deg <= 65 + 1e-9)] == 1.0)      # ramp 5 deg, ending at 70 deg
+    assert np.all(a_plus[(joint_deg >= 70 - 1e-9) & (joint_deg < 180)] == 0.0)
+
+
+def test_a_zero_beyond_the_out_of_range_arc_is_refused(tmp_path, capsys):
+    from ringc.cli import main
+
+    text = (SPECS / "icub_neck_yaw.yaml").read_text().replace("zero_inside: 0 deg", "zero_inside: -140 deg")
+    assert "zero_inside: -140 deg" in text
+    (tmp_path / "far.yaml").write_text(text)
+    assert main(["check", str(tmp_path / "far.yaml")]) == 2
+    assert "expected attenuation.zero_inside > -130 deg" in capsys.readouterr().err
 
 
 def test_boundary_pass_masks_range_and_lowers_drive(neck_spec):
