@@ -468,13 +468,15 @@ def neck3(trials: int = 20, seed: int = 0, duration_s: float = 12.0, spec: Spec 
 
 
 def _calibration_for(spec: Spec) -> dict:
-    """g_sin refined for this spec and its velocity map (worker entry point for
-    size(calibrate_each=True)): calibrate_spec without the (g_inh, g_cos) grid."""
+    """g_sin refined for this spec, its velocity map and (with joint limits) its out-of-range
+    margin (worker entry point for size(calibrate_each=True)): calibrate_spec without the
+    (g_inh, g_cos) grid."""
     from .calibration import calibrate_spec
 
     calibrated, report = calibrate_spec(spec, grid=False, transfer=True)
     vmap = calibrated.kernel.velocity_map
-    return {**report["g_sin"]["best"], "velocity_map": vmap.model_dump() if vmap else None}
+    margin = None if calibrated.joint_limits is None else calibrated.joint_limits.out_of_range.margin
+    return {**report["g_sin"]["best"], "velocity_map": vmap.model_dump() if vmap else None, "margin_rad": margin}
 
 
 def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
@@ -497,6 +499,9 @@ def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, 
             "g_sin": calibration[n]["g_sin"],
             "velocity_map": VelocityMap(**calibration[n]["velocity_map"]) if calibration[n]["velocity_map"] else None})})
             for n, s in specs.items()}
+        specs = {n: s if calibration[n]["margin_rad"] is None else s.model_copy(update={"joint_limits": (
+            s.joint_limits.model_copy(update={"out_of_range": s.joint_limits.out_of_range.model_copy(
+                update={"margin": calibration[n]["margin_rad"]})}))}) for n, s in specs.items()}
     jobs = [Trial(specs[n], tr, paper_samples=protocol == "paper") for n in sizes for tr in trajs]
     results = run_trials(jobs, workers, "size")
     per = {n: results[i * trials:(i + 1) * trials] for i, n in enumerate(sizes)}
@@ -507,6 +512,8 @@ def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, 
             "seeds": [seed + t for t in range(trials)], "paper": PAPER["size"],
             "calibrate_each": calibrate_each,
             "per_size": [{"neurons": n, "g_sin": specs[n].kernel.g_sin, "gain": calibration.get(n, {}).get("gain"),
+                          "margin_deg": None if specs[n].joint_limits is None else
+                          math.degrees(specs[n].joint_limits.out_of_range.margin),
                           "mae_deg": mae[n],
                           "peak_rate_hz": mean_sd([r["peak_rate_hz"] for r in per[n]])} for n in sizes]}
 

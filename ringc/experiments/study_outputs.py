@@ -214,6 +214,21 @@ def neck_verdict(paper: dict, bounded: dict, unbounded: dict, paired: dict) -> s
     return "reproduced"
 
 
+SATURATED_BY = (60, 120, 1.3)
+"""The paper's size curve saturates by N = 60: read as MAE(N = 60) <= 1.3 x MAE(N = 120)."""
+
+
+def size_verdict(result: dict) -> str:
+    """'reproduced' when the size curve has saturated by N = 60 (SATURATED_BY), with the ratio."""
+    small, large, factor = SATURATED_BY
+    mae = {r["neurons"]: _mean(r["mae_deg"]) for r in result["per_size"]}
+    if mae.get(small) is None or mae.get(large) is None:
+        return f"no N = {small} and N = {large} to compare"
+    ratio = mae[small] / mae[large]
+    words = "reproduced" if ratio <= factor else "not reproduced"
+    return f"{words}: N = {small} / N = {large} = {ratio:.2f} (saturated: <= {factor:g})"
+
+
 def ring360_verdict(result: dict) -> str:
     """The paper's ring360 figure is an upper bound ('< 5' deg): reproduced when the mean MAE is below it."""
     text = str((result.get("paper") or {}).get("mae_deg", "< 5"))
@@ -259,14 +274,12 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str, str, str]
                              f"{_stat(x['bounded'])} / {_stat(x['unbounded'])} deg (n={x['bounded']['n']}): "
                              f"{better(x['bounded'], x['unbounded'])}, paired t p = {x['paired']['t_test_p']:.3g}",
                              "-", _spec(result)))
-    if "size" in results:
-        rows.append(("size: MAE vs N", results["size"]["paper"], ", ".join(
-            f"N={r['neurons']}: {_stat(r['mae_deg']).split(' +-')[0]}" for r in results["size"]["per_size"]), "-",
-            _spec(results["size"])))
-    if "size_paper" in results:
-        rows.append(("size: MAE vs N, paper protocol", results["size_paper"]["paper"], ", ".join(
-            f"N={r['neurons']}: {_stat(r['mae_deg']).split(' +-')[0]}" for r in results["size_paper"]["per_size"]), "-",
-            _spec(results["size_paper"])))
+    for name, label in (("size", "size: MAE vs N"), ("size_paper", "size: MAE vs N, paper protocol")):
+        if name in results:
+            result = results[name]
+            rows.append((label, result["paper"], ", ".join(
+                f"N={r['neurons']}: {_stat(r['mae_deg']).split(' +-')[0]}" for r in result["per_size"]),
+                _flagged(size_verdict(result), name, result), _spec(result)))
     if "rate" in results:
         rows.append(("rate: MAE vs peak rate", results["rate"]["paper"], ", ".join(
             f"{r['peak_rate_hz']['mean']:.0f} Hz: {r['mae_deg']['mean']:.1f}" for r in results["rate"]["per_drive"]), "-",
@@ -386,7 +399,8 @@ def run_settings(name: str, result: dict) -> str:
 
 REPRODUCED_MEANS = (f"the same ring better as in the paper, and the same verdict of the paired t-test at p < {ALPHA:g} "
                     "(a difference where the paper found one, none where it found none); ring360: a mean MAE below the "
-                    "paper's bound. Each row names the spec its numbers come from.")
+                    f"paper's bound; size: MAE at N = {SATURATED_BY[0]} at most {SATURATED_BY[2]:g} x the MAE at N = "
+                    f"{SATURATED_BY[1]}. Each row names the spec its numbers come from.")
 
 
 def report(directory: str | Path) -> list[Path]:

@@ -109,3 +109,22 @@ def test_ring360_is_judged_against_the_papers_bound(tmp_path):
     assert main(["report", str(study)]) == 0
     assert "| ring360 MAE | < 5 deg | 4.35 +- 1.69 deg (n=20) | reproduced | `paper_ring120` |" in (
         study / "report.md").read_text()
+
+
+def _size(name: str, mae: dict[int, float]) -> dict:
+    return {"experiment": name, "protocol": "paper" if name == "size_paper" else "study", "spec": "s", "regime": "wide",
+            "trials": 1 if name == "size_paper" else 5, "duration_s": 13.95 if name == "size_paper" else 12.0,
+            "source": "numpy", "seeds": [0], "paper": PAPER["size"], "calibrate_each": True,
+            "per_size": [{"neurons": n, "g_sin": 0.1, "gain": 1.0, "margin_deg": 35.5, "mae_deg": _stat(m, 1.0, 5),
+                          "peak_rate_hz": _stat(100.0, 1.0, 5)} for n, m in mae.items()]}
+
+
+def test_the_size_curve_is_judged_saturated_by_60_on_each_protocol(tmp_path):
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "size.json").write_text(json.dumps(_size("size", {60: 9.5, 120: 7.34})))
+    (study / "size_paper.json").write_text(json.dumps(_size("size_paper", {60: 9.43, 120: 5.33})))
+    assert main(["report", str(study)]) == 0
+    rows = {row[0]: row for row in _table((study / "report.md").read_text())}
+    assert rows["size: MAE vs N"][3] == "reproduced: N = 60 / N = 120 = 1.29 (saturated: <= 1.3)"
+    assert rows["size: MAE vs N, paper protocol"][3] == "not reproduced: N = 60 / N = 120 = 1.77 (saturated: <= 1.3)"
