@@ -53,7 +53,7 @@ def test_an_approach_left_far_short_is_named_as_stalled():
 def test_the_fitted_margin_stops_the_bump_within_a_degree_of_both_limits():
     # the recommended spec's kernel (g_sin and map fitted) with the region it had before the fit
     spec = with_margin(load_spec(SPECS / "icub_neck_yaw_calibrated_map.yaml"), math.radians(32.0))
-    fitted, report = fit_margin(spec)
+    fitted, report = fit_margin(spec, speeds_deg_s=(30.0, 120.0))      # the slowest and fastest approach
     before = [s["past_limit_deg"] for s in report["before"]["stops"]]
     after = [s["past_limit_deg"] for s in report["after"]["stops"]]
     assert max(before) < -1.5                             # the bundled 32 deg stops it short at every speed

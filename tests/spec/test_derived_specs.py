@@ -36,10 +36,25 @@ def test_every_bundled_spec_is_named_after_its_file():
 
 @pytest.mark.long
 def test_calibrating_twice_keeps_both_specs_and_says_how_each_was_made(tmp_path, capsys, monkeypatch):
-    from ringc.experiments import calibration_check
+    """The names and headers are the point here: the fit is a stand-in (the fits have tests of their
+    own: test_study, test_boundary_fit), the held-out check runs short."""
+    from ringc.experiments import calibration, calibration_check
+    from ringc.spec.models import VelocityMap
 
-    monkeypatch.setattr(calibration_check, "HELDOUT_DURATION_S", 4.0)      # the names are the point here,
-    monkeypatch.setattr(calibration_check, "HELDOUT_PAPER_DURATION_S", 4.0)  # not the fits or the check
+    def stand_in(given, transfer=False, **_):
+        g = given.kernel.g_sin
+        report = {"velocities_rad_s": [1.0], "drift_at_rest_rad_s": 0.0,
+                  "g_sin": {"start": {"g_sin": g, "gain": 0.935, "intercept_rad_s": 0.0},
+                            "best": {"g_sin": g * 1.048, "gain": 1.0, "intercept_rad_s": 0.0}}}
+        kernel = {"g_sin": g * 1.048}            # what the real fit gives this 60-neuron ring
+        if transfer:                             # an identity map: the spec is the plain one, as the check sees it
+            report["transfer"] = {"inputs_rad_s": [1.0, 2.5], "speeds_rad_s": [1.0, 2.5]}
+            kernel["velocity_map"] = VelocityMap(joint_rad_s=[-2.5, 0.0, 2.5], input_rad_s=[-2.5, 0.0, 2.5])
+        return given.model_copy(update={"kernel": given.kernel.model_copy(update=kernel)}), report
+
+    monkeypatch.setattr(calibration, "calibrate_spec", stand_in)
+    monkeypatch.setattr(calibration_check, "HELDOUT_DURATION_S", 4.0)
+    monkeypatch.setattr(calibration_check, "HELDOUT_PAPER_DURATION_S", 4.0)
     spec = tmp_path / "small.yaml"
     text = (SPECS / "icub_neck_yaw.yaml").read_text().replace("name: icub_neck_yaw", "name: small")
     spec.write_text(text.replace("neurons: 120", "neurons: 60"))
