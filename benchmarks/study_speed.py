@@ -96,12 +96,12 @@ def time_calibrate() -> tuple[float, float, float]:
     spec = load_spec(ROOT / "specs" / "icub_neck_yaw.yaml")
     batched_runs = calibration._runs
     start = time.perf_counter()
-    batched, _ = calibration.calibrate_spec(spec, transfer=True)
+    batched, _ = calibration.calibrate_spec(spec, transfer=True, boundary=False)   # the kernel fits (boundary_fit has its own runs)
     batched_s = time.perf_counter() - start
     calibration._runs = lambda runs, duration_s: [x for r in runs for x in batched_runs([r], duration_s)]
     try:
         start = time.perf_counter()
-        single, _ = calibration.calibrate_spec(spec, transfer=True)
+        single, _ = calibration.calibrate_spec(spec, transfer=True, boundary=False)
         single_s = time.perf_counter() - start
     finally:
         calibration._runs = batched_runs

@@ -934,16 +934,22 @@ def _calibrate_brian2(args) -> int:
     if check.made_worse(cells) and not args.force:
         from .errors import CalibrationWorse
 
+        untried = [flag for flag, tried in (("--no-grid", args.no_grid), ("--velocity-map", args.velocity_map),
+                                            ("--no-boundary", args.no_boundary or spec.joint_limits is None))
+                   if not tried]
+        force = "give --force to write it anyway (its header then says it is worse)"
+        what_next = f"Calibrate with {' or '.join(untried)}, or {force}" if untried else force.capitalize()
         raise CalibrationWorse(f"the calibrated spec tracks the held-out trajectories worse than {args.spec} "
                                f"({check.overall(cells, 'before'):.2f} -> {check.overall(cells, 'after'):.2f} deg, "
-                               "table above); nothing was written. Calibrate with other options (--no-grid, "
-                               "--velocity-map, --no-boundary) or give --force to write it anyway (its header then "
-                               "says it is worse)")
+                               f"table above); nothing was written. {what_next}")
     from .experiments.calibration import calibrated_suffix
 
     out = Path(args.output or "ringc-calibration") / f"{spec.name}.{calibrated_suffix(report)}.yaml"
-    options = "".join(flag for flag, given in ((" --no-grid", args.no_grid), (" --velocity-map", args.velocity_map),
-                                               (" --no-boundary", args.no_boundary), (" --force", args.force))
+    options = "".join(flag for flag, given in ((f" --joint {args.joint}", args.joint), (" --no-grid", args.no_grid),
+                                               (" --velocity-map", args.velocity_map),
+                                               (" --no-boundary", args.no_boundary),
+                                               (f" --check-trials {args.check_trials}", args.check_trials),
+                                               (" --force", args.force))
                       if given)
     replaced = out.exists()
     print(f"wrote {write_text(out, calibrated_yaml(calibrated, report, str(args.spec), options))}"

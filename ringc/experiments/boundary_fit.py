@@ -30,7 +30,8 @@ HOLD_S = 1.0
 STOP_WINDOW_S = 0.5
 STOP_TOLERANCE_DEG = 1.0
 MAX_BATCH_SYNAPSES = 3_000_000
-"""Rings of one network at most this many synapses in all (N^2 a ring): a 120-neuron fit is 2 networks."""
+"""Rings of one network at most this many synapses in all (N^2 a ring): a 120-neuron fit (96 runs)
+is one network, a 240-neuron fit four."""
 
 
 @dataclass(frozen=True)
@@ -64,8 +65,9 @@ def approach_duration_s(spec, speeds_deg_s=APPROACH_SPEEDS_DEG_S) -> float:
 
 
 def margin_candidates(spec, span: float = 0.5) -> list[float]:
-    """Margins (rad) that put the region's edge halfway between two neurons, from (1 - span) to
-    (1 + span) x the spec's margin, inside the out-of-range arc: every distinct region there once."""
+    """Margins (rad) that put the region's edge halfway between two neurons (or halfway to the first
+    neuron past a limit): one for every distinct region whose gap overlaps (1 - span) to (1 + span)
+    x the spec's margin, inside the out-of-range arc."""
     from ..ir.lower import wrap_angle
 
     limits = spec.joint_limits
@@ -74,18 +76,18 @@ def margin_candidates(spec, span: float = 0.5) -> list[float]:
     joint = centre + wrap_angle(2 * math.pi * np.arange(n) / n - centre)
     past = np.unique(np.round(np.concatenate([joint[joint > limits.upper] - limits.upper,
                                               limits.lower - joint[joint < limits.lower]]), 12))
-    edges = (past[:-1] + past[1:]) / 2
+    gaps = np.concatenate([[0.0], past])            # a margin inside gap k leaves neurons 0..k-1 past it stable
     outside = math.pi - (limits.upper - limits.lower) / 2
     low, high = (1 - span) * limits.out_of_range.margin, min((1 + span) * limits.out_of_range.margin, outside)
-    return [float(m) for m in edges if low <= m < high]
+    return [float((a + b) / 2) for a, b in zip(gaps[:-1], gaps[1:]) if b > low and a < high and (a + b) / 2 < outside]
 
 
 def _stops(trace_time_s, trace_angle_rad, settle_s: float, duration_s: float, limit_rad: float, direction: int,
            speed_deg_s: float) -> tuple[float, float]:
     """(past the limit deg, approach speed ratio) of one decoded approach."""
-    t, angle = np.asarray(trace_time_s), np.degrees(np.unwrap(np.asarray(trace_angle_rad)))
-    ok = np.isfinite(angle)
-    t, angle = t[ok], angle[ok]
+    t, angle = np.asarray(trace_time_s), np.asarray(trace_angle_rad)
+    ok = np.isfinite(angle)                         # windows without spikes out first: unwrap spreads a NaN
+    t, angle = t[ok], np.degrees(np.unwrap(angle[ok]))
     late = t > settle_s + duration_s - STOP_WINDOW_S
     if not late.any():
         return float("nan"), float("nan")
@@ -176,6 +178,8 @@ def boundary_steps(spec) -> int:
 
 def _span(report_side: dict) -> str:
     values = [s["past_limit_deg"] for s in report_side["stops"]]
+    if not all(np.isfinite(values)):
+        return "not measured (no bump decoded at the end of an approach)"
     return f"{min(values):+.2f}..{max(values):+.2f}"
 
 
@@ -202,10 +206,26 @@ def stop_lines(report: dict) -> list[str]:
                      f"{by_limit['upper']}; lower {by_limit['lower']}; worst {r['worst_deg']:.2f} deg; approach at "
                      f"{min(ratios, default=float('nan')):.2f}-{max(ratios, default=float('nan')):.2f} x the command")
     met = report["within_tolerance"]
-    stuck = stalled(report["after"]["stops"], report["spacing_deg"])
-    why = (f"; the bump stalled short of the limit at {', '.join(stuck)} (the ring's dead zone: no margin "
-           "moves it)" if stuck else "")
-    why += "; the region's edge moves one neuron at a time, so a margin alone gets no nearer on this ring"
     lines.append(f"boundary: {'within' if met else 'NOT within'} {report['tolerance_deg']:g} deg of both limits"
-                 + ("" if met else why))
+                 + ("" if met else "; " + "; ".join(shortfall(report))))
     return lines
+
+
+def shortfall(report: dict) -> list[str]:
+    """Why the fitted margin misses the tolerance, as far as the measurement says."""
+    after = report["after"]
+    lost = [f"{s['speed_deg_s']:g} deg/s ({s['limit']})" for s in after["stops"] if not np.isfinite(s["past_limit_deg"])]
+    if lost:
+        return [f"no bump was decoded at the end of the approach at {', '.join(lost)}: nothing was measured there"]
+    reasons = []
+    stuck = stalled(after["stops"], report["spacing_deg"])
+    if stuck:
+        reasons.append(f"the bump stalled short of the limit at {', '.join(stuck)} (the ring's dead zone: no margin "
+                       "moves it)")
+    margins = [c["margin_rad"] for c in report["candidates"]]
+    if after["margin_rad"] in (min(margins), max(margins)):
+        reasons.append("the best margin is at the end of the range searched (0.5-1.5x the spec's): set the spec's "
+                       "margin nearer and calibrate again")
+    else:
+        reasons.append("the region's edge moves one neuron at a time, so a margin alone gets no nearer on this ring")
+    return reasons

@@ -15,6 +15,7 @@ cells (each cell weighs the same, whatever its sample count), so a calibration t
 little in one cell for more in another passes, and one that loses overall is refused."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,16 +28,27 @@ HELDOUT_PAPER_DURATION_S = None      # the paper's sweep lengths (8.45 s limited
 REGIMES = ("limited", "wide")
 
 
+DECODED_SLACK = 0.02
+"""A calibrated spec that decodes 2 % fewer samples than before is worse whatever its MAE: the MAE
+counts only decoded samples, so a bump that dies half-way would score on its live half."""
+
+
 @dataclass(frozen=True)
 class Cell:
     protocol: str        # "ringc" or "paper"
     regime: str
     before_deg: float
     after_deg: float
+    before_decoded: float = 1.0     # fraction of samples decoded
+    after_decoded: float = 1.0
+
+    @property
+    def lost_samples(self) -> bool:
+        return not math.isfinite(self.after_deg) or self.after_decoded < self.before_decoded - DECODED_SLACK
 
     @property
     def worse(self) -> bool:
-        return self.after_deg > self.before_deg
+        return self.lost_samples or self.after_deg > self.before_deg
 
 
 def heldout_seeds(trials: int) -> list[int]:
@@ -61,15 +73,21 @@ def heldout_trials(spec, trials: int = HELDOUT_TRIALS, duration_s: float = HELDO
     return runs
 
 
-def _cell_errors(runs, results) -> dict[tuple[str, str], float]:
+def _cell_errors(runs, results) -> dict[tuple[str, str], tuple[float, float]]:
+    """Per cell (MAE deg, fraction decoded): the paper's form over its 50 ms samples, ringc's over
+    the trials' MAEs (NaN when a trial decoded nothing)."""
     errors: dict[tuple[str, str], list[float]] = {}
+    decoded: dict[tuple[str, str], list[float]] = {}
     for (protocol, regime, _, samples), r in zip(runs, results):
+        key = (protocol, regime)
         if samples:
             e = np.asarray(r["_samples"][1], float)
-            errors.setdefault((protocol, regime), []).extend(e[np.isfinite(e)].tolist())
+            errors.setdefault(key, []).extend(e[np.isfinite(e)].tolist())
+            decoded.setdefault(key, []).append(float(np.isfinite(e).mean()) if len(e) else 0.0)
         else:
-            errors.setdefault((protocol, regime), []).append(r["mae_deg"])
-    return {key: float(np.mean(v)) if v else float("nan") for key, v in errors.items()}
+            errors.setdefault(key, []).append(r["mae_deg"])
+            decoded.setdefault(key, []).append(r["decoded_fraction"])
+    return {key: (float(np.mean(v)) if v else float("nan"), float(np.mean(decoded[key]))) for key, v in errors.items()}
 
 
 def compare(before, after, trials: int = HELDOUT_TRIALS, duration_s: float = HELDOUT_DURATION_S,
@@ -81,7 +99,7 @@ def compare(before, after, trials: int = HELDOUT_TRIALS, duration_s: float = HEL
     jobs = [Trial(spec, tr, paper_samples=samples) for spec in (before, after) for _, _, tr, samples in runs]
     results = run_trials(jobs, workers, "held-out check")
     old, new = _cell_errors(runs, results[:len(runs)]), _cell_errors(runs, results[len(runs):])
-    return [Cell(protocol, regime, old[(protocol, regime)], new[(protocol, regime)]) for protocol, regime in old]
+    return [Cell(*key, old[key][0], new[key][0], old[key][1], new[key][1]) for key in old]
 
 
 def overall(cells: list[Cell], when: str) -> float:
@@ -89,7 +107,9 @@ def overall(cells: list[Cell], when: str) -> float:
 
 
 def made_worse(cells: list[Cell]) -> bool:
-    return overall(cells, "after") > overall(cells, "before")
+    """Worse: the mean MAE over the cells grew, or a cell lost decoded samples (a NaN never passes)."""
+    after = overall(cells, "after")
+    return any(c.lost_samples for c in cells) or not math.isfinite(after) or after > overall(cells, "before")
 
 
 def check_lines(cells: list[Cell], trials: int) -> list[str]:
@@ -99,11 +119,12 @@ def check_lines(cells: list[Cell], trials: int) -> list[str]:
              f"paper sweeps at {HELDOUT_SPEED_DEG_S:g} deg/s), "
              "MAE in deg, before -> after:"]
     for c in cells:
-        lines.append(f"  {c.protocol:<5} {c.regime:<7} {c.before_deg:6.2f} -> {c.after_deg:6.2f}"
-                     + ("   worse" if c.worse else ""))
+        lost = (f"   worse: decoded {100 * c.before_decoded:.0f} % -> {100 * c.after_decoded:.0f} % of samples"
+                if c.lost_samples else "   worse" if c.worse else "")
+        lines.append(f"  {c.protocol:<5} {c.regime:<7} {c.before_deg:6.2f} -> {c.after_deg:6.2f}{lost}")
     before, after = overall(cells, "before"), overall(cells, "after")
     lines.append(f"  mean of the {len(cells)} cells {before:.2f} -> {after:.2f} deg: "
-                 + ("WORSE than the spec before calibration" if after > before else "not worse"))
+                 + ("WORSE than the spec before calibration" if made_worse(cells) else "not worse"))
     return lines
 
 

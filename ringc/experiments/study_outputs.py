@@ -222,8 +222,13 @@ def size_verdict(result: dict) -> str:
     """'reproduced' when the size curve has saturated by N = 60 (SATURATED_BY), with the ratio."""
     small, large, factor = SATURATED_BY
     mae = {r["neurons"]: _mean(r["mae_deg"]) for r in result["per_size"]}
-    if mae.get(small) is None or mae.get(large) is None:
+    sizes = {r["neurons"] for r in result["per_size"]}
+    if not {small, large} <= sizes:
         return f"no N = {small} and N = {large} to compare"
+    if mae[small] is None or mae[large] is None:
+        return f"not reproduced: nothing decoded at N = {small if mae[small] is None else large}"
+    if mae[large] == 0:
+        return "reproduced" if mae[small] == 0 else f"not reproduced: N = {large} scores 0 deg, N = {small} does not"
     ratio = mae[small] / mae[large]
     words = "reproduced" if ratio <= factor else "not reproduced"
     return f"{words}: N = {small} / N = {large} = {ratio:.2f} (saturated: <= {factor:g})"

@@ -5,6 +5,7 @@ the fields it writes on the population node and on the recurrent edge of the IR'
 (`Target.products`), so the IR itself names none of a target's."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from typing import ClassVar
 
@@ -50,8 +51,8 @@ class Boundary:
     out_of_range_margin_rad: float
 
     def __post_init__(self):
-        if self.ramp_width_rad <= 0 or self.out_of_range_margin_rad < 0:
-            raise IRError("boundary: ramp width must be positive and margin non-negative")
+        if self.ramp_width_rad <= 0 or self.out_of_range_margin_rad < 0 or not -math.pi < self.zero_inside_rad <= math.pi:
+            raise IRError("boundary: ramp width must be positive, margin non-negative, zero_inside in (-pi, pi]")
 
     def as_dict(self) -> dict:
         return {"ramp_width_rad": self.ramp_width_rad, "zero_inside_rad": self.zero_inside_rad,

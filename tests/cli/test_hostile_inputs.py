@@ -155,6 +155,8 @@ def test_calibrating_a_ring_whose_bump_dies_says_so_and_what_to_change(tmp_path,
     (["init", "mine", "-o", "{tmp}/mine.json"], "expected a .yaml file"),
     (["compile", str(PAPER_SPEC), "-o", "{tmp}/out\n"], "expected a path without control characters"),
     (["calibrate", "--placement", "{tmp}/p.json", "--velocity-map"], "--velocity-map: options of the Brian2"),
+    (["calibrate", "--placement", "{tmp}/p.json", "--no-boundary", "--force"], "--no-boundary, --force: options of the Brian2"),
+    (["calibrate", "--placement", "{tmp}/p.json", "--check-trials", "2"], "--check-trials: options of the Brian2"),
     (["calibrate", str(PAPER_SPEC), "--repetitions", "2"], "--repetitions: options of the DYNAP-SE1"),
     (["calibrate", str(PAPER_SPEC), "--placement", "{tmp}/p.json"], "not both"),
 ])

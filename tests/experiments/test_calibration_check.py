@@ -37,6 +37,14 @@ def test_the_verdict_is_the_mean_over_cells_and_each_worse_cell_is_marked():
     assert check.check_record(lost, 2)["seeds"] == [1000, 1001] and check.check_record(lost, 2)["worse"]
 
 
+def test_a_bump_that_dies_never_passes_the_check():
+    died = [Cell("ringc", "limited", 5.0, float("nan"), 1.0, 0.0), Cell("ringc", "wide", 9.0, 4.0)]
+    assert check.made_worse(died) and died[0].worse
+    halved = [Cell("ringc", "limited", 5.0, 3.0, 1.0, 0.5), Cell("ringc", "wide", 9.0, 4.0)]
+    assert check.made_worse(halved)
+    assert "decoded 100 % -> 50 % of samples" in check.check_lines(halved, 5)[1]
+
+
 @pytest.mark.long
 def test_a_calibration_that_tracks_worse_is_refused_unless_forced(tmp_path, capsys, monkeypatch):
     spec = tmp_path / "small.yaml"
