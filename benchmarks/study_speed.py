@@ -96,7 +96,7 @@ def time_calibrate() -> tuple[float, float, float]:
     spec = load_spec(ROOT / "specs" / "icub_neck_yaw.yaml")
     batched_runs = calibration._runs
     start = time.perf_counter()
-    batched, _ = calibration.calibrate_spec(spec, transfer=True, boundary=False)   # the kernel fits (boundary_fit has its own runs)
+    batched, _ = calibration.calibrate_spec(spec, transfer=True, boundary=False)   # the kernel fits only
     batched_s = time.perf_counter() - start
     calibration._runs = lambda runs, duration_s: [x for r in runs for x in batched_runs([r], duration_s)]
     try:
