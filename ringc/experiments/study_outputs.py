@@ -234,6 +234,24 @@ def size_verdict(result: dict) -> str:
     return f"{words}: N = {small} / N = {large} = {ratio:.2f} (saturated: <= {factor:g})"
 
 
+BEST_RATE_HZ = (70.0, 140.0)
+"""The paper's "~100 Hz minimises the error", read as: the lowest MAE at a peak rate of 70-140 Hz."""
+
+
+def rate_verdict(result: dict) -> str:
+    """'reproduced' when the best rate is near 100 Hz (BEST_RATE_HZ) and the lowest rate scores worse."""
+    points = [(_mean(r["peak_rate_hz"]), _mean(r["mae_deg"])) for r in result["per_drive"]]
+    points = sorted((hz, mae) for hz, mae in points if hz is not None and mae is not None)
+    if len(points) < 2:
+        return "not reproduced: fewer than two rates decoded"
+    best_hz, best_mae = min(points, key=lambda p: p[1])
+    low_hz, low_mae = points[0]
+    near = BEST_RATE_HZ[0] <= best_hz <= BEST_RATE_HZ[1]
+    words = "reproduced" if near and low_mae > best_mae else "not reproduced"
+    return (f"{words}: lowest MAE {best_mae:.1f} deg at {best_hz:.0f} Hz (near 100: {BEST_RATE_HZ[0]:g}-"
+            f"{BEST_RATE_HZ[1]:g} Hz), {low_mae:.1f} deg at the lowest rate, {low_hz:.0f} Hz")
+
+
 def ring360_verdict(result: dict) -> str:
     """The paper's ring360 figure is an upper bound ('< 5' deg): reproduced when the mean MAE is below it."""
     text = str((result.get("paper") or {}).get("mae_deg", "< 5"))
@@ -287,8 +305,8 @@ def _table_rows(results: dict[str, dict]) -> list[tuple[str, str, str, str, str]
                 _flagged(size_verdict(result), name, result), _spec(result)))
     if "rate" in results:
         rows.append(("rate: MAE vs peak rate", results["rate"]["paper"], ", ".join(
-            f"{r['peak_rate_hz']['mean']:.0f} Hz: {r['mae_deg']['mean']:.1f}" for r in results["rate"]["per_drive"]), "-",
-            _spec(results["rate"])))
+            f"{r['peak_rate_hz']['mean']:.0f} Hz: {r['mae_deg']['mean']:.1f}" for r in results["rate"]["per_drive"]),
+            _flagged(rate_verdict(results["rate"]), "rate", results["rate"]), _spec(results["rate"])))
     return rows
 
 
@@ -405,7 +423,8 @@ def run_settings(name: str, result: dict) -> str:
 REPRODUCED_MEANS = (f"the same ring better as in the paper, and the same verdict of the paired t-test at p < {ALPHA:g} "
                     "(a difference where the paper found one, none where it found none); ring360: a mean MAE below the "
                     f"paper's bound; size: MAE at N = {SATURATED_BY[0]} at most {SATURATED_BY[2]:g} x the MAE at N = "
-                    f"{SATURATED_BY[1]}. Each row names the spec its numbers come from.")
+                    f"{SATURATED_BY[1]}; rate: the lowest MAE at {BEST_RATE_HZ[0]:g}-{BEST_RATE_HZ[1]:g} Hz and the "
+                    "lowest rate worse. Each row names the spec its numbers come from.")
 
 
 def report(directory: str | Path) -> list[Path]:

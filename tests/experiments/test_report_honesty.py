@@ -128,3 +128,21 @@ def test_the_size_curve_is_judged_saturated_by_60_on_each_protocol(tmp_path):
     rows = {row[0]: row for row in _table((study / "report.md").read_text())}
     assert rows["size: MAE vs N"][3] == "reproduced: N = 60 / N = 120 = 1.29 (saturated: <= 1.3)"
     assert rows["size: MAE vs N, paper protocol"][3] == "not reproduced: N = 60 / N = 120 = 1.77 (saturated: <= 1.3)"
+
+
+def test_the_rate_curve_is_judged_by_where_its_minimum_lies(tmp_path):
+    def rate(points):
+        return {"experiment": "rate", "spec": "s", "regime": "wide", "trials": 5, "duration_s": 12.0, "seeds": [0],
+                "paper": PAPER["rate"], "per_drive": [{"drive": d, "peak_rate_hz": _stat(hz, 1.0, 5),
+                                                        "mae_deg": _stat(mae, 1.0, 5)} for d, hz, mae in points]}
+
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "rate.json").write_text(json.dumps(rate([(1.1, 35, 42.7), (2.0, 90, 7.6), (5.0, 201, 11.7)])))
+    assert main(["report", str(study)]) == 0
+    row = {r[0]: r for r in _table((study / "report.md").read_text())}["rate: MAE vs peak rate"]
+    assert row[3].startswith("reproduced: lowest MAE 7.6 deg at 90 Hz")
+    (study / "rate.json").write_text(json.dumps(rate([(1.1, 35, 5.0), (2.0, 90, 7.6), (5.0, 201, 11.7)])))
+    assert main(["report", str(study)]) == 0
+    row = {r[0]: r for r in _table((study / "report.md").read_text())}["rate: MAE vs peak rate"]
+    assert row[3].startswith("not reproduced: lowest MAE 5.0 deg at 35 Hz")
