@@ -60,8 +60,8 @@ def test_a_calibration_that_tracks_worse_is_refused_unless_forced(tmp_path, caps
         return given.model_copy(update={"kernel": given.kernel.model_copy(update={"g_sin": 3 * g})}), report
 
     monkeypatch.setattr(calibration, "calibrate_spec", overshooting)
-    monkeypatch.setattr(check, "HELDOUT_DURATION_S", 4.0)          # shorter held-out runs: the verdict is the point
-    monkeypatch.setattr(check, "HELDOUT_PAPER_DURATION_S", 4.0)
+    monkeypatch.setattr(check, "HELDOUT_DURATION_S", 2.0)          # shorter held-out runs: the verdict is the point
+    monkeypatch.setattr(check, "HELDOUT_PAPER_DURATION_S", 2.0)
     out = tmp_path / "cal"
     argv = ["calibrate", str(spec), "--no-grid", "--no-boundary", "--check-trials", "1", "-o", str(out)]
     assert main(argv) == 1

@@ -68,5 +68,5 @@ def test_calibrating_twice_keeps_both_specs_and_says_how_each_was_made(tmp_path,
     assert "(replaced the earlier one)" in capsys.readouterr().out
     assert load_spec(plain).name == "small_calibrated" and load_spec(mapped).name == "small_calibrated_map"
     assert load_spec(mapped).kernel.velocity_map is not None and load_spec(plain).kernel.velocity_map is None
-    assert "--no-grid --velocity-map --no-boundary`" in mapped.read_text().splitlines()[0]
+    assert "--no-grid --velocity-map --no-boundary --check-trials 1`" in mapped.read_text().splitlines()[0]
     assert "--velocity-map" not in plain.read_text().splitlines()[0]
