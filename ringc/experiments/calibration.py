@@ -268,7 +268,7 @@ def calibrated_yaml(spec, report: dict, origin: str, command_options: str = "") 
         lines += header_lines(report["boundary"])
     if "check" in report:
         c = report["check"]
-        lines.append(f"# Held-out check (ringc protocol seeds {c['seeds'][0]}-{c['seeds'][-1]}, paper sweeps at "
-                     f"{c['paper_speed_deg_s']:g} deg/s; mean MAE of {len(c['cells'])} cells): {c['before_deg']:.2f} -> "
+        lines.append(f"# Held-out check (ringc protocol seeds {c['seeds'][0]}-{c['seeds'][-1]}, {c['paper']}; "
+                     f"mean MAE of {len(c['cells'])} cells): {c['before_deg']:.2f} -> "
                      f"{c['after_deg']:.2f} deg" + (": WORSE, written with --force." if c["worse"] else ", not worse."))
     return derived_spec_yaml(spec, calibrated_suffix(report), lines)

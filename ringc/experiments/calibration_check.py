@@ -116,8 +116,7 @@ def check_lines(cells: list[Cell], trials: int) -> list[str]:
     """The table the command prints: each cell before -> after, then the verdict."""
     seeds = heldout_seeds(trials)
     lines = [f"held-out check (trajectories no evaluation uses: ringc protocol seeds {seeds[0]}-{seeds[-1]}, "
-             f"paper sweeps at {HELDOUT_SPEED_DEG_S:g} deg/s), "
-             "MAE in deg, before -> after:"]
+             f"{paper_words(cells)}), MAE in deg, before -> after:"]
     for c in cells:
         lost = (f"   worse: decoded {100 * c.before_decoded:.0f} % -> {100 * c.after_decoded:.0f} % of samples"
                 if c.lost_samples else "   worse" if c.worse else "")
@@ -128,7 +127,12 @@ def check_lines(cells: list[Cell], trials: int) -> list[str]:
     return lines
 
 
+def paper_words(cells: list[Cell]) -> str:
+    return (f"paper sweeps at {HELDOUT_SPEED_DEG_S:g} deg/s" if any(c.protocol == "paper" for c in cells)
+            else "no paper sweeps: the spec has no joint limits")
+
+
 def check_record(cells: list[Cell], trials: int) -> dict:
-    return {"seeds": heldout_seeds(trials), "paper_speed_deg_s": HELDOUT_SPEED_DEG_S,
+    return {"seeds": heldout_seeds(trials), "paper_speed_deg_s": HELDOUT_SPEED_DEG_S, "paper": paper_words(cells),
             "cells": [{**c.__dict__, "worse": c.worse} for c in cells],
             "before_deg": overall(cells, "before"), "after_deg": overall(cells, "after"), "worse": made_worse(cells)}
