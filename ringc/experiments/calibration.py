@@ -268,7 +268,9 @@ def calibrated_yaml(spec, report: dict, origin: str, command_options: str = "") 
         lines += header_lines(report["boundary"])
     if "check" in report:
         c = report["check"]
-        lines.append(f"# Held-out check (ringc protocol seeds {c['seeds'][0]}-{c['seeds'][-1]}, {c['paper']}; "
+        from .calibration_check import seeds_text
+
+        lines.append(f"# Held-out check (ringc protocol {seeds_text(c['seeds'])}, {c['paper']}; "
                      f"mean MAE of {len(c['cells'])} cells): {c['before_deg']:.2f} -> "
                      f"{c['after_deg']:.2f} deg" + (": WORSE, written with --force." if c["worse"] else ", not worse."))
     return derived_spec_yaml(spec, calibrated_suffix(report), lines)

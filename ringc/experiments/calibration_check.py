@@ -55,6 +55,10 @@ def heldout_seeds(trials: int) -> list[int]:
     return [HELDOUT_FIRST_SEED + t for t in range(trials)]
 
 
+def seeds_text(seeds: list[int]) -> str:
+    return f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}-{seeds[-1]}"
+
+
 def heldout_trials(spec, trials: int = HELDOUT_TRIALS, duration_s: float = HELDOUT_DURATION_S,
                    source: str = "auto") -> list[tuple[str, str, object, bool]]:
     """(protocol, regime, trajectory, paper samples?) of every held-out run of one spec."""
@@ -114,8 +118,7 @@ def made_worse(cells: list[Cell]) -> bool:
 
 def check_lines(cells: list[Cell], trials: int) -> list[str]:
     """The table the command prints: each cell before -> after, then the verdict."""
-    seeds = heldout_seeds(trials)
-    lines = [f"held-out check (trajectories no evaluation uses: ringc protocol seeds {seeds[0]}-{seeds[-1]}, "
+    lines = [f"held-out check (trajectories no evaluation uses: ringc protocol {seeds_text(heldout_seeds(trials))}, "
              f"{paper_words(cells)}), MAE in deg, before -> after:"]
     for c in cells:
         lost = (f"   worse: decoded {100 * c.before_decoded:.0f} % -> {100 * c.after_decoded:.0f} % of samples"
