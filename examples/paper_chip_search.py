@@ -76,9 +76,10 @@ def split_grid(base) -> None:
         print(f"NMDA gain x{g:g}, NMDA weight x{w:g}, GABA_B x{i:g}: {r['cue']} cue events, after the cue "
               f"{r['bump_populations']} of 10 populations at {r['bump_hz']:.1f} Hz")
     silent = sum(r["bump_populations"] == 0 for r in results)
+    lowest = f"{min(r['bump_hz'] for _, r in local):.1f} Hz" if local else "none (no localised bump)"
     print(f"{len(points)} points: {len(local)} localised, {silent} silent, {len(points) - len(local) - silent} more "
           f"than 6 populations on; held by the 1-30 Hz criterion: {sum(r['held'] for r in results)}; lowest "
-          f"localised rate: {min((r['bump_hz'] for _, r in local), default=float('nan')):.1f} Hz")
+          f"localised rate: {lowest}")
 
 
 def cue_ok(events: int) -> bool:

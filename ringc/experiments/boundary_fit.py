@@ -105,6 +105,16 @@ def _stops(trace_time_s, trace_angle_rad, settle_s: float, duration_s: float, li
     return past, float(ratio)
 
 
+def _direction(limit: str) -> int:
+    """+1 towards the upper limit (v > 0), -1 towards the lower."""
+    return 1 if limit == "upper" else -1
+
+
+def rings_per_network(spec) -> int:
+    """How many approach rings one network holds (MAX_BATCH_SYNAPSES, N^2 a ring)."""
+    return max(1, MAX_BATCH_SYNAPSES // (spec.ring.neurons ** 2))
+
+
 def measure_stops(specs, speeds_deg_s=APPROACH_SPEEDS_DEG_S, progress=None) -> list[list[Stop]]:
     """Per spec, its Stops (approaches() order), every approach a ring of a batched network cued at
     the joint's centre."""
@@ -114,15 +124,14 @@ def measure_stops(specs, speeds_deg_s=APPROACH_SPEEDS_DEG_S, progress=None) -> l
     cued = [s.model_copy(update={"cue": s.cue.model_copy(update={"angle": (s.joint_limits.lower + s.joint_limits.upper) / 2})})
             for s in specs]
     jobs = [(spec, limit, speed) for spec in cued for limit, speed in approaches(spec, speeds_deg_s)]
-    per_network = max(1, MAX_BATCH_SYNAPSES // (specs[0].ring.neurons ** 2))
+    per_network = rings_per_network(specs[0])
     stops: list[Stop] = []
     for first in range(0, len(jobs), per_network):
         chunk = jobs[first:first + per_network]
-        runs = [(spec, math.radians(speed) * (1 if limit == "upper" else -1)) for spec, limit, speed in chunk]
+        runs = [(spec, math.radians(speed) * _direction(limit)) for spec, limit, speed in chunk]
         for (spec, limit, speed), (_, trace, settle) in zip(chunk, _runs(runs, duration)):
             bound = spec.joint_limits.upper if limit == "upper" else spec.joint_limits.lower
-            past, ratio = _stops(trace.time_s, trace.angle_rad, settle, duration, bound, 1 if limit == "upper" else -1,
-                                 speed)
+            past, ratio = _stops(trace.time_s, trace.angle_rad, settle, duration, bound, _direction(limit), speed)
             stops.append(Stop(limit, speed, past, ratio))
         if progress:
             progress()
@@ -130,17 +139,20 @@ def measure_stops(specs, speeds_deg_s=APPROACH_SPEEDS_DEG_S, progress=None) -> l
     return [stops[i:i + per_spec] for i in range(0, len(stops), per_spec)]
 
 
+def _distances(stops: list[Stop]) -> list[float]:
+    """|stop - limit| of each approach, largest first; inf where nothing was decoded."""
+    return sorted((abs(s.past_limit_deg) if np.isfinite(s.past_limit_deg) else math.inf for s in stops), reverse=True)
+
+
 def worst_stop_deg(stops: list[Stop]) -> float:
-    values = [abs(s.past_limit_deg) for s in stops]
-    return float("inf") if any(not np.isfinite(v) for v in values) else max(values)
+    return _distances(stops)[0]
 
 
 def minimax_key(stops: list[Stop]) -> tuple[float, ...]:
     """The stops' |distance to the limit|, largest first (to 0.01 deg): compared in order, the
     worst first, then the next worst, so an approach no margin changes (a stalled bump) does not
     hide the difference between margins in the others."""
-    values = [abs(s.past_limit_deg) if np.isfinite(s.past_limit_deg) else math.inf for s in stops]
-    return tuple(round(v, 2) for v in sorted(values, reverse=True))
+    return tuple(round(v, 2) for v in _distances(stops))
 
 
 def stalled(stops: list[dict], spacing_deg: float) -> list[str]:
@@ -172,8 +184,7 @@ def fit_margin(spec, speeds_deg_s=APPROACH_SPEEDS_DEG_S, progress=None) -> tuple
 def boundary_steps(spec) -> int:
     """How many networks fit_margin runs (its progress steps)."""
     runs = (1 + len(margin_candidates(spec))) * len(approaches(spec))
-    per_network = max(1, MAX_BATCH_SYNAPSES // (spec.ring.neurons ** 2))
-    return -(-runs // per_network)
+    return -(-runs // rings_per_network(spec))
 
 
 def _span(report_side: dict) -> str:

@@ -499,9 +499,10 @@ def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, 
             "g_sin": calibration[n]["g_sin"],
             "velocity_map": VelocityMap(**calibration[n]["velocity_map"]) if calibration[n]["velocity_map"] else None})})
             for n, s in specs.items()}
-        specs = {n: s if calibration[n]["margin_rad"] is None else s.model_copy(update={"joint_limits": (
-            s.joint_limits.model_copy(update={"out_of_range": s.joint_limits.out_of_range.model_copy(
-                update={"margin": calibration[n]["margin_rad"]})}))}) for n, s in specs.items()}
+        from .boundary_fit import with_margin
+
+        specs = {n: s if calibration[n]["margin_rad"] is None else with_margin(s, calibration[n]["margin_rad"])
+                 for n, s in specs.items()}
     jobs = [Trial(specs[n], tr, paper_samples=protocol == "paper") for n in sizes for tr in trajs]
     results = run_trials(jobs, workers, "size")
     per = {n: results[i * trials:(i + 1) * trials] for i, n in enumerate(sizes)}
