@@ -17,8 +17,8 @@ import numpy as np
 from _say import say  # run as a script: benchmarks/ is on sys.path
 
 from ringc.backends.dynapse1 import compile_placement, load_board
+from ringc.backends.dynapse1.emulator.chip import SPIKE_DTYPE
 from ringc.backends.dynapse1.experiments import board_decode
-from ringc.emulator.chip import SPIKE_DTYPE
 from ringc.spec.loader import parse_spec_text
 
 GOAL_S = 10.0

@@ -30,10 +30,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from emulator_speed import spec_for  # noqa: E402
 
 from ringc.backends.dynapse1 import compile_placement, load_board  # noqa: E402
-from ringc.emulator import Chip, HostSchedule, cue_trains  # noqa: E402
-from ringc.emulator.chip import new_state  # noqa: E402
-from ringc.emulator.kernel import run_segment, seeded_noise  # noqa: E402
-from ringc.emulator.params import pulse_slots  # noqa: E402
+from ringc.backends.dynapse1.emulator import Chip, HostSchedule, cue_trains  # noqa: E402
+from ringc.backends.dynapse1.emulator.chip import new_state  # noqa: E402
+from ringc.backends.dynapse1.emulator.kernel import run_segment, seeded_noise  # noqa: E402
+from ringc.backends.dynapse1.emulator.params import pulse_slots  # noqa: E402
 
 REPEATS = 3
 
@@ -103,7 +103,7 @@ def barrier_us(n: int, steps: int) -> float:
 
 def limit_ns(chip: Chip, steps: int) -> float:
     """The minimal loop's ns per neuron-step on this chip's own parameters."""
-    from ringc.emulator.kernel import DECAY, GAIN_RATIO, IDC, ISPKTHR, ITAU_MEM, TAU_MEM
+    from ringc.backends.dynapse1.emulator.kernel import DECAY, GAIN_RATIO, IDC, ISPKTHR, ITAU_MEM, TAU_MEM
 
     neuron, synapse, _ = chip.packed
     n = neuron.shape[1]

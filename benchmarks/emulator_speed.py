@@ -29,7 +29,7 @@ from _say import say  # noqa: E402  (run as a script: benchmarks/ is on sys.path
 
 from ringc import compile as ringc_compile
 from ringc.backends.dynapse1 import Placement, compile_placement, load_board
-from ringc.emulator import Chip, HostSchedule, cue_trains
+from ringc.backends.dynapse1.emulator import Chip, HostSchedule, cue_trains
 from ringc.spec import Spec
 
 

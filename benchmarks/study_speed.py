@@ -29,7 +29,8 @@ GOALS_S = {"neck": 45.0, "calibrate": 15.0}     # issue 12, full form, 2 cores
 
 
 def neck_trials(trials: int, duration_s: float):
-    from ringc.experiments.study import NECK_SPEC, Trial, bundled_spec, unbounded
+    from ringc.experiments.study import NECK_SPEC, unbounded
+    from ringc.experiments.trials import Trial, bundled_spec
     from ringc.trajectories.neck import neck_trajectory
 
     spec = bundled_spec(NECK_SPEC)
@@ -41,7 +42,8 @@ def neck_trials(trials: int, duration_s: float):
 
 
 def time_neck(trials: int, duration_s: float, workers: int) -> tuple[float, float, float]:
-    from ringc.experiments.study import pool_map, run_trial, run_trials
+    from ringc.experiments.trials import run_trial, run_trials
+    from ringc.parallel.pool import pool_map
 
     jobs = neck_trials(trials, duration_s)
     start = time.perf_counter()
@@ -56,8 +58,8 @@ def time_neck(trials: int, duration_s: float, workers: int) -> tuple[float, floa
 
 def time_dask(trials: int, duration_s: float) -> tuple[float, float, bool]:
     """(1-worker s, 2-worker s, same MAEs) of the neck study's trials as Dask tasks."""
-    from ringc.experiments.distributed import scheduler
-    from ringc.experiments.study import run_trials
+    from ringc.experiments.trials import run_trials
+    from ringc.parallel.distributed import scheduler
 
     jobs = neck_trials(trials, duration_s)
     seconds, maes = [], []

@@ -15,13 +15,13 @@ import time
 from _say import say  # run as a script: benchmarks/ is on sys.path
 
 from ringc.backends.dynapse1 import compile_placement, load_board
+from ringc.backends.dynapse1.emulator.probe import probe
 from ringc.backends.dynapse1.experiments import characterize as ch
 from ringc.backends.dynapse1.experiments import offsets, trim
 from ringc.backends.dynapse1.experiments.host import EmulatorHost
 from ringc.backends.dynapse1.experiments.protocols import SWEEP_RUN_S, ChipSession, cued_populations
 from ringc.backends.dynapse1.experiments.runs import calibrate, calibration_runs
 from ringc.backends.dynapse1.experiments.tune import PROBE_DC
-from ringc.emulator.probe import probe
 from ringc.spec import load_spec
 
 WALL_BUDGET_S, CHIP_BUDGET_S = 300.0, 600.0

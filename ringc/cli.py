@@ -25,7 +25,7 @@ from .guard import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK  # noqa: F401  (exit cod
 
 
 def _scheduler_address(text: str) -> str:
-    from .experiments.distributed import check_address
+    from .parallel.distributed import check_address
 
     try:
         return check_address(text)
@@ -98,7 +98,7 @@ def cmd_check(args) -> int:
     if args.format == "text" and target.emulated and args.target:
         from .backends.dynapse1 import load_board
         from .backends.dynapse1.hardware.board import is_board_file
-        from .backends.dynapse1.hardware.unknowns import unknowns_lines
+        from .backends.dynapse1.hardware.board_unknowns import unknowns_lines
 
         if is_board_file(args.target):          # a user's board file: which of its numbers are known
             print("\n".join(unknowns_lines(load_board(args.target))))
@@ -318,8 +318,8 @@ def _run_twin(args, twin, out) -> list:
     print("\n".join(chip_runs.protocol_lines(args.protocol, result)))
     if not out:
         return []
-    from .experiments.results import public
     from .fileio import write_json
+    from .results import public
 
     return [write_json(out / f"{args.protocol}.twin.json", public(result))]
 
@@ -373,8 +373,8 @@ def _run_chip(args) -> int:
 
 
 def cmd_probe(args) -> int:
+    from .backends.dynapse1.emulator.probe import plot_probe, probe, probe_lines
     from .backends.dynapse1.experiments.runs import load_chip
-    from .emulator.probe import plot_probe, probe, probe_lines
     from .fileio import make_dir, write_json
 
     _emulated_chip_input(args, "probe measures an emulated chip: --target {target} or a board .yaml file")
@@ -383,7 +383,7 @@ def cmd_probe(args) -> int:
     seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec, loaded.placement if args.placement else None)
     print(f"emulated chip: mismatch seed {seed} ({origin})")
     from . import cost
-    from .emulator.probe import probe_cores, probe_steps
+    from .backends.dynapse1.emulator.probe import probe_cores, probe_steps
     from .progress import Progress
 
     neurons = len(probe_cores(loaded.placement, args.cores)) * loaded.board.neurons_per_core
@@ -691,7 +691,7 @@ def cmd_decode(args) -> int:
         chip = load_chip(None, EMULATED_TARGET, args.placement, unchecked=args.unchecked, warn=warn).placement
     result = board_decode.decode(placement, recording.events, args.duration, protocol, recording.metadata)
     if args.truth is not None:
-        from .experiments.tracking import read_truth
+        from .analysis.truth import read_truth
 
         board_decode.score_tracking(result, read_truth(args.truth), recording.metadata, placement)
     emulated = None
@@ -822,8 +822,8 @@ def cmd_live(args) -> int:
 def cmd_calibrate(args) -> int:
     from .backends import get_target
     from .backends.dynapse1.experiments import runs as chip_runs
-    from .experiments.results import public
     from .fileio import write_json
+    from .results import public
 
     if args.spec is None and args.placement is None:
         raise_input("give a spec or --placement FILE")
@@ -895,7 +895,7 @@ def _calibrate_brian2(args) -> int:
         raise_input(f"{args.spec}: kernel.g_sin is 0{' for ' + args.joint if args.joint else ''}: no velocity "
                     "coupling, so there is no gain to calibrate (the calibrated spec would say -100 %); set g_sin "
                     "(the paper's 0.13) first")
-    from .experiments import study
+    from .experiments.trials import study_codegen
     from .progress import Progress
 
     codegen = _study_codegen(args.codegen)
@@ -904,7 +904,7 @@ def _calibrate_brian2(args) -> int:
     boundary = not args.no_boundary
     progress = Progress("calibrating (Brian2 runs; the secant may finish before the total)",
                         total=calibration_steps(not args.no_grid, args.velocity_map, spec=spec, boundary=boundary))
-    with study.study_codegen(codegen):
+    with study_codegen(codegen):
         calibrated, report = calibrate_spec(spec, grid=not args.no_grid, transfer=args.velocity_map, progress=progress,
                                             boundary=boundary)
     progress.close()
@@ -927,7 +927,7 @@ def _calibrate_brian2(args) -> int:
     from .experiments import calibration_check as check
 
     trials = args.check_trials or check.HELDOUT_TRIALS
-    with study.study_codegen(codegen):
+    with study_codegen(codegen):
         cells = check.compare(spec, calibrated, trials=trials, duration_s=check.HELDOUT_DURATION_S)
     print("\n".join(check.check_lines(cells, trials)))
     report["check"] = check.check_record(cells, trials)
@@ -975,7 +975,7 @@ def cmd_tune(args) -> int:
                     "tune` searches one ring's mapping: tune a spec of one joint (its tuned section then goes into "
                     "each joint)")
     board = load_board(args.target)
-    from .experiments.distributed import scheduler
+    from .parallel.distributed import scheduler
 
     if args.mismatch_seed is not None:
         seeds, held_out_seeds, offset = (args.mismatch_seed,), (args.mismatch_seed,), HELD_OUT_NOISE_OFFSET
@@ -1005,6 +1005,7 @@ def cmd_tune(args) -> int:
 def cmd_experiment(args) -> int:
     from .experiments import study
     from .experiments.study_outputs import summary_lines, write_experiment
+    from .experiments.trials import study_codegen
 
     experiment = study.EXPERIMENTS[args.name]
     spec = None
@@ -1035,9 +1036,9 @@ def cmd_experiment(args) -> int:
     experiment.precheck(args.trials or (1 if paper else None), args.duration or (14.0 if paper else None), spec,
                         args.workers)
     codegen = _study_codegen(args.codegen)
-    from .experiments.distributed import scheduler
+    from .parallel.distributed import scheduler
 
-    with scheduler(args.scheduler), study.study_codegen(codegen):
+    with scheduler(args.scheduler), study_codegen(codegen):
         result = run(**kwargs)
     print("\n".join(summary_lines(result)))
     for path in write_experiment(result, args.output, plot=True):
@@ -1048,7 +1049,7 @@ def cmd_experiment(args) -> int:
 def _study_codegen(given: str | None) -> str:
     """The Brian2 codegen of --codegen, else RINGC_STUDY_CODEGEN, else auto, resolved (auto: cython
     where it builds here) and said on stderr."""
-    from .experiments.study import CODEGENS, resolved_codegen
+    from .experiments.trials import CODEGENS, resolved_codegen
 
     value = given if given is not None else os.environ.get("RINGC_STUDY_CODEGEN", "auto")
     if value not in CODEGENS:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .guard import raise_if_signalled
+from .signals import raise_if_signalled
 
 
 class _Transaction:

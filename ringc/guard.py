@@ -16,10 +16,11 @@ from __future__ import annotations
 import os
 import signal
 import sys
-import threading
 import traceback
 
+from . import signals
 from .errors import BackendError, InputError, Interrupted, RingcError
+from .signals import TerminateRequest, signal_received
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_BUG = 0, 1, 2, 3
 
@@ -36,27 +37,6 @@ def report_url() -> str:
     return found[0] if found else "the ringc issue tracker"
 
 
-class TerminateRequest(BaseException):
-    """SIGTERM, raised in the main thread. A BaseException like KeyboardInterrupt, so a library's
-    `except Exception` around an import or a callback (matplotlib has one) cannot swallow it and
-    leave the run going; the guard turns it into Interrupted("SIGTERM"), exit 143."""
-
-
-_signalled: str | None = None     # "SIGINT" / "SIGTERM" once one arrived during this command
-
-
-def _raise_terminated(signum, frame):
-    global _signalled
-    _signalled = "SIGTERM"
-    raise TerminateRequest()
-
-
-def _raise_interrupt(signum, frame):
-    global _signalled
-    _signalled = "SIGINT"
-    raise KeyboardInterrupt()
-
-
 def _quiet_about_dropped_signals(previous_hook):
     """sys.unraisablehook for a command: the signal a finalizer dropped is raised again at the next
     checkpoint with the guard's one line, so Python's "Exception ignored in ... Traceback" for it is
@@ -65,44 +45,11 @@ def _quiet_about_dropped_signals(previous_hook):
     def hook(unraisable):
         dropped = unraisable.exc_type is not None and issubclass(unraisable.exc_type, (KeyboardInterrupt,
                                                                                         TerminateRequest))
-        if dropped and _signalled is not None:      # ours: remembered, raised again at the next checkpoint
-            _say(f"ringc: {_signalled} received; stopping at the next checkpoint")
+        if dropped and signal_received() is not None:   # ours: remembered, raised again at the next checkpoint
+            _say(f"ringc: {signal_received()} received; stopping at the next checkpoint")
             return
         previous_hook(unraisable)
     return hook
-
-
-def raise_if_signalled() -> None:
-    """Raise Interrupted if a SIGINT/SIGTERM arrived during this command, even one whose exception
-    Python dropped. Called in the main thread only (a thread's exception would not end the command)."""
-    if _signalled is not None and threading.current_thread() is threading.main_thread():
-        raise Interrupted(_signalled)
-
-
-def signal_received() -> str | None:
-    """The signal that arrived during this command, from any thread: a worker thread that loops
-    (a probe's levels) ends its loop on it, so the main thread's interruption is not kept waiting."""
-    return _signalled
-
-
-def worker_init() -> None:
-    """For pool workers: the parent handles Ctrl-C and SIGTERM and ends its workers (a signal the
-    parent remembered before the fork is the parent's to raise, not the worker's)."""
-    global _signalled
-    _signalled = None
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-
-def end_pool(pool) -> None:
-    """Stop a ProcessPoolExecutor now: cancel what is queued, kill what runs."""
-    processes = list(getattr(pool, "_processes", {}) .values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        if process.is_alive():
-            process.terminate()
-    for process in processes:
-        process.join(timeout=5)
 
 
 def before_guard(start):
@@ -145,14 +92,13 @@ def _interruption_in(exc: BaseException) -> BaseException | None:
 
 
 def guarded(func, args, debug: bool = False) -> int:
-    global _signalled
-    _signalled = None
+    signals.reset()
     previous_hook = sys.unraisablehook
     previous = previous_int = None
     try:
-        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+        previous = signal.signal(signal.SIGTERM, signals.raise_terminated)
         if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:    # a caller's `trap '' INT` (or `cmd &`) holds
-            previous_int = signal.signal(signal.SIGINT, _raise_interrupt)   # before Brian2's import: it chains here
+            previous_int = signal.signal(signal.SIGINT, signals.raise_interrupt)   # before Brian2's import: it chains here
         if not debug:
             sys.unraisablehook = _quiet_about_dropped_signals(previous_hook)
         from .fileio import transaction  # inside the try: Ctrl-C during this import is an interruption too
@@ -192,7 +138,7 @@ def guarded(func, args, debug: bool = False) -> int:
              "(ringc estimates the cost first: see --max-memory-gb)")
         return EXIT_FAILED
     except Exception as exc:
-        cause = _interruption_in(exc) or (Interrupted(_signalled) if _signalled else None)   # a dropped one, too
+        cause = _interruption_in(exc) or (Interrupted(signal_received()) if signal_received() else None)   # a dropped one, too
         if cause is not None:
             interrupted = cause if isinstance(cause, Interrupted) else Interrupted("SIGINT")
             _say(f"ringc: {interrupted}")
@@ -210,4 +156,4 @@ def guarded(func, args, debug: bool = False) -> int:
         if previous_int is not None:
             signal.signal(signal.SIGINT, previous_int)
         sys.unraisablehook = previous_hook
-        _signalled = None         # the command is over: library calls after it are not interrupted
+        signals.reset()           # the command is over: library calls after it are not interrupted

@@ -8,7 +8,7 @@ import threading
 import time
 from contextlib import contextmanager
 
-from .guard import raise_if_signalled
+from .signals import raise_if_signalled
 
 LINE_EVERY_S = 5.0
 

@@ -132,7 +132,7 @@ def cued_run(placement: Placement, seed: int, duration_s: float, start_s: float 
     """The group's cue onto one population from start_s, on the chip of mismatch seed `seed`."""
     import numpy as np
 
-    from ringc.emulator import Chip, HostSchedule, Train
+    from ringc.backends.dynapse1.emulator import Chip, HostSchedule, Train
 
     cue = Train(GENERATOR_IDS[population], np.arange(start_s, start_s + CUE_S, 1 / CUE_RATE_HZ))
     return Chip(placement, mismatch_seed=seed).run(duration_s, HostSchedule(trains=[cue]), noise_seed=seed)

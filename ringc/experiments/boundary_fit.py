@@ -25,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import trials
+
 APPROACH_SPEEDS_DEG_S = (30.0, 60.0, 90.0, 120.0)
 HOLD_S = 1.0
 STOP_WINDOW_S = 0.5
@@ -118,8 +120,6 @@ def rings_per_network(spec) -> int:
 def measure_stops(specs, speeds_deg_s=APPROACH_SPEEDS_DEG_S, progress=None) -> list[list[Stop]]:
     """Per spec, its Stops (approaches() order), every approach a ring of a batched network cued at
     the joint's centre."""
-    from .calibration import _runs
-
     duration = approach_duration_s(specs[0], speeds_deg_s)
     cued = [s.model_copy(update={"cue": s.cue.model_copy(update={"angle": (s.joint_limits.lower + s.joint_limits.upper) / 2})})
             for s in specs]
@@ -129,7 +129,7 @@ def measure_stops(specs, speeds_deg_s=APPROACH_SPEEDS_DEG_S, progress=None) -> l
     for first in range(0, len(jobs), per_network):
         chunk = jobs[first:first + per_network]
         runs = [(spec, math.radians(speed) * _direction(limit)) for spec, limit, speed in chunk]
-        for (spec, limit, speed), (_, trace, settle) in zip(chunk, _runs(runs, duration)):
+        for (spec, limit, speed), (_, trace, settle) in zip(chunk, trials.constant_velocity_runs(runs, duration)):
             bound = spec.joint_limits.upper if limit == "upper" else spec.joint_limits.lower
             past, ratio = _stops(trace.time_s, trace.angle_rad, settle, duration, bound, _direction(limit), speed)
             stops.append(Stop(limit, speed, past, ratio))

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.metrics import bump_health, bump_profile_hz, bump_velocity, line_fit
-from ..analysis.pva import decode_result
+from .trials import constant_velocity_runs
 
 CUE_DEG = 90.0
 
@@ -40,21 +40,6 @@ CUE_DEG = 90.0
 def _with(spec, **kernel):
     return spec.model_copy(update={"kernel": spec.kernel.model_copy(update=kernel),
                                    "cue": spec.cue.model_copy(update={"angle": math.radians(CUE_DEG)})})
-
-
-def _runs(runs: list[tuple[object, float]], duration_s: float) -> list[tuple[object, object, float]]:
-    """(result, PVA trace, settle) of each (spec, constant velocity) run: the cue, then duration_s
-    at the velocity. All runs are rings of one Brian2 network (the specs share cue timing and
-    time step), so a calibration costs a few network runs, not one per point."""
-    from ..backends.brian2.model import batch_model
-    from .study import STUDY_CODEGEN, resolved_codegen
-
-    settle = runs[0][0].cue.start + runs[0][0].cue.duration
-    names = [f"run{i}" for i in range(len(runs))]
-    model = batch_model([spec for spec, _ in runs], names, codegen=resolved_codegen(STUDY_CODEGEN.get()))
-    model.run_all(settle)
-    results = model.run_all(duration_s, velocity={name: float(v) for name, (_, v) in zip(names, runs)})
-    return [(results[name], decode_result(results[name]), settle) for name in names]
 
 
 @dataclass(frozen=True)
@@ -85,7 +70,7 @@ def bump_quality(spec, run) -> GridPoint:
 def grid_search(spec, factors=(0.8, 1.0, 1.2), progress=None) -> tuple[GridPoint, list[GridPoint]]:
     specs = [_with(spec, g_inh=spec.kernel.g_inh * fi, g_cos=spec.kernel.g_cos * fc)
              for fi, fc in itertools.product(factors, factors)]
-    points = [bump_quality(s, run) for s, run in zip(specs, _runs([(s, 0.0) for s in specs], 1.5))]
+    points = [bump_quality(s, run) for s, run in zip(specs, constant_velocity_runs([(s, 0.0) for s in specs], 1.5))]
     if progress:
         progress(len(points))
     stable = [p for p in points if p.stable] or points
@@ -101,7 +86,7 @@ def velocity_gains(specs, velocities_rad_s, duration_s: float = 3.0) -> list[tup
     sum(v^2): gain 1 minimises sum((speed - v)^2), i.e. the bump moves at the joint velocity
     over the sampled range, dead zone near 0 included."""
     v = np.asarray(velocities_rad_s, float)
-    runs = _runs([(spec, x) for spec in specs for x in v], duration_s)
+    runs = constant_velocity_runs([(spec, x) for spec in specs for x in v], duration_s)
     speeds = np.reshape([bump_velocity(trace.time_s, trace.angle_rad, settle + 0.3, settle + duration_s).slope
                          for _, trace, settle in runs], (len(specs), len(v)))
     return [(float((s * v).sum() / (v * v).sum()), line_fit(v, s).intercept, list(s)) for s in speeds]
@@ -152,7 +137,7 @@ def transfer_curve(spec, inputs_rad_s=MAP_INPUTS_RAD_S, duration_s: float = 4.0,
                 update={"angle": math.radians(CUE_DEG + offset * spacing_deg)})}), v)
             for offset in cue_offsets for v in inputs_rad_s]
     speeds = [bump_velocity(trace.time_s, trace.angle_rad, settle + 0.5, settle + duration_s).slope
-              for _, trace, settle in _runs(runs, duration_s)]
+              for _, trace, settle in constant_velocity_runs(runs, duration_s)]
     if progress:
         progress(len(runs))
     per_cue = np.reshape(speeds, (len(cue_offsets), len(inputs_rad_s)))
@@ -195,7 +180,7 @@ REST_S = 3.0
 
 def drift_at_rest(spec) -> float:
     """The bump's speed (rad/s) at v = 0, REST_S after the cue: what an intercept would add."""
-    (_, trace, settle), = _runs([(_with(spec), 0.0)], REST_S)
+    (_, trace, settle), = constant_velocity_runs([(_with(spec), 0.0)], REST_S)
     return bump_velocity(trace.time_s, trace.angle_rad, settle + 0.3, settle + REST_S).slope
 
 

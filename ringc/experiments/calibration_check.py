@@ -63,7 +63,7 @@ def heldout_trials(spec, trials: int = HELDOUT_TRIALS, duration_s: float = HELDO
                    source: str = "auto") -> list[tuple[str, str, object, bool]]:
     """(protocol, regime, trajectory, paper samples?) of every held-out run of one spec."""
     from ..trajectories.neck import neck_trajectory
-    from .study import moving, paper_trajectory
+    from .trials import moving, paper_trajectory
 
     seeds = heldout_seeds(trials)
     runs = []
@@ -97,7 +97,7 @@ def _cell_errors(runs, results) -> dict[tuple[str, str], tuple[float, float]]:
 def compare(before, after, trials: int = HELDOUT_TRIALS, duration_s: float = HELDOUT_DURATION_S,
             workers: int | None = None) -> list[Cell]:
     """Both specs on the same held-out runs (one batch of trials), a Cell per protocol x regime."""
-    from .study import Trial, run_trials
+    from .trials import Trial, run_trials
 
     runs = heldout_trials(before, trials, duration_s)
     jobs = [Trial(spec, tr, paper_samples=samples) for spec in (before, after) for _, _, tr, samples in runs]

@@ -9,13 +9,14 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.truth import Truth, read_truth
 from ..backends import DEFAULT_TARGET, EMULATED_TARGET
 from ..backends.dynapse1.experiments.protocols import ChipSession
 from ..backends.dynapse1.experiments.runs import calibrate, load_chip, track
 from ..fileio import make_dir, write_json
+from ..results import public
 from ..trajectories.signals import integrate_angle
-from .results import public
-from .tracking import Truth, read_truth, run_tracking
+from .tracking import run_tracking
 
 
 def compare(spec_path, target: str, placement_path, velocity_path, truth_path, duration_s, seed, out_dir,

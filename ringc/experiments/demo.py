@@ -7,12 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.truth import Truth
 from ..fileio import make_dir
 from ..spec import load_spec
 from ..spec.csvfile import write_columns
 from ..trajectories.generators import demo_profile
 from ..trajectories.signals import integrate_angle
-from .tracking import Truth, run_tracking, summary_lines, write_outputs
+from .tracking import run_tracking, summary_lines, write_outputs
 
 
 def default_spec_path() -> Path:

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..fileio import make_dir, write_json, write_text
-from .results import public
+from ..results import public
 
 
 def _plt():

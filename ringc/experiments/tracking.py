@@ -10,18 +10,10 @@ import numpy as np
 from .. import _as_spec, compile_loaded
 from ..analysis.metrics import bump_health, bump_profile_hz, error_summary, still_warning
 from ..analysis.pva import AngleTrace, decode_result
+from ..analysis.truth import Truth, cue_truth_warning, read_truth
 from ..fileio import make_dir, write_json, write_npz
-from ..spec.csvfile import read_signal, write_columns
+from ..spec.csvfile import write_columns
 from ..trajectories.signals import Signal, hold_on_grid, read_velocity_csv
-
-
-@dataclass(frozen=True)
-class Truth:
-    time_s: np.ndarray
-    angle_rad: np.ndarray
-
-    def at(self, time_s: np.ndarray) -> np.ndarray:
-        return np.interp(time_s, self.time_s, np.unwrap(self.angle_rad))
 
 
 @dataclass(frozen=True)
@@ -32,29 +24,6 @@ class Tracking:
     truth: Truth | None
     summary: dict
     warnings: tuple[str, ...] = ()
-
-
-CUE_TRUTH_TOLERANCE_DEG = 10.0
-
-
-def cue_truth_warning(cue_angle_rad: float, cue_start_s: float, truth: Truth | None) -> str | None:
-    """The bump starts where the cue puts it: a truth that starts elsewhere makes every error large."""
-    if truth is None:
-        return None
-    import math
-
-    at_cue = float(truth.at(np.array([cue_start_s]))[0])
-    gap = abs(math.degrees(float(np.angle(np.exp(1j * (at_cue - cue_angle_rad))))))
-    if gap <= CUE_TRUTH_TOLERANCE_DEG:
-        return None
-    return (f"warning: the truth is at {math.degrees(at_cue):.1f} deg when the cue starts, but the spec cues the ring "
-            f"at {math.degrees(cue_angle_rad):.1f} deg ({gap:.0f} deg apart): the bump starts at the cue; give "
-            f"--cue-angle {math.degrees(at_cue):.4g} (or set cue.angle in the spec)")
-
-
-def read_truth(path: str | Path) -> Truth:
-    time_s, angle = read_signal(path, "time", "angle", "angle")
-    return Truth(time_s, angle)
 
 
 def summarise(result, trace: AngleTrace, truth: Truth | None, settle_s: float, cue_angle_rad: float | None = None) -> dict:

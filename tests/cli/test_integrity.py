@@ -118,8 +118,8 @@ def _sleep_then_return(seconds: float) -> float:
 @pytest.mark.filterwarnings("error::pytest.PytestUnraisableExceptionWarning")
 def test_a_dropped_signal_ends_the_wait_on_workers_at_once(tmp_path):
     """The wait on a worker is where a dropped Ctrl-C would let a study run for minutes more."""
-    from ringc.experiments.study import pool_map
     from ringc.guard import guarded
+    from ringc.parallel.pool import pool_map
 
     def command(args) -> int:
         _SignalsWhenCollected(signal.SIGINT)
@@ -136,7 +136,7 @@ def _raises_timeout(_item) -> None:
 
 
 def test_a_jobs_own_timeout_error_is_raised_not_taken_for_the_poll():
-    from ringc.experiments.study import pool_map
+    from ringc.parallel.pool import pool_map
 
     start = time.monotonic()
     with pytest.raises(TimeoutError, match="the job's own timeout"):

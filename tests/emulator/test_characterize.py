@@ -13,13 +13,13 @@ import pytest
 from helpers import RING40_SPEC, FakeClock
 
 from ringc.backends.dynapse1 import compile_placement, load_board
+from ringc.backends.dynapse1.emulator.chip import SPIKE_DTYPE
+from ringc.backends.dynapse1.emulator.params import params_at
+from ringc.backends.dynapse1.emulator.probe import rate_estimate_hz, true_dc_rheobase_A
 from ringc.backends.dynapse1.experiments import characterize as ch
 from ringc.backends.dynapse1.experiments.host import EmulatorHost, SamnaHost
 from ringc.backends.dynapse1.hardware.placement import Placement
 from ringc.cli import main
-from ringc.emulator.chip import SPIKE_DTYPE
-from ringc.emulator.params import params_at
-from ringc.emulator.probe import rate_estimate_hz, true_dc_rheobase_A
 from ringc.errors import NothingMeasured
 from ringc.spec import load_spec
 
@@ -176,8 +176,8 @@ class EmulatedBoardThroughSamna(SamnaHost):
     def record(self, duration_s, k_steps=()):
         import samna
 
-        from ringc.emulator import Chip, HostSchedule
-        from ringc.emulator.inputs import Train
+        from ringc.backends.dynapse1.emulator import Chip, HostSchedule
+        from ringc.backends.dynapse1.emulator.inputs import Train
 
         told = _what_samna_was_told(self.model, self.placement)
         trains = [Train(g["id"], np.asarray(g["times"])) for g in told.spike_generators]

@@ -10,11 +10,11 @@ import pytest
 from helpers import RING40_SPEC
 
 from ringc.backends.dynapse1 import Placement, compile_placement, load_board
+from ringc.backends.dynapse1.emulator import Chip, HostSchedule, cue_trains
+from ringc.backends.dynapse1.emulator.router import SYN_INDEX, Router
 from ringc.backends.dynapse1.experiments.protocols import ChipSession, drift, velocity_sweep
 from ringc.backends.dynapse1.hardware.board import hops
 from ringc.cli import main
-from ringc.emulator import Chip, HostSchedule, cue_trains
-from ringc.emulator.router import SYN_INDEX, Router
 from ringc.errors import InputError
 from ringc.spec import load_spec
 

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from behaviour_runs import CASES, case_session, case_statistics, outside_spread
 
-import ringc.emulator.chip as chip_module
-from ringc.emulator import kernel
+import ringc.backends.dynapse1.emulator.chip as chip_module
+from ringc.backends.dynapse1.emulator import kernel
 
 REFERENCE = Path(__file__).resolve().parents[1] / "data" / "emulator" / "behaviour_reference.json"
 HELD_OUT_SEEDS = range(100, 106)

@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from ringc.emulator.kernel import AMPA, GABA_A, GABA_B, NMDA, QUEUE_ROWS, run_segment, seeded_noise
-from ringc.emulator.params import NeuronParams, pack, pulse_slots
+from ringc.backends.dynapse1.emulator.kernel import AMPA, GABA_A, GABA_B, NMDA, QUEUE_ROWS, run_segment, seeded_noise
+from ringc.backends.dynapse1.emulator.params import NeuronParams, pack, pulse_slots
 
 DT_S = 1e-4
 UT, KAPPA, IO = 0.025, 0.705, 5e-13

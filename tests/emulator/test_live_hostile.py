@@ -220,7 +220,7 @@ def test_a_silent_input_ends_and_an_error_says_where_the_stream_stopped(placemen
 def test_a_signal_a_finalizer_dropped_still_stops_the_loop(document):
     """Python drops a KeyboardInterrupt raised inside a finalizer; the guard remembers it and the
     loop's checkpoint (raise_if_signalled, every chunk) stops within one chunk, not at the input's end."""
-    import ringc.guard as guard
+    import ringc.signals as signals
     from ringc.backends.dynapse1 import load_board
     from ringc.backends.dynapse1.experiments.live import run_live
     from ringc.backends.dynapse1.experiments.protocols import ChipSession
@@ -232,7 +232,7 @@ def test_a_signal_a_finalizer_dropped_still_stops_the_loop(document):
     def lines():
         yield "0,0"
         time.sleep(0.2)
-        guard._signalled = "SIGTERM"       # what _raise_terminated records before its exception is dropped
+        signals._signalled = "SIGTERM"       # what raise_terminated records before its exception is dropped
         time.sleep(30)
         yield "30,0"
 
@@ -241,7 +241,7 @@ def test_a_signal_a_finalizer_dropped_still_stops_the_loop(document):
         with pytest.raises(Interrupted):
             run_live(session, lines(), "<test>", lambda line: None)
     finally:
-        guard._signalled = None
+        signals._signalled = None
     assert time.monotonic() - start < 5
 
 

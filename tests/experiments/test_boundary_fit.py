@@ -9,7 +9,7 @@ import pytest
 from helpers import NECK_SPEC, SPECS
 
 from ringc import build_ir
-from ringc.experiments import boundary_fit, calibration
+from ringc.experiments import boundary_fit, trials
 from ringc.experiments.boundary_fit import (
     STOP_TOLERANCE_DEG,
     Stop,
@@ -118,7 +118,7 @@ def test_the_fit_takes_the_margin_whose_stops_are_nearest_across_networks(monkey
             out.append((None, type("Trace", (), {"time_s": t, "angle_rad": angle})(), 0.1))
         return out
 
-    monkeypatch.setattr(calibration, "_runs", fake_runs)
+    monkeypatch.setattr(trials, "constant_velocity_runs", fake_runs)
     monkeypatch.setattr(boundary_fit, "MAX_BATCH_SYNAPSES", 120 ** 2 * 5)        # 5 rings a network
     steps = []
     fitted, report = fit_margin(spec, progress=lambda *a: steps.append(1))

@@ -62,7 +62,7 @@ def test_an_experiment_on_a_dask_cluster_equals_the_local_run(cluster, tmp_path,
 
 
 def test_an_unreachable_scheduler_is_a_clear_error(capsys, monkeypatch):
-    from ringc.experiments import distributed
+    from ringc.parallel import distributed
 
     monkeypatch.setattr(distributed, "CONNECT_TIMEOUT_S", 1.0)
     port = _free_port()
@@ -81,7 +81,7 @@ def test_the_tune_search_as_dask_tasks_scores_as_the_loop(monkeypatch):
 
     from ringc.backends.dynapse1 import load_board
     from ringc.backends.dynapse1.experiments import tune as chip_tune
-    from ringc.experiments.distributed import scheduler
+    from ringc.parallel.distributed import scheduler
     from ringc.spec import load_spec
 
     monkeypatch.setattr(chip_tune, "TUNE_TRAJECTORY_SEEDS", (1000,))
@@ -117,7 +117,7 @@ def test_a_peer_that_is_not_a_dask_scheduler_is_refused_within_15_s(server, tmp_
     default: 12-14 s in all, measured) is shortened here to keep the suite short; it holds the same."""
     import time
 
-    from ringc.experiments import distributed
+    from ringc.parallel import distributed
 
     monkeypatch.setattr(distributed, "CONNECT_TIMEOUT_S", 2.0)
     proc = subprocess.Popen([sys.executable, "-c", server], stdout=subprocess.PIPE, text=True)

@@ -15,7 +15,7 @@ pytest.importorskip("distributed")
 
 JOB = """
 import sys
-from ringc.experiments.distributed import dask_map
+from ringc.parallel.distributed import dask_map
 
 def total(values):
     return sum(values)

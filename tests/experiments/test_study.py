@@ -151,7 +151,8 @@ def test_results_json_is_strict_json(neck_short, tmp_path):
 def test_batched_trials_equal_the_one_by_one_runs(neck_spec):
     """run_trials puts trials in one network per worker; each trial's result is the one of
     its own network (noise off: the same spikes, so the same numbers)."""
-    from ringc.experiments.study import Trial, batches, run_batch, run_trial, unbounded
+    from ringc.experiments.study import unbounded
+    from ringc.experiments.trials import Trial, batches, run_batch, run_trial
 
     trajs = [numpy_neck("wide", 2.0, seed) for seed in (5, 6)]
     trials = [Trial(neck_spec, trajs[0]), Trial(unbounded(neck_spec), trajs[1]), Trial(neck_spec, trajs[1])]
@@ -192,7 +193,7 @@ def test_one_worker_runs_the_full_neck_study_as_one_network_within_the_memory_li
     9600 neurons; its cost check counts the rings' own synapses (80 x 120^2), not 9600^2 (which
     refused it: "would take about 9.64 GiB")."""
     from ringc.backends.brian2.model import batch_model
-    from ringc.experiments.study import Trial, batches, trial_spec, trial_velocity
+    from ringc.experiments.trials import Trial, batches, trial_spec, trial_velocity
 
     trials = [Trial(neck_spec, numpy_neck("limited", 0.05, seed)) for seed in range(80)]
     (group,) = batches(trials, workers=1)

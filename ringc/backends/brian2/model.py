@@ -150,7 +150,7 @@ class Brian2Model:
     def run_all(self, duration_s: float, velocity=None, progress: bool = False) -> dict[str, RunResult]:
         """Simulate duration_s more of every ring; per ring name, all its spikes so far."""
         from ... import cost
-        from ...guard import raise_if_signalled
+        from ...signals import raise_if_signalled
 
         raise_if_signalled()       # a Ctrl-C dropped while the network was built: do not start
         checked_duration_s(duration_s, BackendError)

@@ -81,7 +81,7 @@ def build_report(placement: Placement, violations: list[Violation]) -> dict:
 def _mismatch(placement: Placement) -> dict:
     """The board's mismatch CVs and the rate CV they compound to, per configured core (a neuron
     alone at its core's DC, noise-free: emulator/probe.py)."""
-    from ...emulator.probe import core_rate_cv
+    from .emulator.probe import core_rate_cv
 
     board = placement.board
     cores = []

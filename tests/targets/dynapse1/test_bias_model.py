@@ -13,9 +13,9 @@ import pytest
 from paper_chip import authors_biases, paper_chip_document
 
 from ringc.backends.dynapse1 import Placement, load_board
+from ringc.backends.dynapse1.emulator.params import params_at
+from ringc.backends.dynapse1.emulator.probe import probe
 from ringc.backends.dynapse1.hardware.board import Mismatch
-from ringc.emulator.params import params_at
-from ringc.emulator.probe import probe
 
 BOARD = load_board()
 RING = authors_biases()["ring_core"]

@@ -229,8 +229,8 @@ def test_one_placement_model_from_the_placer_to_the_emulator(ring40, monkeypatch
     """The placer's Placement is what the DRC checks and the emulator runs; the routing
     rule is applied once per placement and its indexes are shared."""
     from ringc.backends.dynapse1 import Placement
+    from ringc.backends.dynapse1.emulator import Chip
     from ringc.backends.dynapse1.hardware import placement as model
-    from ringc.emulator import Chip
 
     calls = []
     real = model.sent_tags

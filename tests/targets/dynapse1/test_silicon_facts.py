@@ -19,7 +19,7 @@ import pytest
 from helpers import ROOT
 from test_bias_model import BOARD, one_core_placement, with_biases
 
-from ringc.emulator.probe import probe
+from ringc.backends.dynapse1.emulator.probe import probe
 
 
 @dataclass(frozen=True)

@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from ....analysis.populations import angular_speed, events_trace
-from ....emulator.chip import SPIKE_DTYPE
 from ....errors import DataFileError, InputError, Problem
+from ..emulator.chip import SPIKE_DTYPE
 from .protocols import SWEEP_FIT_S, WINDOW_S, ChipSession
 
 COLUMNS = ("chip_id", "core_id", "neuron_id", "timestamp")
@@ -574,7 +574,7 @@ def compare_k_steps(recording: Recording, protocol: str | None, placement) -> li
 def placement_trains(placement):
     """The FPGA trains the placement's spike generators play (regular, from their schedules):
     what load_on_board.py preloads."""
-    from ....emulator.inputs import Train
+    from ..emulator.inputs import Train
 
     tick_s = placement.board.fpga.tick_s
     out = []
@@ -608,7 +608,7 @@ def emulated_recording(placement, mismatch_seed: int, duration_s: float, k_steps
     an emulator recording is reproduced exactly), else the placement's FPGA cue (what
     load_on_board.py preloads)."""
     from .... import cost
-    from ....emulator import Chip, HostSchedule
+    from ..emulator import Chip, HostSchedule
 
     cost.check(cost.emulator_runs(len(placement.neurons), duration_s))
     steps = [(float(t), int(k)) for t, k in k_steps]
@@ -700,8 +700,8 @@ def output_paths(placement, out_dir: Path, placement_path) -> dict[str, Path]:
 
 def write_decoded(result: dict, out_dir: Path, emulated: dict | None = None, plot: bool = True,
                   paths_of: dict[str, Path] | None = None, metadata: dict | None = None) -> list[Path]:
-    from ....experiments.results import public
     from ....fileio import make_dir, output_name, write_json
+    from ....results import public
     from ....spec.csvfile import write_columns
 
     make_dir(out_dir)

@@ -30,9 +30,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ....emulator.probe import board_addresses, probe_cores
 from ....errors import InputError, NothingMeasured
 from ..biases import SYNAPSE_BIASES, bias_current_A, current_to_bias, rheobase_input_A
+from ..emulator.probe import board_addresses, probe_cores
 from ..hardware.placement import Placement
 from .host import ChipHost, record_each
 
@@ -386,8 +386,8 @@ def emulator_truth(document: dict, placement: Placement, mismatch_seed: int, mis
     (emulator.probe.true_dc_rheobase_A), and of each synapse type's efficacy with its true charge
     per pulse in DC units (Igain Iw / Itau of the type, over the neuron's DC mismatch factor; the
     nominal pulse width is common to a core), over the neurons where both exist."""
-    from ....emulator.params import params_at
-    from ....emulator.probe import dc_mismatch, true_dc_rheobase_A
+    from ..emulator.params import params_at
+    from ..emulator.probe import dc_mismatch, true_dc_rheobase_A
 
     board = placement.board
     biases = {(c.chip, c.core): c.biases for c in plan_cores(placement)}

@@ -43,8 +43,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..hardware.board import Board
+from ..hardware.board_unknowns import value, with_values
 from ..hardware.placement import Placement
-from ..hardware.unknowns import BY_NAME, UNKNOWNS, value, with_values
+from ..hardware.unknowns import BY_NAME, UNKNOWNS
 from . import characterize as ch
 from .host import EmulatorHost
 

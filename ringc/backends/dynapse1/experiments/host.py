@@ -12,7 +12,7 @@ measurement ringc takes of a chip (characterize.py) is written against this inte
                                        # k_steps [(t_s, k)]: the velocity CAM slots rewritten then
 
 Two implementations:
-- `EmulatorHost`: a seeded emulated chip (ringc/emulator), a new trial (its analog noise and
+- `EmulatorHost`: a seeded emulated chip (backends/dynapse1/emulator), a new trial (its analog noise and
   initial membranes) at every record, as a board's runs differ;
 - `SamnaHost`: a board through the bundle's loader (DIR/samna/load_on_board.py, the same file
   `ringc compile` writes): `configure` (CAM, SRAM, biases, FPGA preload) and `record`.
@@ -25,12 +25,12 @@ from typing import Protocol
 
 import numpy as np
 
-from ....emulator import Chip, HostSchedule
-from ....emulator.chip import SPIKE_DTYPE
-from ....emulator.inputs import Train
 from ....errors import BackendError, InputError
-from ....guard import raise_if_signalled
+from ....signals import raise_if_signalled
 from .. import samna_loader
+from ..emulator import Chip, HostSchedule
+from ..emulator.chip import SPIKE_DTYPE
+from ..emulator.inputs import Train
 from ..hardware.board import Board, Mismatch
 from ..hardware.placement import Placement
 

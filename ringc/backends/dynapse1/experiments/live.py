@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ....errors import InputError, OutputError, Problem
-from ....guard import raise_if_signalled
+from ....signals import raise_if_signalled
 from .encoding import HOST_PERIOD_S, DitherEncoder
 from .protocols import WINDOW_S
 
@@ -278,7 +278,7 @@ class EmulatedBoard:
     def __init__(self, session, seed: int = 0, cue: Cue | None = None):
         from types import SimpleNamespace
 
-        from ....emulator.live import LiveChip
+        from ..emulator.live import LiveChip
         from .board_decode import placement_trains
 
         self.session = session

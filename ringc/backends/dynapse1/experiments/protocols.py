@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ....analysis.populations import angular_speed, events_trace, mean_ci, population_distance, weighted_fit
-from ....emulator import Chip, HostSchedule, cue_trains
+from ..emulator import Chip, HostSchedule, cue_trains
 from ..hardware.board import Board, Mismatch
 from ..hardware.placement import Placement
 

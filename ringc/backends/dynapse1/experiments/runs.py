@@ -20,8 +20,8 @@ import numpy as np
 
 from ....analysis.metrics import error_summary
 from ....errors import InputError
-from ....experiments.results import public
 from ....fileio import make_dir, write_json
+from ....results import public
 from ..hardware.placement import Placement
 from .encoding import k_schedule_dither, k_schedule_round
 from .protocols import (
@@ -456,7 +456,7 @@ def track_files(loaded: Loaded, session: ChipSession, spec_path, velocity_path, 
                 reanchor_s: float | None = None) -> dict:
     """track() with the velocity from a CSV (or the spec), the truth from a CSV (or integrated);
     cue_angle_rad overrides the spec's (or the placement's) cue angle."""
-    from ....experiments.tracking import cue_truth_warning, read_truth
+    from ....analysis.truth import cue_truth_warning, read_truth
     from ....trajectories.signals import hold_on_grid, read_velocity_csv, velocity_signal
 
     spec = loaded.spec

@@ -34,7 +34,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from ....errors import InputError
-from ....experiments.results import public
+from ....results import public
 from ... import EMULATED_TARGET, get_target
 
 TUNE_MISMATCH_SEEDS = (100, 101)
@@ -191,8 +191,8 @@ def evaluate(spec, board, mismatch_seeds, trajs_by_set: dict, repetitions: int =
 def profiled_placement(spec, board, placement, mismatch_seed: int):
     """The placement with the ring's neurons chosen by a probe of every core of this chip
     (`ringc probe --cores all --dc PROBE_DC`, then `ringc compile --profile`)."""
-    from ....emulator.probe import probe
     from .. import compile_placement
+    from ..emulator.probe import probe
 
     result = probe(placement, mismatch_seed, "all", dc=PROBE_DC)
     profile = {(n["chip"], n["core"], n["neuron"]): n["rate_hz"] for n in result.neurons}
@@ -217,10 +217,10 @@ def search(spec, board, budget_s: float, log=print, pool: list[Candidate] | None
     tried = []
     if pool is None:
         pool = pool_candidates(spec) if is_pool(spec) else candidates()
-    from ....experiments.distributed import SCHEDULER
+    from ....parallel.distributed import SCHEDULER
 
     if SCHEDULER.get() is not None:      # a cluster evaluates every candidate at once: no budget to spend
-        from ....experiments.study import pool_map
+        from ....parallel.pool import pool_map
 
         log(f"evaluating all {len(pool)} candidates as Dask tasks on {SCHEDULER.get()}")
         jobs = [(spec, board, c, trajs, mismatch_seeds) for c in pool]

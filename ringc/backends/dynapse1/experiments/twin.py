@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ....analysis.populations import population_trace
-from ....emulator import cue_trains
+from ..emulator import cue_trains
 from ..hardware.placement import Placement
 from ..plan import LifView
 from .protocols import WINDOW_S

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..backends.dynapse1.hardware.placement import Placement
+from ..hardware.placement import Placement
 
 SYN_INDEX = {"AMPA": 0, "NMDA": 1, "GABA_A": 2, "GABA_B": 3}
 

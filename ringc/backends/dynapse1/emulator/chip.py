@@ -9,10 +9,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..backends.dynapse1.hardware.board import Mismatch
-from ..backends.dynapse1.hardware.placement import Placement
-from ..errors import InputError, Interrupted, checked_duration_s
-from ..guard import raise_if_signalled, signal_received
+from ....errors import InputError, Interrupted, checked_duration_s
+from ....signals import raise_if_signalled, signal_received
+from ..hardware.board import Mismatch
+from ..hardware.placement import Placement
 from .inputs import HostSchedule
 from .kernel import IMEM, QUEUE_ROWS, run_segment, seeded_noise
 from .params import neuron_params, pack, pulse_slots, tile

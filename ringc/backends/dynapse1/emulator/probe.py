@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..backends.dynapse1.hardware.board import Board
-from ..backends.dynapse1.hardware.placement import Placement
-from ..errors import InputError, Interrupted
-from ..guard import signal_received
+from ....errors import InputError, Interrupted
+from ....signals import signal_received
+from ..hardware.board import Board
+from ..hardware.placement import Placement
 from .dpi import soma_log_rate
 from .params import NeuronParams, pack, params_at, pulse_slots
 
@@ -217,7 +217,7 @@ def plot_probe(path, result: ProbeResult):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..fileio import write_bytes
+    from ....fileio import write_bytes
 
     fig, ax = plt.subplots(figsize=(7, 4))
     top = max([n["rate_hz"] for n in result.neurons] + [1.0])
@@ -260,7 +260,7 @@ def true_dc_rheobase_A(board: Board, addresses: list[tuple[int, int, int]], neur
 
 def dc_mismatch(board: Board, addresses: list[tuple[int, int, int]], seed: int, mismatch=None) -> np.ndarray:
     """Each neuron's IF_DC_P mismatch factor (params.mismatch_factors' `idc`) on the chip of `seed`."""
-    from ..backends.dynapse1.hardware.board import Mismatch
+    from ..hardware.board import Mismatch
     from .params import mismatch_factors
 
     if isinstance(mismatch, (int, float)):

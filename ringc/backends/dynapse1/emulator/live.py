@@ -49,7 +49,7 @@ class LiveChip:
                             (d.indptr, d.post, d.syn, d.count), (self.in_step[lo:hi], self.in_source[lo:hi]),
                             (out_step, out_neuron), 0)
         if n_out > capacity:
-            from ..errors import InputError
+            from ....errors import InputError
 
             raise InputError(f"more than {self.max_rate_hz:g} Hz per neuron on average; raise max_rate_hz")
         self.step = stop

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..ir.lower import wrap_angle
+from ....ir.lower import wrap_angle
 
 
 @dataclass(frozen=True)

@@ -156,7 +156,7 @@ def _result(client, future, address: str, unfinished: int):
     import time
 
     from ..errors import BackendError
-    from ..guard import raise_if_signalled
+    from ..signals import raise_if_signalled
 
     alone_since = None
     while True:

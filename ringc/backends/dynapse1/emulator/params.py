@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..backends.dynapse1.biases import SYNAPSE_BIASES, bias_current_A
-from ..backends.dynapse1.hardware.board import Board, Mismatch
-from ..backends.dynapse1.hardware.placement import Placement
+from ..biases import SYNAPSE_BIASES, bias_current_A
+from ..hardware.board import Board, Mismatch
+from ..hardware.placement import Placement
 from .router import SYN_INDEX
 
 NEURON_CURRENTS = ("itau_mem", "igain_mem", "idc", "iref", "ispkthr", "itau_ahp", "igain_ahp", "iw_ahp", "inmda")
