@@ -290,25 +290,15 @@ def test_a_calibration_that_measured_nothing_refuses_to_write(tmp_path, monkeypa
 
 
 def test_an_internal_error_says_it_is_a_bug_and_exits_3(monkeypatch, capsys):
-    import ringc.cli
+    import ringc.cli.spec_commands as spec_commands
     from ringc.cli import main
 
-    monkeypatch.setattr(ringc.cli, "cmd_schema", lambda args: {}["boom"])
-    monkeypatch.setattr(ringc.cli, "build_parser", _parser_with(ringc.cli.build_parser, "schema", ringc.cli.cmd_schema))
+    monkeypatch.setattr(spec_commands, "cmd_schema", lambda args: {}["boom"])    # the parser takes the handler then
     assert main(["schema"]) == 3
     err = capsys.readouterr().err
     assert "bug in ringc" in err and "KeyError" in err and "--debug" in err and "Traceback" not in err
     with pytest.raises(KeyError):
         main(["--debug", "schema"])
-
-
-def _parser_with(build, name, func):
-    def patched():
-        parser = build()
-        for action in parser._subparsers._group_actions:
-            action.choices[name].set_defaults(func=func)
-        return parser
-    return patched
 
 
 @pytest.mark.long

@@ -1,7 +1,8 @@
 """Issue 33, finding 9: `python ringc/cli.py --help` from outside the checkout was an ImportError
-traceback ("attempted relative import with no known parent package"). Both ways of starting the
-command line from another folder work: the file runs as the package's module, and `python -m
-ringc.cli` needs only ringc installed."""
+traceback ("attempted relative import with no known parent package"). The command line is a
+package since 0.2.0: `python ringc/cli` (its folder, run as a script) and `python -m ringc.cli`
+both work from another folder, the first as the package's module, the second with only ringc
+installed."""
 from __future__ import annotations
 
 import subprocess
@@ -10,7 +11,7 @@ from pathlib import Path
 
 import ringc.cli
 
-CLI = Path(ringc.cli.__file__).resolve()
+CLI = Path(ringc.cli.__file__).resolve().parent      # ringc/cli: python runs its __main__.py
 
 
 def _run(tmp_path, *argv) -> subprocess.CompletedProcess:

@@ -230,7 +230,7 @@ def test_a_drift_whose_bump_died_in_the_first_window_measured_no_drift():
 def test_measurements_from_two_chips_are_named_each_with_its_own_seed(ring40, capsys):
     """A placement profiled on seed 1 and calibrated on seed 2 said its "calibration and profile were
     measured on mismatch seed 2", which is false for the profile."""
-    from ringc.cli import _mismatch_seed
+    from ringc.cli.chip_session import _mismatch_seed
 
     placement = ring40.with_measurement("profile", 1).with_measurement("calibration", 2)
     seed, origin = _mismatch_seed(None, None, placement)

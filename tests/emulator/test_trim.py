@@ -16,7 +16,8 @@ from ringc.backends.dynapse1.experiments import characterize as ch
 from ringc.backends.dynapse1.experiments import trim
 from ringc.backends.dynapse1.experiments.host import EmulatorHost
 from ringc.backends.dynapse1.hardware.placement_file import load_placement
-from ringc.cli import TRIM_RATE_HZ, main
+from ringc.cli import main
+from ringc.cli.options import TRIM_RATE_HZ
 from ringc.spec import load_spec
 
 

@@ -270,7 +270,7 @@ class Placement:
         """Which chip the placement's measurements belong to: {"mismatch_seed": S, "measurements":
         {"profile": S1, "calibration": S2}} ({} when nothing was measured). A profile's neuron
         choice and a calibration's speed table hold for that chip only (frozen mismatch), so chip
-        commands run that chip by default (cli._mismatch_seed)."""
+        commands run that chip by default (cli.chip_session._mismatch_seed)."""
         record = dict(self.document.get("measured_on") or {})
         if not record:     # placements calibrated before the record existed: the calibration's own seed
             seeds = {(r.get("calibration") or {}).get("mismatch_seed") for r in self._calibrations()} - {None}
