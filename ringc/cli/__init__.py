@@ -93,8 +93,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def _checked_then_run(args) -> int:
     """Output paths are checked before any work (one clear error, exit 2)."""
-    from ..fileio import check_output_dir, check_output_file
     from .. import cost
+    from ..fileio import check_output_dir, check_output_file
 
     cost.LIMITS.memory_gb = getattr(args, "max_memory_gb", None)     # this command's (None: the environment's)
     cost.LIMITS.hours = getattr(args, "max_hours", None)

@@ -141,74 +141,19 @@ def cmd_fit_board(args) -> int:
 def cmd_trim(args) -> int:
     """characterize -> choose the ring's neurons -> its operating point where they fire --rate alone ->
     speed(k) calibration -> acceptance, on one chip (experiments/trim.py)."""
-    from ..backends import EMULATED_TARGET, get_target
-    from ..backends.dynapse1 import compile_placement
-    from ..backends.dynapse1.experiments import characterize as ch
-    from ..backends.dynapse1.experiments import trim
     from ..backends.dynapse1.experiments.host_sweep import sweep_through_host
     from ..backends.dynapse1.experiments.protocols import SWEEP_RUN_S, ChipSession, cued_populations
-    from ..backends.dynapse1.experiments.runs import calibrate, load_chip, sweep_lines
-    from ..backends.dynapse1.hardware.placement import Placement
-    from ..errors import NothingMeasured
-    from ..fileio import check_output_dir, make_dir, write_json
+    from ..backends.dynapse1.experiments.runs import calibrate, sweep_lines
     from ..progress import Progress
 
-    args.target = args.target or EMULATED_TARGET
-    if not get_target(args.target).emulated:
-        raise_input(f"trim measures a DYNAP-SE1: --target {EMULATED_TARGET} or a board .yaml file")
     board = args.board == "samna"
-    if board and args.mismatch_seed is not None:
-        raise_input("--mismatch-seed picks an emulated chip; a board through samna is the chip it is")
-    check_output_dir(args.output)
-    loaded = load_chip(args.spec, args.target, None, warn=lambda line: print(line, file=sys.stderr))
-    if len(loaded.placement.rings) != 1:
-        names = ", ".join(r["name"] for r in loaded.placement.rings)
-        raise_input(f"{args.spec} has {len(loaded.placement.rings)} rings ({names}); `ringc trim` trims one ring: give "
-                    "a spec of one joint")
+    loaded = _trim_input(args, board)
     seed, origin = _mismatch_seed(args.mismatch_seed, loaded.spec)
     host = _chip_host(args, loaded, seed)
     print(host.label if board else f"{host.label} ({origin})")
-    if args.characterization is not None:
-        document = ch.read_characterization(args.characterization, loaded.placement, host.chip)
-        print(f"characterization: {args.characterization} ({len(document['neurons'])} neurons, measured on this "
-              "chip)")
-    else:
-        document = _characterized(host, loaded, emulated=not board)
-    chosen = compile_placement(loaded.spec, loaded.board,
-                               profile=trim.excitability_profile(document, args.rate)).placement
-    try:
-        point = trim.set_operating_point(chosen, document, args.rate)
-    except ValueError as exc:
-        raise NothingMeasured(f"trim: {exc}") from None
-    cv = "-" if point.chosen_dc_cv is None else f"{point.chosen_dc_cv:.3f}"
-    print(f"chosen: {sum(c['ring_neurons'] for c in point.cores)} ring neurons, their DC for {args.rate:g} Hz alone "
-          f"spreads with CV {cv}; operating point: "
-          + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA (their median "
-                      f"DC for {args.rate:g} Hz alone, {c['median_dc_for_rate_A'] * 1e12:.1f} pA)" for c in point.cores))
-    trimmed, offset_record = point.placement, None
-    if point.placement.rings[0].get("trim_cam_slots"):
-        from ..backends.dynapse1.experiments import offsets
-
-        print(f"offset trims ({point.placement.rings[0]['trim_synapse']} entries from tonic neurons, up to "
-              f"{point.placement.rings[0]['trim_cam_slots']} per ring neuron; each ring neuron alone, "
-              f"{offsets.REPEATS} records per round):")
-        try:
-            result = offsets.offset_trim(host, point.placement, document, args.rate, log=print)
-        except ValueError as exc:
-            raise NothingMeasured(f"trim: {exc}") from None
-        trimmed, offset_record, point = result.placement, result.record, result.point
-        last = result.rounds[-1]
-        spread = last["population_cv_beyond_noise"]
-        print(f"  {'reached' if result.record['reached'] else 'NOT reached'}: population sums CV "
-              f"{'-' if spread is None else format(spread, '.3f')} beyond the trial noise (target "
-              f"{offsets.TARGET_POPULATION_CV:g}); measured in the last round: {last['below_uncorrectable']} ring neurons "
-              f"below {args.rate:g} Hz with no trim (an inhibitory trim cannot lift them), {last['above_at_limit']} "
-              f"above it at their last slot; the ring's DC now "
-              + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA (the "
-                          f"{offsets.DC_QUANTILE:g} quantile of its neurons' DC for {args.rate:g} Hz alone)"
-                          for c in point.cores))
-    else:
-        print("offset trims: none (the spec holds no targets.dynapse1.trim.cam_slots)")
+    document = _trim_characterization(args, host, loaded, board)
+    point = _trim_operating_point(args, loaded, document)
+    trimmed, offset_record, point = _trim_offsets(args, host, point, document)
     session = ChipSession(trimmed, seed)
     populations = cued_populations(session, args.positions)
     runs = (2 * session.max_k + 1) * len(populations) * args.repetitions
@@ -227,6 +172,98 @@ def cmd_trim(args) -> int:
                                   measure=through_host, board=board)
     progress.close()
     print("\n".join(sweep_lines(sweep)))
+    return _trim_accepted_or_not(args, loaded, host, seed, board, document, point, offset_record, calibrated, sweep)
+
+
+def _trim_input(args, board: bool):
+    """The one-ring chip spec `ringc trim` was given, loaded, after the options that cannot hold are refused."""
+    from ..backends import EMULATED_TARGET, get_target
+    from ..backends.dynapse1.experiments.runs import load_chip
+    from ..fileio import check_output_dir
+
+    args.target = args.target or EMULATED_TARGET
+    if not get_target(args.target).emulated:
+        raise_input(f"trim measures a DYNAP-SE1: --target {EMULATED_TARGET} or a board .yaml file")
+    if board and args.mismatch_seed is not None:
+        raise_input("--mismatch-seed picks an emulated chip; a board through samna is the chip it is")
+    check_output_dir(args.output)
+    loaded = load_chip(args.spec, args.target, None, warn=lambda line: print(line, file=sys.stderr))
+    if len(loaded.placement.rings) != 1:
+        names = ", ".join(r["name"] for r in loaded.placement.rings)
+        raise_input(f"{args.spec} has {len(loaded.placement.rings)} rings ({names}); `ringc trim` trims one ring: give "
+                    "a spec of one joint")
+    return loaded
+
+
+def _trim_characterization(args, host, loaded, board: bool) -> dict:
+    """--characterization FILE of this chip, or a characterization measured now."""
+    from ..backends.dynapse1.experiments import characterize as ch
+
+    if args.characterization is None:
+        return _characterized(host, loaded, emulated=not board)
+    document = ch.read_characterization(args.characterization, loaded.placement, host.chip)
+    print(f"characterization: {args.characterization} ({len(document['neurons'])} neurons, measured on this "
+          "chip)")
+    return document
+
+
+def _trim_operating_point(args, loaded, document):
+    """The ring's neurons chosen from the characterization, and their cores' DC where they fire --rate alone."""
+    from ..backends.dynapse1 import compile_placement
+    from ..backends.dynapse1.experiments import trim
+    from ..errors import NothingMeasured
+
+    chosen = compile_placement(loaded.spec, loaded.board,
+                               profile=trim.excitability_profile(document, args.rate)).placement
+    try:
+        point = trim.set_operating_point(chosen, document, args.rate)
+    except ValueError as exc:
+        raise NothingMeasured(f"trim: {exc}") from None
+    cv = "-" if point.chosen_dc_cv is None else f"{point.chosen_dc_cv:.3f}"
+    print(f"chosen: {sum(c['ring_neurons'] for c in point.cores)} ring neurons, their DC for {args.rate:g} Hz alone "
+          f"spreads with CV {cv}; operating point: "
+          + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA (their median "
+                      f"DC for {args.rate:g} Hz alone, {c['median_dc_for_rate_A'] * 1e12:.1f} pA)" for c in point.cores))
+    return point
+
+
+def _trim_offsets(args, host, point, document):
+    """(placement, offset record or None, operating point) after the offset trims a spec with
+    targets.dynapse1.trim.cam_slots asks for (the point unchanged without them)."""
+    from ..backends.dynapse1.experiments import offsets
+    from ..errors import NothingMeasured
+
+    if not point.placement.rings[0].get("trim_cam_slots"):
+        print("offset trims: none (the spec holds no targets.dynapse1.trim.cam_slots)")
+        return point.placement, None, point
+    print(f"offset trims ({point.placement.rings[0]['trim_synapse']} entries from tonic neurons, up to "
+          f"{point.placement.rings[0]['trim_cam_slots']} per ring neuron; each ring neuron alone, "
+          f"{offsets.REPEATS} records per round):")
+    try:
+        result = offsets.offset_trim(host, point.placement, document, args.rate, log=print)
+    except ValueError as exc:
+        raise NothingMeasured(f"trim: {exc}") from None
+    point = result.point
+    last = result.rounds[-1]
+    spread = last["population_cv_beyond_noise"]
+    print(f"  {'reached' if result.record['reached'] else 'NOT reached'}: population sums CV "
+          f"{'-' if spread is None else format(spread, '.3f')} beyond the trial noise (target "
+          f"{offsets.TARGET_POPULATION_CV:g}); measured in the last round: {last['below_uncorrectable']} ring neurons "
+          f"below {args.rate:g} Hz with no trim (an inhibitory trim cannot lift them), {last['above_at_limit']} "
+          f"above it at their last slot; the ring's DC now "
+          + "; ".join(f"C{c['chip']}c{c['core']} IF_DC_P {tuple(c['dc'])} = {c['dc_A'] * 1e12:.1f} pA (the "
+                      f"{offsets.DC_QUANTILE:g} quantile of its neurons' DC for {args.rate:g} Hz alone)"
+                      for c in point.cores))
+    return result.placement, result.record, point
+
+
+def _trim_accepted_or_not(args, loaded, host, seed, board, document, point, offset_record, calibrated, sweep) -> int:
+    """The acceptance checks on the calibration sweep, the files written (placement.json only when
+    every check passed, or with --keep-failed) and the exit code."""
+    from ..backends.dynapse1.experiments import trim
+    from ..backends.dynapse1.hardware.placement import Placement
+    from ..fileio import make_dir, write_json
+
     checks = trim.acceptance(sweep)
     failures = trim.failed(checks)
     print("acceptance:" if not failures else f"acceptance: {len(failures)} of {len(checks)} checks failed:")

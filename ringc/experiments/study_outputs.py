@@ -28,88 +28,114 @@ def _save(plt, fig, path: Path) -> Path:
 
 
 def figures(result: dict, out: Path) -> list[Path]:
-    plt = _plt()
-    name = result["experiment"]
-    paths = []
-    if name == "neck":
-        fig, axes = plt.subplots(2, 2, figsize=(11, 6), gridspec_kw={"width_ratios": [3, 1.3]})
-        for row, regime in enumerate(("limited", "wide")):
-            runs = result["_results"][regime]
-            ax = axes[row][0]
+    """The experiment's figure (FIGURES), written into out; none for an experiment without one."""
+    draw = FIGURES.get(result["experiment"])
+    return [draw(_plt(), result, out)] if draw else []
+
+
+def _neck_figure(plt, result: dict, out: Path) -> Path:
+    """Fig. 4 form: both regimes' first trial, bounded and unbounded, and the MAE per 1 s window."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6), gridspec_kw={"width_ratios": [3, 1.3]})
+    for row, regime in enumerate(("limited", "wide")):
+        runs = result["_results"][regime]
+        ax = axes[row][0]
+        t, truth = runs["bounded"][0]["_truth"]
+        ax.plot(t, np.degrees(truth), color="k", lw=1.5, label="ground truth (MuJoCo)" if
+                runs["trajectories"][0].source == "mujoco" else "ground truth")
+        for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
+            tt, angle = runs[model][0]["_trace"]
+            ax.plot(tt, np.degrees(np.unwrap(angle)), color=color, lw=1.0, label=model)
+        for limit in (-50, 50):
+            ax.axhline(limit, color="0.5", lw=0.7, ls=":")
+        ax.set_ylabel(f"{regime}: angle (deg)")
+        ax.legend(fontsize=7, loc="upper right")
+        ax2 = axes[row][1]
+        for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
+            w = result["regimes"][regime]["window_mae_deg"][model]
+            ax2.plot(np.arange(len(w)) + 0.5, w, "o-", color=color, ms=3, label=model)
+        ax2.set_ylabel("MAE per 1 s window (deg)")
+    axes[1][0].set_xlabel("time (s)")
+    axes[1][1].set_xlabel("window (s)")
+    return _save(plt, fig, out / "neck.png")
+
+
+def _neck3_figure(plt, result: dict, out: Path) -> Path:
+    """Each neck joint's first trial in both regimes, bounded and unbounded."""
+    joints = result["joints"]
+    fig, axes = plt.subplots(2, len(joints), figsize=(4 * len(joints), 6), squeeze=False)
+    for row, regime in enumerate(("limited", "wide")):
+        for col, joint in enumerate(joints):
+            runs = result["_results"][regime][joint]
+            ax = axes[row][col]
             t, truth = runs["bounded"][0]["_truth"]
-            ax.plot(t, np.degrees(truth), color="k", lw=1.5, label="ground truth (MuJoCo)" if
-                    runs["trajectories"][0].source == "mujoco" else "ground truth")
+            ax.plot(t, np.degrees(truth), color="k", lw=1.5, label="ground truth")
             for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
                 tt, angle = runs[model][0]["_trace"]
                 ax.plot(tt, np.degrees(np.unwrap(angle)), color=color, lw=1.0, label=model)
-            for limit in (-50, 50):
+            for limit in result["limits_deg"][joint]:
                 ax.axhline(limit, color="0.5", lw=0.7, ls=":")
-            ax.set_ylabel(f"{regime}: angle (deg)")
-            ax.legend(fontsize=7, loc="upper right")
-            ax2 = axes[row][1]
-            for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
-                w = result["regimes"][regime]["window_mae_deg"][model]
-                ax2.plot(np.arange(len(w)) + 0.5, w, "o-", color=color, ms=3, label=model)
-            ax2.set_ylabel("MAE per 1 s window (deg)")
-        axes[1][0].set_xlabel("time (s)")
-        axes[1][1].set_xlabel("window (s)")
-        paths.append(_save(plt, fig, out / "neck.png"))
-    elif name == "neck3":
-        joints = result["joints"]
-        fig, axes = plt.subplots(2, len(joints), figsize=(4 * len(joints), 6), squeeze=False)
-        for row, regime in enumerate(("limited", "wide")):
-            for col, joint in enumerate(joints):
-                runs = result["_results"][regime][joint]
-                ax = axes[row][col]
-                t, truth = runs["bounded"][0]["_truth"]
-                ax.plot(t, np.degrees(truth), color="k", lw=1.5, label="ground truth")
-                for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
-                    tt, angle = runs[model][0]["_trace"]
-                    ax.plot(tt, np.degrees(np.unwrap(angle)), color=color, lw=1.0, label=model)
-                for limit in result["limits_deg"][joint]:
-                    ax.axhline(limit, color="0.5", lw=0.7, ls=":")
-                ax.set_title(f"{joint}, {regime}", fontsize=9)
-                ax.set_xlabel("time (s)")
-            axes[row][0].set_ylabel("angle (deg)")
-        axes[0][0].legend(fontsize=7, loc="upper right")
-        paths.append(_save(plt, fig, out / "neck3.png"))
-    elif name == "neck_paper":
-        fig, axes = plt.subplots(2, 1, figsize=(11, 6))
-        for ax, regime in zip(axes, ("limited", "wide")):
-            runs = result["_results"][regime]
-            t, truth = runs["bounded"][0]["_truth"]
-            ax.plot(t, np.degrees(truth), color="k", lw=1.5, label=f"ground truth ({result['regimes'][regime]['source']})")
-            for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
-                r = result["regimes"][regime][model]
-                tt, angle = runs[model][0]["_trace"]
-                ax.plot(tt, np.degrees(np.unwrap(angle)), color=color, lw=1.0,
-                        label=f"{model}: {r['mean']:.2f} +- {r['sd']:.2f} deg")
-            ax.set_ylabel(f"paper {regime}: angle (deg)")
-            ax.legend(fontsize=7, loc="upper right")
-        axes[1].set_xlabel("time (s)")
-        paths.append(_save(plt, fig, out / "neck_paper.png"))
-    elif name in ("size", "rate", "size_paper"):
-        fig, ax = plt.subplots(figsize=(5, 3.5))
-        rows = result["per_drive"] if name == "rate" else result["per_size"]
-        x = [r["peak_rate_hz"]["mean"] for r in rows] if name == "rate" else [r["neurons"] for r in rows]
-        y = [r["mae_deg"]["mean"] for r in rows]
-        sd = [r["mae_deg"]["sd"] for r in rows]
-        ax.errorbar(x, y, yerr=sd, fmt="o-", color="k", capsize=3)
-        ax.set_xlabel("bump peak rate (Hz)" if name == "rate" else "neurons N")
-        ax.set_ylabel("MAE (deg), mean +- SD" + (" over samples" if name == "size_paper" else " over trials"))
-        paths.append(_save(plt, fig, out / f"{name}.png"))
-    elif name == "ring360":
-        fig, ax = plt.subplots(figsize=(7, 3.5))
-        r = result["_results"][0]
-        t, truth = r["_truth"]
-        tt, angle = r["_trace"]
-        ax.plot(t, np.degrees(truth), color="k", label="ground truth")
-        ax.plot(tt, np.degrees(np.unwrap(angle)), color="tab:blue", label="decoded (PVA)")
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("angle (deg)")
-        ax.legend(fontsize=8)
-        paths.append(_save(plt, fig, out / "ring360.png"))
-    return paths
+            ax.set_title(f"{joint}, {regime}", fontsize=9)
+            ax.set_xlabel("time (s)")
+        axes[row][0].set_ylabel("angle (deg)")
+    axes[0][0].legend(fontsize=7, loc="upper right")
+    return _save(plt, fig, out / "neck3.png")
+
+
+def _neck_paper_figure(plt, result: dict, out: Path) -> Path:
+    """The paper's protocol: its one trajectory per regime, bounded and unbounded, with their MAE."""
+    fig, axes = plt.subplots(2, 1, figsize=(11, 6))
+    for ax, regime in zip(axes, ("limited", "wide")):
+        runs = result["_results"][regime]
+        t, truth = runs["bounded"][0]["_truth"]
+        ax.plot(t, np.degrees(truth), color="k", lw=1.5, label=f"ground truth ({result['regimes'][regime]['source']})")
+        for model, color in (("unbounded", "tab:orange"), ("bounded", "tab:red")):
+            r = result["regimes"][regime][model]
+            tt, angle = runs[model][0]["_trace"]
+            ax.plot(tt, np.degrees(np.unwrap(angle)), color=color, lw=1.0,
+                    label=f"{model}: {r['mean']:.2f} +- {r['sd']:.2f} deg")
+        ax.set_ylabel(f"paper {regime}: angle (deg)")
+        ax.legend(fontsize=7, loc="upper right")
+    axes[1].set_xlabel("time (s)")
+    return _save(plt, fig, out / "neck_paper.png")
+
+
+def _curve_figure(plt, result: dict, out: Path) -> Path:
+    """MAE (mean +- SD) against N (size, size_paper) or against the bump's peak rate (rate)."""
+    name = result["experiment"]
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    rows = result["per_drive"] if name == "rate" else result["per_size"]
+    x = [r["peak_rate_hz"]["mean"] for r in rows] if name == "rate" else [r["neurons"] for r in rows]
+    y = [r["mae_deg"]["mean"] for r in rows]
+    sd = [r["mae_deg"]["sd"] for r in rows]
+    ax.errorbar(x, y, yerr=sd, fmt="o-", color="k", capsize=3)
+    ax.set_xlabel("bump peak rate (Hz)" if name == "rate" else "neurons N")
+    ax.set_ylabel("MAE (deg), mean +- SD" + (" over samples" if name == "size_paper" else " over trials"))
+    return _save(plt, fig, out / f"{name}.png")
+
+
+def _ring360_figure(plt, result: dict, out: Path) -> Path:
+    """The unbounded ring's first trial against the joint angle."""
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    r = result["_results"][0]
+    t, truth = r["_truth"]
+    tt, angle = r["_trace"]
+    ax.plot(t, np.degrees(truth), color="k", label="ground truth")
+    ax.plot(tt, np.degrees(np.unwrap(angle)), color="tab:blue", label="decoded (PVA)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("angle (deg)")
+    ax.legend(fontsize=8)
+    return _save(plt, fig, out / "ring360.png")
+
+
+FIGURES = {
+    "neck": _neck_figure,
+    "neck3": _neck3_figure,
+    "neck_paper": _neck_paper_figure,
+    "size": _curve_figure,
+    "rate": _curve_figure,
+    "size_paper": _curve_figure,
+    "ring360": _ring360_figure,
+}
 
 
 def write_experiment(result: dict, out_dir: str | Path, plot: bool = True) -> list[Path]:

@@ -197,6 +197,129 @@ def seeded_noise(seeds, stream=0) -> tuple[np.ndarray, np.ndarray]:
     return stream, state
 
 
+@numba.njit(inline="always")
+def _per_neuron_steps(neuron, n, dt, tau_mem, noise_A, slots):
+    """(refractory period in steps, pulse delay in steps, the analog noise's step) per neuron; the
+    noise's step is exact for an Ornstein-Uhlenbeck process of time constant tau_mem:
+    noise_A sqrt(1 - exp(-2 dt / tau_mem))."""
+    refractory_steps = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        refractory_steps[i] = int(neuron[REFRACTORY_STEPS, i] + 0.5)
+    delay = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        delay[i] = int(neuron[PULSE_DELAY, i] + 0.5)
+        if delay[i] >= slots:
+            raise ValueError("a pulse delay does not fit the pulse queue (new_state's slots)")
+    noise_step = np.empty(n)
+    for i in range(n):
+        noise_step[i] = noise_A * math.sqrt(-math.expm1(-2.0 * dt / tau_mem[i]))
+    return refractory_steps, delay, noise_step
+
+
+@numba.njit(inline="always")
+def _deliver(step, pending, input_step, input_source, k_in, deliveries, delay, queued, isyn, linear, syn_jump,
+             syn_w_ratio, syn_igain, syn_pulse):
+    """Queue the pulses of last step's spikes, then of this step's FPGA events (inputs from index
+    k_in on), and add to each synapse the pulses whose midpoint is this step. Returns the next k_in."""
+    for p in range(pending[0]):
+        _queue_pulses(pending[1 + p], step, deliveries, delay, queued)
+    n_in = input_step.shape[0]
+    while k_in < n_in and input_step[k_in] < step:
+        k_in += 1
+    while k_in < n_in and input_step[k_in] == step:
+        _queue_pulses(input_source[k_in], step, deliveries, delay, queued)
+        k_in += 1
+    now = queued[step % queued.shape[0]]
+    for i in range(isyn.shape[1]):        # the pulses whose midpoint is this step (few neurons per step)
+        if now[ANY, i] > 0.0:
+            now[ANY, i] = 0.0
+            for t in range(4):
+                m = now[t, i]
+                if m > 0.0:
+                    now[t, i] = 0.0
+                    if linear:
+                        isyn[t, i] += m * syn_jump[t, i]
+                    else:
+                        isyn[t, i] = _dpi_pulse(isyn[t, i], m * syn_w_ratio[t, i], syn_igain[t, i],
+                                                syn_pulse[t, i])
+    return k_in
+
+
+@numba.njit(inline="always")
+def _decay_and_input(n, isyn, syn_decay, floor, iahp, ahp_decay, refractory_left, refractory_now, imem, inmda_thr,
+                     idc, input_now, in_feedback, feedback_from, feedback):
+    """Every neuron: the synapses' decay (held at the floor, Io: the output transistor's leakage),
+    the AHP's decay, Iin, and whether it is in the positive feedback's range (its Ia zeroed)."""
+    for i in range(n):
+        ampa = max(isyn[AMPA, i] * syn_decay[AMPA, i], floor)
+        nmda = max(isyn[NMDA, i] * syn_decay[NMDA, i], floor)
+        gaba_a = max(isyn[GABA_A, i] * syn_decay[GABA_A, i], floor)
+        gaba_b = max(isyn[GABA_B, i] * syn_decay[GABA_B, i], floor)
+        isyn[AMPA, i], isyn[NMDA, i], isyn[GABA_A, i], isyn[GABA_B, i] = ampa, nmda, gaba_a, gaba_b
+        iahp[i] *= ahp_decay[i]
+        refractory_now[i] = refractory_left[i] > 0
+        inmda = nmda / (1.0 + inmda_thr[i] / imem[i])      # inmda_thr 0: exactly the NMDA current
+        input_now[i] = max(idc[i] + ampa + inmda - gaba_b, 0.0)
+        in_feedback[i] = imem[i] > feedback_from
+        feedback[i] = 0.0
+
+
+@numba.njit(inline="always")
+def _soma_easy_steps(n, dt, imem, refractory_now, input_now, isyn, iahp, io, itau_mem, tau_mem, gain_ratio, feedback,
+                     no_feedback_at_rest, ireset, slow, log_step):
+    """Imem's step where it is easy (reset while refractory, Io at rest, one log-space step of at
+    most 0.1); the others are flagged `slow`, with their log step y in log_step."""
+    for i in range(n):
+        im = imem[i]
+        refractory = refractory_now[i]
+        iin = input_now[i]
+        ishunt = isyn[GABA_A, i] + iahp[i]
+        at_rest = (im <= io) & (iin - ishunt <= itau_mem[i]) & no_feedback_at_rest
+        y = dt * _soma_log_rate(im, tau_mem[i], itau_mem[i], gain_ratio[i], iin, ishunt, feedback[i])
+        easy = (y >= -0.1) & (y <= 0.1)
+        stepped = im * _exp_small(y)
+        imem[i] = ireset if refractory else (io if at_rest else (stepped if easy else im))
+        slow[i] = (not refractory) & (not at_rest) & (not easy)
+        log_step[i] = y
+
+
+@numba.njit(inline="always")
+def _noise_and_threshold(step, n, stream, state, noise_A, noise_step, imem, io, ispkthr, ireset, refractory_now,
+                         refractory_left, refractory_steps, iahp, ahp_jump, spiking, out_step, out_neuron, n_out):
+    """Analog noise (each generator's draws in neuron order; refractory neurons draw none), the
+    floor Io and the threshold: a spike resets Imem, starts the refractory period, adds the AHP's
+    jump and is written to the outputs. Returns (spikes this step, n_out)."""
+    n_spiking = 0
+    g = stream[0] if n > 0 else 0
+    x = state[g] if n > 0 else numba.uint64(0)
+    for i in range(n):
+        if refractory_now[i]:
+            refractory_left[i] -= 1
+            continue
+        if noise_A > 0.0:
+            if stream[i] != g:    # the next copy's generator (a copy's neurons are contiguous)
+                state[g] = x
+                g = stream[i]
+                x = state[g]
+            z, x = _normal(x)
+            imem[i] += noise_step[i] * z
+        if imem[i] < io:
+            imem[i] = io
+        if imem[i] > ispkthr[i]:
+            imem[i] = ireset
+            refractory_left[i] = refractory_steps[i]
+            iahp[i] += ahp_jump[i]
+            spiking[n_spiking] = i
+            n_spiking += 1
+            if n_out < out_step.shape[0]:
+                out_step[n_out] = step
+                out_neuron[n_out] = i
+            n_out += 1
+    if noise_A > 0.0 and n > 0:
+        state[g] = x
+    return n_spiking, n_out
+
+
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, counters, neuron, synapse, constants,
                 deliveries, inputs, outputs, n_out):
@@ -218,29 +341,17 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
     ispkthr, inmda_thr, ahp_decay, ahp_jump = neuron[ISPKTHR], neuron[INMDA_THR], neuron[AHP_DECAY], neuron[AHP_JUMP]
     syn_decay, syn_jump, syn_igain = synapse[DECAY], synapse[JUMP], synapse[IGAIN]
     syn_w_ratio, syn_pulse = synapse[W_RATIO], synapse[PULSE_OVER_TAU]
+    input_step, input_source = inputs
     linear = constants[SYNAPSE_MODEL] == LINEAR
     floor = 0.0 if linear else constants[IO]     # the full DPI's output never drops below Io
     no_feedback_at_rest = constants[IO] < constants[FB_TH] - 14.0 * constants[FB_NORM]
     ireset, io = constants[IRESET], constants[IO]
     fb_gain, fb_th, fb_norm = constants[FB_GAIN], constants[FB_TH], constants[FB_NORM]
-    input_step, input_source = inputs
     out_step, out_neuron = outputs
-    n_neurons = soma.shape[1]
-    refractory_steps = np.empty(n_neurons, dtype=np.int64)
-    for i in range(n_neurons):
-        refractory_steps[i] = int(neuron[REFRACTORY_STEPS, i] + 0.5)
-    n = n_neurons
+    n = soma.shape[1]
     stream, state = noise
     spiking = np.empty(n, dtype=np.int64)
-    slots = queued.shape[0]
-    delay = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        delay[i] = int(neuron[PULSE_DELAY, i] + 0.5)
-        if delay[i] >= slots:
-            raise ValueError("a pulse delay does not fit the pulse queue (new_state's slots)")
-    noise_step = np.empty(n)
-    for i in range(n):
-        noise_step[i] = noise_A * math.sqrt(-math.expm1(-2.0 * dt / tau_mem[i]))
+    refractory_steps, delay, noise_step = _per_neuron_steps(neuron, n, dt, tau_mem, noise_A, queued.shape[0])
     feedback_from = fb_th - 14.0 * fb_norm    # below, the feedback sigmoid is < 1e-6 of its gain (_log_drift)
     refractory_now = np.empty(n, dtype=np.bool_)
     slow = np.empty(n, dtype=np.bool_)
@@ -250,96 +361,28 @@ def run_segment(n_steps, first_step, dt, noise, noise_A, soma, isyn, queued, cou
     log_step = np.empty(n)                   # y = dt d ln(Imem)/dt of this step
     input_now = np.empty(n)                  # Iin of this step
     k_in = 0
-    n_in = input_step.shape[0]
     for step in range(first_step, first_step + n_steps):
-        # pulses from last step's spikes, then the FPGA events of this step
-        for p in range(pending[0]):
-            _queue_pulses(pending[1 + p], step, deliveries, delay, queued)
-        while k_in < n_in and input_step[k_in] < step:
-            k_in += 1
-        while k_in < n_in and input_step[k_in] == step:
-            _queue_pulses(input_source[k_in], step, deliveries, delay, queued)
-            k_in += 1
-        now = queued[step % slots]
-        for i in range(n):        # the pulses whose midpoint is this step (few neurons per step)
-            if now[ANY, i] > 0.0:
-                now[ANY, i] = 0.0
-                for t in range(4):
-                    m = now[t, i]
-                    if m > 0.0:
-                        now[t, i] = 0.0
-                        if linear:
-                            isyn[t, i] += m * syn_jump[t, i]
-                        else:
-                            isyn[t, i] = _dpi_pulse(isyn[t, i], m * syn_w_ratio[t, i], syn_igain[t, i],
-                                                    syn_pulse[t, i])
+        k_in = _deliver(step, pending, input_step, input_source, k_in, deliveries, delay, queued, isyn, linear,
+                        syn_jump, syn_w_ratio, syn_igain, syn_pulse)
         # the passes below touch every neuron with the same operations (no calls, selects rather
         # than branches) so the compiler can vectorise them; each neuron's arithmetic is the one
         # the module docstring gives, in the same order as a neuron-at-a-time loop
-        for i in range(n):        # the synapses' decay (held at the floor, Io: the output transistor's
-            # leakage), Iin, and which neurons are in the positive feedback's range
-            ampa = max(isyn[AMPA, i] * syn_decay[AMPA, i], floor)
-            nmda = max(isyn[NMDA, i] * syn_decay[NMDA, i], floor)
-            gaba_a = max(isyn[GABA_A, i] * syn_decay[GABA_A, i], floor)
-            gaba_b = max(isyn[GABA_B, i] * syn_decay[GABA_B, i], floor)
-            isyn[AMPA, i], isyn[NMDA, i], isyn[GABA_A, i], isyn[GABA_B, i] = ampa, nmda, gaba_a, gaba_b
-            iahp[i] *= ahp_decay[i]
-            refractory_now[i] = refractory_left[i] > 0
-            inmda = nmda / (1.0 + inmda_thr[i] / imem[i])      # inmda_thr 0: exactly the NMDA current
-            input_now[i] = max(idc[i] + ampa + inmda - gaba_b, 0.0)
-            in_feedback[i] = imem[i] > feedback_from
-            feedback[i] = 0.0
+        _decay_and_input(n, isyn, syn_decay, floor, iahp, ahp_decay, refractory_left, refractory_now, imem,
+                         inmda_thr, idc, input_now, in_feedback, feedback_from, feedback)
         n_fb = _indices(in_feedback, n, ids)
         for j in range(n_fb):     # the feedback's sigmoid (_log_drift's), where it is not negligible
             i = ids[j]
             feedback[i] = fb_gain / (1.0 + math.exp(-(imem[i] - fb_th) / fb_norm))
-        for i in range(n):        # Imem's step where it is easy: one log-space step of at most 0.1
-            im = imem[i]
-            refractory = refractory_now[i]
-            iin = input_now[i]
-            ishunt = isyn[GABA_A, i] + iahp[i]
-            at_rest = (im <= io) & (iin - ishunt <= itau_mem[i]) & no_feedback_at_rest
-            y = dt * _soma_log_rate(im, tau_mem[i], itau_mem[i], gain_ratio[i], iin, ishunt, feedback[i])
-            easy = (y >= -0.1) & (y <= 0.1)
-            stepped = im * _exp_small(y)
-            imem[i] = ireset if refractory else (io if at_rest else (stepped if easy else im))
-            slow[i] = (not refractory) & (not at_rest) & (not easy)
-            log_step[i] = y
+        _soma_easy_steps(n, dt, imem, refractory_now, input_now, isyn, iahp, io, itau_mem, tau_mem, gain_ratio,
+                         feedback, no_feedback_at_rest, ireset, slow, log_step)
         n_slow = _indices(slow, n, ids)
         for j in range(n_slow):   # the rest: one exp step far below Ig, else sub-steps
             i = ids[j]
             imem[i] = _soma_step(imem[i], log_step[i], dt, tau_mem[i], itau_mem[i], gain_ratio[i], input_now[i],
                                  isyn[GABA_A, i] + iahp[i], fb_gain, fb_th, fb_norm)
-        # analog noise (each generator's draws in neuron order; refractory neurons draw none), the
-        # floor and the threshold
-        n_spiking = 0
-        g = stream[0] if n > 0 else 0
-        x = state[g] if n > 0 else numba.uint64(0)
-        for i in range(n):
-            if refractory_now[i]:
-                refractory_left[i] -= 1
-                continue
-            if noise_A > 0.0:
-                if stream[i] != g:    # the next copy's generator (a copy's neurons are contiguous)
-                    state[g] = x
-                    g = stream[i]
-                    x = state[g]
-                z, x = _normal(x)
-                imem[i] += noise_step[i] * z
-            if imem[i] < io:
-                imem[i] = io
-            if imem[i] > ispkthr[i]:
-                imem[i] = ireset
-                refractory_left[i] = refractory_steps[i]
-                iahp[i] += ahp_jump[i]
-                spiking[n_spiking] = i
-                n_spiking += 1
-                if n_out < out_step.shape[0]:
-                    out_step[n_out] = step
-                    out_neuron[n_out] = i
-                n_out += 1
-        if noise_A > 0.0 and n > 0:
-            state[g] = x
+        n_spiking, n_out = _noise_and_threshold(step, n, stream, state, noise_A, noise_step, imem, io, ispkthr, ireset,
+                                                refractory_now, refractory_left, refractory_steps, iahp, ahp_jump,
+                                                spiking, out_step, out_neuron, n_out)
         pending[0] = n_spiking
         for p in range(n_spiking):
             pending[1 + p] = spiking[p]

@@ -268,14 +268,7 @@ def fit(document: dict, placement: Placement, base: Board, progress=None) -> Boa
     steps = np.array([p.step for p in PARAMETERS])
 
     def jacobian_at(x, s):
-        """d statistics / d values by forward differences (backward at a range's top)."""
-        jac = np.zeros((len(STATISTICS), len(PARAMETERS)))
-        for j in np.flatnonzero(fitted):
-            h = steps[j] if x[j] + steps[j] <= high[j] else -steps[j]
-            xj = x.copy()
-            xj[j] += h
-            jac[:, j] = np.nan_to_num((sim(xj) - s) / h)     # a statistic an emulated chip did not give: no slope
-        return jac
+        return _jacobian(sim, x, s, fitted, steps, high)
 
     weight = 1.0 / np.maximum(measured_sd, 1e-6)
 
@@ -314,8 +307,31 @@ def fit(document: dict, placement: Placement, base: Board, progress=None) -> Boa
     if not np.array_equal(measured_at, x):
         measured_jac = jacobian_at(x, s)     # the Jacobian at the fit, afresh, for the uncertainty
     seed_shift = np.nan_to_num(sim(x, CHECK_SEED) - s)
+    cov = _covariance(measured_jac, measured_cov, seed_shift, usable, fitted)
+    values, sd = _values_and_sd(x, cov)
+    unmeasured = [p.name for p, f in zip(PARAMETERS, fitted) if not f]
+    return BoardFit(board_at(base, x, fitted), values, sd, unmeasured, target, s, measured_sd, seed_shift, done, runs)
+
+
+def _jacobian(sim, x: np.ndarray, s: np.ndarray, fitted: np.ndarray, steps: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """d statistics / d values at x (statistics s) by forward differences (backward at a range's top),
+    one emulated characterization per fitted value."""
+    jac = np.zeros((len(STATISTICS), len(PARAMETERS)))
+    for j in np.flatnonzero(fitted):
+        h = steps[j] if x[j] + steps[j] <= high[j] else -steps[j]
+        xj = x.copy()
+        xj[j] += h
+        jac[:, j] = np.nan_to_num((sim(xj) - s) / h)     # a statistic an emulated chip did not give: no slope
+    return jac
+
+
+def _covariance(jac: np.ndarray, measured_cov: np.ndarray, seed_shift: np.ndarray, usable: np.ndarray,
+                fitted: np.ndarray) -> np.ndarray:
+    """The fitted values' covariance (in their fit coordinates) from the Jacobian at the fit and the
+    statistics' noise: the bootstrap's covariance plus half the squared shift another trial seed
+    gives. A value its statistics do not move is marked not fitted (in `fitted`, in place)."""
     noise = measured_cov + np.diag(seed_shift ** 2 / 2 + 1e-12)
-    a = measured_jac[np.ix_(usable, fitted)]
+    a = jac[np.ix_(usable, fitted)]
     information = a.T @ np.linalg.pinv(noise[np.ix_(usable, usable)]) @ a
     cov = np.full((len(PARAMETERS), len(PARAMETERS)), np.inf)
     cov[np.ix_(fitted, fitted)] = np.linalg.pinv(information)
@@ -323,13 +339,17 @@ def fit(document: dict, placement: Placement, base: Board, progress=None) -> Boa
     for j, f in zip(np.flatnonzero(fitted), moved):            # a value its statistics do not move: not measured
         if not f:
             fitted[j] = False
+    return cov
+
+
+def _values_and_sd(x: np.ndarray, cov: np.ndarray) -> tuple[dict, dict]:
+    """Each parameter's value in its board unit and its standard deviation, from fit coordinates."""
     values, sd = {}, {}
     for j, p in enumerate(PARAMETERS):
         v = float(np.exp(x[j])) if p.log else float(x[j]) * p.scale
         values[p.name] = v
         sd[p.name] = float(v * np.sqrt(cov[j, j])) if p.log else float(np.sqrt(cov[j, j]) * p.scale)
-    unmeasured = [p.name for p, f in zip(PARAMETERS, fitted) if not f]
-    return BoardFit(board_at(base, x, fitted), values, sd, unmeasured, target, s, measured_sd, seed_shift, done, runs)
+    return values, sd
 
 
 def fit_lines(result: BoardFit, base: Board) -> list[str]:

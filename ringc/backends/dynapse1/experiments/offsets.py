@@ -259,26 +259,11 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
     ring = placement.rings[0]
     synapse, slots = ring["trim_synapse"], int(ring["trim_cam_slots"])
     keys = ring_keys(placement)
-    if any(r.get("role") == "tonic" for r in placement.neurons):
-        raise ValueError("the placement already holds offset trims: trim the spec's fresh compile, not a trimmed "
-                         "placement")
-    if len({k[0] for k in keys}) > 1:
-        raise ValueError(f"ring {ring['name']} spans chips {sorted({k[0] for k in keys})}: offset trims route their "
-                         "tonic sources on one chip (give the ring one chip: targets.dynapse1.chips)")
-    by_key = {(n["chip"], n["core"], n["neuron"]): n for n in document["neurons"]}
+    _refuse_untrimmable(placement, ring, keys)
     records = {(r["chip"], r["core"], r["neuron"]): r for r in placement.neurons}
     free = {k: min(slots, placement.board.cam_per_neuron - len(records[k]["cam"])) for k in keys}
-    coarse = tonic_sources(document, placement)
-    try:                        # a second spare core at a quarter of the rate: entries of a quarter step
-        fine = tonic_sources(document, placement, TONIC_HZ / FINE_RATIO, exclude=[(coarse.chip, coarse.core)])
-    except ValueError as exc:
-        fine, no_fine = None, str(exc)
-        if log is not None:
-            log(f"  no fine sources ({exc}): whole steps only")
-    else:
-        no_fine = None
-    groups = [coarse] + ([fine] if fine else [])
-    ratio = max(1, round(np.mean(coarse.rates_hz) / np.mean(fine.rates_hz))) if fine else 1
+    groups, ratio, no_fine = _source_groups(document, placement, log)
+    fine = len(groups) > 1
 
     def counts(value: int) -> tuple[int, ...]:
         """A trim value in steps of the finest source -> entries per source group."""
@@ -313,21 +298,7 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
     note("before (median DC, no trim)", untrimmed, measure_alone(host, untrimmed, synapse, progress), {})
     point = set_operating_point(placement, document, rate_hz, quantile=DC_QUANTILE)
     raised = point.placement
-    dc_of = {(c["chip"], c["core"]): c for c in raised.cores}
-    needed = dc_for_rate(document, rate_hz)
-    core_dc = {k: bias_current_A(raised.board, dc_of[k[0], k[1]]["biases"], "IF_DC_P") for k in keys}
-    source_scale = float(np.mean(coarse.rates_hz)) / ch.INPUT_RATE_HZ / ratio
-    medians = {(c["chip"], c["core"]): c["efficacy_median_A"].get(synapse) for c in document["cores"]}
-    per_step = {}
-    for k in keys:
-        eff = by_key[k]["efficacy_A"].get(synapse)
-        eff = eff if eff is not None and eff < 0 else medians.get(k[:2])
-        if eff is None or not eff < 0:
-            raise ValueError(f"C{k[0]}c{k[1]}: the characterization measured no inhibition from {synapse} (its "
-                             "weight bias set by targets.dynapse1.trim?): no trim step to count entries in")
-        per_step[k] = -eff * source_scale
-    values = {k: int(np.clip(round((core_dc[k] - needed[k]) / per_step[k]), 0, top[k])) if needed[k] else 0
-              for k in keys}
+    values = _first_values(document, raised, keys, synapse, rate_hz, groups[0], ratio, top)
     low = {k: 0 for k in keys}
     high = dict(top)
     history: dict = {k: [] for k in keys}            # (value, |rate - rate_hz|) measured
@@ -347,16 +318,68 @@ def offset_trim(host: ChipHost, placement: Placement, document: dict, rate_hz: f
         values = {k: min(history[k], key=lambda h: h[1])[0] for k in keys}
         trimmed = trimmed_at(values)
         note("best of each neuron", trimmed, measure_alone(host, trimmed, synapse, progress), values)
-    last = rounds[-1]
-    record = {"synapse": synapse, "cam_slots": slots, "dc_quantile": DC_QUANTILE,
-              "target_population_cv": TARGET_POPULATION_CV, "step_ratio": ratio, "no_fine_sources": no_fine,
-              "sources": [{"chip": g.chip, "core": g.core, "neurons": list(g.neurons),
-                           "characterized_rates_hz": list(g.rates_hz),
-                           "dc": list(g.core_record["biases"]["IF_DC_P"])} for g in groups],
-              "uncorrected": last["below_uncorrectable"] + last["above_at_limit"], "rounds": rounds,
-              "reached": reached(last), "records": len(rounds) * REPEATS,
-              "chip_time_s": round(len(rounds) * REPEATS * ch.RUN_S, 3)}
+    record = _offset_record(synapse, slots, ratio, no_fine, groups, rounds)
     return OffsetTrim(trimmed, point, rounds, record["uncorrected"], record)
+
+
+def _refuse_untrimmable(placement: Placement, ring: dict, keys) -> None:
+    """A placement trimmed already, or a ring over several chips (its tonic sources route on one), is refused."""
+    if any(r.get("role") == "tonic" for r in placement.neurons):
+        raise ValueError("the placement already holds offset trims: trim the spec's fresh compile, not a trimmed "
+                         "placement")
+    if len({k[0] for k in keys}) > 1:
+        raise ValueError(f"ring {ring['name']} spans chips {sorted({k[0] for k in keys})}: offset trims route their "
+                         "tonic sources on one chip (give the ring one chip: targets.dynapse1.chips)")
+
+
+def _source_groups(document: dict, placement: Placement, log) -> tuple[list, int, str | None]:
+    """(source groups, steps of the fine group in one coarse step, why there is no fine group or None):
+    the coarse tonic sources, and a second spare core at a quarter of the rate when there is one
+    (entries of a quarter step)."""
+    coarse = tonic_sources(document, placement)
+    try:
+        fine = tonic_sources(document, placement, TONIC_HZ / FINE_RATIO, exclude=[(coarse.chip, coarse.core)])
+    except ValueError as exc:
+        if log is not None:
+            log(f"  no fine sources ({exc}): whole steps only")
+        return [coarse], 1, str(exc)
+    return [coarse, fine], max(1, round(np.mean(coarse.rates_hz) / np.mean(fine.rates_hz))), None
+
+
+def _first_values(document: dict, raised: Placement, keys, synapse: str, rate_hz: float, coarse, ratio: int,
+                  top: dict) -> dict:
+    """Each ring neuron's first trim value (in fine steps): the DC its core gives above what the
+    neuron needs for rate_hz alone, over the current one step of inhibition takes away (its own
+    measured efficacy, else its core's median), within 0..top."""
+    by_key = {(n["chip"], n["core"], n["neuron"]): n for n in document["neurons"]}
+    dc_of = {(c["chip"], c["core"]): c for c in raised.cores}
+    needed = dc_for_rate(document, rate_hz)
+    core_dc = {k: bias_current_A(raised.board, dc_of[k[0], k[1]]["biases"], "IF_DC_P") for k in keys}
+    source_scale = float(np.mean(coarse.rates_hz)) / ch.INPUT_RATE_HZ / ratio
+    medians = {(c["chip"], c["core"]): c["efficacy_median_A"].get(synapse) for c in document["cores"]}
+    per_step = {}
+    for k in keys:
+        eff = by_key[k]["efficacy_A"].get(synapse)
+        eff = eff if eff is not None and eff < 0 else medians.get(k[:2])
+        if eff is None or not eff < 0:
+            raise ValueError(f"C{k[0]}c{k[1]}: the characterization measured no inhibition from {synapse} (its "
+                             "weight bias set by targets.dynapse1.trim?): no trim step to count entries in")
+        per_step[k] = -eff * source_scale
+    return {k: int(np.clip(round((core_dc[k] - needed[k]) / per_step[k]), 0, top[k])) if needed[k] else 0
+            for k in keys}
+
+
+def _offset_record(synapse: str, slots: int, ratio: int, no_fine: str | None, groups: list, rounds: list) -> dict:
+    """The trim's record in placement.json: its settings, sources, every round and the chip time."""
+    last = rounds[-1]
+    return {"synapse": synapse, "cam_slots": slots, "dc_quantile": DC_QUANTILE,
+            "target_population_cv": TARGET_POPULATION_CV, "step_ratio": ratio, "no_fine_sources": no_fine,
+            "sources": [{"chip": g.chip, "core": g.core, "neurons": list(g.neurons),
+                         "characterized_rates_hz": list(g.rates_hz),
+                         "dc": list(g.core_record["biases"]["IF_DC_P"])} for g in groups],
+            "uncorrected": last["below_uncorrectable"] + last["above_at_limit"], "rounds": rounds,
+            "reached": reached(last), "records": len(rounds) * REPEATS,
+            "chip_time_s": round(len(rounds) * REPEATS * ch.RUN_S, 3)}
 
 
 def reached(measured: dict) -> bool:

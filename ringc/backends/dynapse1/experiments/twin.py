@@ -31,6 +31,16 @@ class TwinRun:
         self.time_s, self.neuron_index, self.duration_s = time_s, neuron_index, duration_s
 
 
+def _k_table(jobs: list, duration_s: float) -> np.ndarray:
+    """k(t) of every copy (columns) on the host grid (rows, HOST_DT_S apart): each job's (time, k) steps held."""
+    grid = np.arange(int(np.ceil(duration_s / HOST_DT_S)) + 1) * HOST_DT_S
+    k_table = np.zeros((len(grid), len(jobs)))
+    for c, (_, steps, _) in enumerate(jobs):
+        for t, k in sorted(steps):
+            k_table[grid >= t - 1e-12, c] = k
+    return k_table
+
+
 class TwinSession:
     """One ring of a placement on Brian2, with the interface of protocols.ChipSession that the
     protocols use (run, run_many, populations, angles, max_k)."""
@@ -88,13 +98,7 @@ class TwinSession:
                      + "drive : 1 (constant)\ncopy : integer (constant)\n")
         namespace = {"tau_m": view.tau_m_s * b2.second,
                      **{f"tau_{t}": view.tau_syn_s[t] * b2.second for t in types}}
-        # k(t) of every copy on the host grid
-        grid = np.arange(int(np.ceil(duration_s / HOST_DT_S)) + 1) * HOST_DT_S
-        k_table = np.zeros((len(grid), copies))
-        for c, (_, steps, _) in enumerate(jobs):
-            for t, k in sorted(steps):
-                k_table[grid >= t - 1e-12, c] = k
-        namespace["k_of"] = b2.TimedArray(k_table, dt=HOST_DT_S * b2.second)
+        namespace["k_of"] = b2.TimedArray(_k_table(jobs, duration_s), dt=HOST_DT_S * b2.second)
 
         net = b2.Network()
         group = b2.NeuronGroup(n * copies, equations, threshold="v > 1", reset="v = 0",
@@ -135,18 +139,7 @@ class TwinSession:
         generator_ids = sorted({r[0] for r in from_generator})
         if generator_ids:
             slot = {g: s for s, g in enumerate(generator_ids)}
-            indices, times = [], []
-            for c, (q, _, seed) in enumerate(jobs):
-                trains = cue_trains(self.placement, self.ring, float(self.angles[q]), 0.0, cue_s, kind="relay",
-                                    tick_s=self.board.fpga.tick_s, rng=np.random.default_rng(seed))
-                for train in trains:
-                    if train.generator_id in slot:
-                        # one spike per twin step at most (Brian2 refuses two in one step)
-                        steps = np.unique(np.round(np.asarray(train.times_s) / self.dt_s).astype(np.int64))
-                        indices.append(np.full(len(steps), c * len(slot) + slot[train.generator_id]))
-                        times.append(steps * self.dt_s)
-            indices = np.concatenate(indices) if indices else np.zeros(0, int)
-            times = np.concatenate(times) if times else np.zeros(0)
+            indices, times = self._cue_spikes(jobs, slot, cue_s)
             source = b2.SpikeGeneratorGroup(len(slot) * copies, indices, times * b2.second, dt=self.dt_s * b2.second)
             net.add(source)
             for t in types:
@@ -158,8 +151,29 @@ class TwinSession:
         monitor = b2.SpikeMonitor(group)
         net.add(monitor)
         net.run(duration_s * b2.second)
-        index = np.asarray(monitor.i)
-        time_s = np.asarray(monitor.t / b2.second)
+        out = self._per_copy(np.asarray(monitor.i), np.asarray(monitor.t / b2.second), copies, duration_s)
+        if progress:
+            progress(copies)
+        return out
+
+    def _cue_spikes(self, jobs: list, slot: dict, cue_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(generator index, time s) of every copy's cue: copy c's generators are c * len(slot) + slot[id];
+        at most one spike per twin step (Brian2 refuses two in one step)."""
+        indices, times = [], []
+        for c, (q, _, seed) in enumerate(jobs):
+            trains = cue_trains(self.placement, self.ring, float(self.angles[q]), 0.0, cue_s, kind="relay",
+                                tick_s=self.board.fpga.tick_s, rng=np.random.default_rng(seed))
+            for train in trains:
+                if train.generator_id in slot:
+                    steps = np.unique(np.round(np.asarray(train.times_s) / self.dt_s).astype(np.int64))
+                    indices.append(np.full(len(steps), c * len(slot) + slot[train.generator_id]))
+                    times.append(steps * self.dt_s)
+        return (np.concatenate(indices) if indices else np.zeros(0, int),
+                np.concatenate(times) if times else np.zeros(0))
+
+    def _per_copy(self, index: np.ndarray, time_s: np.ndarray, copies: int, duration_s: float) -> list:
+        """The network's spikes split into (TwinRun, population trace) per copy of the ring."""
+        n = len(self.population)
         out = []
         for c in range(copies):
             mine = (index // n) == c
@@ -167,8 +181,6 @@ class TwinSession:
             ring = self.population[local] >= 0
             trace = population_trace(t[ring], self.population[local[ring]], self.angles, duration_s, WINDOW_S)
             out.append((TwinRun(t, local, duration_s), trace))
-        if progress:
-            progress(copies)
         return out
 
 
