@@ -18,7 +18,7 @@ from _say import say  # run as a script: benchmarks/ is on sys.path
 
 from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.emulator.chip import SPIKE_DTYPE
-from ringc.backends.dynapse1.experiments import board_decode
+from ringc.backends.dynapse1.experiments import board_decode, recording_file
 from ringc.spec.loader import parse_spec_text
 
 GOAL_S = 10.0
@@ -48,7 +48,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         csv, npz = Path(folder) / "rec.csv", Path(folder) / "rec.npz"
         say(f"writing {count} events")
-        board_decode.write_events_csv(csv, events)
+        recording_file.write_events_csv(csv, events)
         np.savez(npz, events=events)
         say("np.loadtxt alone (the baseline)")
         start = time.perf_counter()
@@ -58,7 +58,7 @@ def main() -> None:
         for label, path in (("CSV", csv), ("NPZ", npz)):
             say(f"read + decode, {label}")
             start = time.perf_counter()
-            result = board_decode.decode(placement, board_decode.read_events(path))
+            result = board_decode.decode(placement, recording_file.read_events(path))
             rows.append((label, time.perf_counter() - start, result["rings"]["full_chip"]["spikes"]))
     print(f"{count} events, {len(neurons)} neurons, {duration_s:g} s recorded")
     print(f"{'form':<6}{'read + decode s':>16}{'/ np.loadtxt alone':>20}{'/ 10 s goal':>13}{'spikes decoded':>16}")

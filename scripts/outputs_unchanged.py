@@ -72,6 +72,9 @@ def differences(a: Path, tree_a: Path, b: Path, tree_b: Path) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--base", required=True, help="git revision to compare against (e.g. a commit before a refactor)")
+    parser.add_argument("--allow", action="append", default=[], metavar="PATH",
+                        help="an output (relative path, e.g. chip/samna/load_on_board.py) expected to differ; "
+                             "listed as allowed, not a failure")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="ringc-outputs-") as tmp:
         tmp = Path(tmp)
@@ -90,10 +93,15 @@ def main(argv: list[str] | None = None) -> int:
         finally:
             subprocess.run(["git", "-C", str(HERE), "worktree", "remove", "--force", str(base_tree)], capture_output=True)
         count = sum(1 for p in (tmp / "base").rglob("*") if p.is_file())
-    if diffs:
-        print("\n".join(diffs))
+    allowed = [d for d in diffs if d.startswith("differs: ") and d.removeprefix("differs: ") in args.allow]
+    failures = [d for d in diffs if d not in allowed]
+    for line in allowed:
+        print(f"{line} (allowed by --allow)")
+    if failures:
+        print("\n".join(failures))
         return 1
-    print(f"identical: {count} files ({', '.join(name for name, _ in RUNS)} and their printed output)")
+    print(f"identical: {count - len(allowed)} of {count} files ({', '.join(name for name, _ in RUNS)} and their "
+          f"printed output){f'; {len(allowed)} allowed to differ' if allowed else ''}")
     return 0
 
 

@@ -15,7 +15,7 @@ def cmd_decode(args) -> int:
     protocol measures: the protocol from the recording's metadata line, else --protocol (a tracking
     recording decoded as a translation reported a "baseline" speed). --compare emulates the same
     protocol and duration on the placement, after its design-rule check."""
-    from ..backends.dynapse1.experiments import board_decode
+    from ..backends.dynapse1.experiments import board_decode, recording_file
     from ..backends.dynapse1.experiments.runs import load_chip
     from ..backends.dynapse1.hardware.placement_file import load_placement
 
@@ -24,11 +24,11 @@ def cmd_decode(args) -> int:
 
     placement = load_placement(args.placement)
     paths_of = board_decode.output_paths(placement, args.output, args.placement)
-    recording = board_decode.read_recording(args.events)
-    board_decode.check_recording(recording, placement, args.placement)
-    for line in board_decode.placement_warnings(recording, placement, args.placement):
+    recording = recording_file.read_recording(args.events)
+    recording_file.check_recording(recording, placement, args.placement)
+    for line in recording_file.placement_warnings(recording, placement, args.placement):
         warn(line)
-    protocol, origin = board_decode.recorded_protocol(recording, args.protocol)
+    protocol, origin = recording_file.recorded_protocol(recording, args.protocol)
     if args.truth is not None and protocol != "tracking":
         raise_input(f"--truth {args.truth}: a truth scores a tracking recording ({args.events} is "
                     f"{'a ' + protocol if protocol else 'of an unknown protocol'} run; --protocol tracking if it is one)")
@@ -73,7 +73,7 @@ def cmd_live(args) -> int:
     """The host loop in real time: velocities in, k(t) to the chip, decoded angles out. Every
     argument, the calibration and the outputs are checked before a board is opened; the cue (where
     the ring starts, and how long velocity is not applied) is said on stderr first."""
-    from ..backends.dynapse1.experiments import live
+    from ..backends.dynapse1.experiments import live, live_input
     from ..errors import BackendError
     from ..fileio import check_distinct_outputs
 
@@ -98,9 +98,9 @@ def cmd_live(args) -> int:
     out = live.AngleOutput(args.angle_out, "--angle-out")
     stats_out = live.AngleOutput(stats_path, "--stats") if stats_path else None
     if args.velocity_in == "-":
-        lines, origin = live.bounded_lines(sys.stdin), "<stdin>"
+        lines, origin = live_input.bounded_lines(sys.stdin), "<stdin>"
     else:
-        lines, origin = live.udp_lines(live.udp_socket(args.velocity_in), args.max_gap + live.IDLE_GRACE_S), \
+        lines, origin = live_input.udp_lines(live_input.udp_socket(args.velocity_in), args.max_gap + live_input.IDLE_GRACE_S), \
             args.velocity_in
     board = live.SamnaBoard(session, args.placement, cue) if args.board == "samna" else None
     print(live.cue_line(session, cue), file=sys.stderr)

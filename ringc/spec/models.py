@@ -2,7 +2,10 @@
 
 Quantities are stored in SI (s, rad, rad/s) after parsing unit strings; the
 names of fields say what they hold. Defaults are the paper's values or the
-verified LIF set of `shared/reference/ring-models.md` section 4.1."""
+verified LIF set of `shared/reference/ring-models.md` section 4.1.
+
+Length (over 500 lines): every model of the spec's schema is here, in the order the YAML reads,
+so that a section's validators sit beside the fields they check across sections."""
 from __future__ import annotations
 
 import math

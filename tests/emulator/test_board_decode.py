@@ -7,7 +7,7 @@ import pytest
 from helpers import RING40_SPEC
 
 from ringc.backends.dynapse1 import compile_placement, load_board
-from ringc.backends.dynapse1.experiments import board_decode
+from ringc.backends.dynapse1.experiments import board_decode, recording_file
 from ringc.backends.dynapse1.experiments.protocols import ChipSession, translation
 from ringc.cli import main
 from ringc.spec import load_spec
@@ -22,10 +22,10 @@ def test_the_emulators_events_decode_to_exactly_its_own_trace(placement, tmp_pat
     session = ChipSession(placement, mismatch_seed=1)
     result = translation(session)
     run, trace = result["_run"], result["_trace"]
-    for path in (board_decode.write_events_csv(tmp_path / "rec.csv", run.events), tmp_path / "rec.npz"):
+    for path in (recording_file.write_events_csv(tmp_path / "rec.csv", run.events), tmp_path / "rec.npz"):
         if path.suffix == ".npz":
             np.savez(path, events=run.events)
-        decoded = board_decode.decode(placement, board_decode.read_events(path), 12.0,
+        decoded = board_decode.decode(placement, recording_file.read_events(path), 12.0,
                                       "translation")["rings"][session.ring]
         assert np.array_equal(decoded["_trace"].counts, trace.counts)
         assert np.array_equal(decoded["_trace"].angle_rad, trace.angle_rad, equal_nan=True)
@@ -36,7 +36,7 @@ def test_the_emulators_events_decode_to_exactly_its_own_trace(placement, tmp_pat
 def test_decode_prints_and_writes_each_ring_and_compares_with_the_emulator(placement, tmp_path, capsys):
     path = placement.write(tmp_path / "placement.json")
     events = ChipSession(placement, 1).run(3.0, 0)[0].events
-    board_decode.write_events_csv(tmp_path / "rec.csv", events, board_decode.recording_metadata("drift", 3.0, placement))
+    recording_file.write_events_csv(tmp_path / "rec.csv", events, recording_file.recording_metadata("drift", 3.0, placement))
     assert main(["decode", "--placement", str(path), "--events", str(tmp_path / "rec.csv"), "-o",
                  str(tmp_path / "out"), "--compare"]) == 0
     out = capsys.readouterr().out

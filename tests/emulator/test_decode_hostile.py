@@ -17,7 +17,7 @@ import pytest
 from helpers import RING40_SPEC, SPECS
 
 from ringc.backends.dynapse1 import compile_placement, load_board
-from ringc.backends.dynapse1.experiments import board_decode
+from ringc.backends.dynapse1.experiments import board_decode, recording_file
 from ringc.backends.dynapse1.experiments.protocols import ChipSession
 from ringc.cli import main
 from ringc.spec import load_spec
@@ -49,7 +49,7 @@ def _decode(folder: Path, placement, events_name: str, *extra, placement_path: P
 
 def _meta(placement, protocol: str, **fields) -> dict:
     base = {"duration_s": RECORDED_S, "k_steps": [(1.5, 2)], "mismatch_seed": 1}
-    return board_decode.recording_metadata(protocol, placement=placement, **{**base, **fields})
+    return recording_file.recording_metadata(protocol, placement=placement, **{**base, **fields})
 
 
 def _decoded_json(folder: Path) -> dict:
@@ -60,14 +60,14 @@ def _decoded_json(folder: Path) -> dict:
 
 def test_metadata_round_trips_through_csv_and_npz_and_a_csv_without_it_still_reads(placement, run, tmp_path):
     meta = _meta(placement, "tracking", trajectory_start_s=1.0)
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, meta)
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, meta)
     np.savez(tmp_path / "rec.npz", events=run.events, metadata=np.array(json.dumps(meta)))
-    board_decode.write_events_csv(tmp_path / "old.csv", run.events)
+    recording_file.write_events_csv(tmp_path / "old.csv", run.events)
     assert (tmp_path / "rec.csv").read_text().startswith("# ringc-recording: {")
     for name in ("rec.csv", "rec.npz"):
-        recording = board_decode.read_recording(tmp_path / name)
+        recording = recording_file.read_recording(tmp_path / name)
         assert recording.metadata == json.loads(json.dumps(meta)) and np.array_equal(recording.events, run.events)
-    old = board_decode.read_recording(tmp_path / "old.csv")
+    old = recording_file.read_recording(tmp_path / "old.csv")
     assert old.metadata is None and np.array_equal(old.events, run.events)
 
 
@@ -75,7 +75,7 @@ def test_metadata_round_trips_through_csv_and_npz_and_a_csv_without_it_still_rea
 
 def test_a_tracking_recording_reports_no_translation_phases(placement, run, tmp_path, capsys):
     """It reported a translation's "baseline -41.8 deg/s" for a tracking recording."""
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
     assert main(_decode(tmp_path, placement, "rec.csv")) == 0
     out = capsys.readouterr().out
     assert "protocol tracking (from the recording's metadata)" in out and "baseline" not in out, out
@@ -83,7 +83,7 @@ def test_a_tracking_recording_reports_no_translation_phases(placement, run, tmp_
 
 
 def test_a_protocol_that_differs_from_the_recorded_one_is_refused_naming_both(placement, run, tmp_path, capsys):
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
     assert main(_decode(tmp_path, placement, "rec.csv", "--protocol", "translation")) == 2
     err = capsys.readouterr().err
     assert "rec.csv:1:" in err and "--protocol translation" in err and "a tracking run" in err, err
@@ -91,7 +91,7 @@ def test_a_protocol_that_differs_from_the_recorded_one_is_refused_naming_both(pl
 
 
 def test_without_metadata_or_protocol_decode_says_so_and_reports_no_speeds(placement, run, tmp_path, capsys):
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events)
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events)
     assert main(_decode(tmp_path, placement, "rec.csv")) == 0
     out = capsys.readouterr().out
     assert "protocol unknown" in out and "speeds" not in out.replace("no speeds", ""), out
@@ -101,7 +101,7 @@ def test_without_metadata_or_protocol_decode_says_so_and_reports_no_speeds(place
 
 def test_compare_emulates_the_recordings_protocol_k_and_duration(placement, run, tmp_path, capsys):
     """It emulated a 12 s translation beside a 6 s tracking recording without a word."""
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
     assert main(_decode(tmp_path, placement, "rec.csv", "--compare", "--mismatch-seed", "1")) == 0
     err = capsys.readouterr().err
     assert "tracking protocol for 3 s" in err and "2 at 1.5 s" in err, err
@@ -114,7 +114,7 @@ def test_compare_of_an_emulator_recording_replays_its_cue_k_and_chip_and_reprodu
                                                                                        capsys):
     """With the cue, k(t) and chip in the metadata, the emulator beside the recording is the same run."""
     cue_deg = float(placement.ring()["population_angle_deg"][0])
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking", cue_s=1.0,
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking", cue_s=1.0,
                                                                           cue_angle_deg=cue_deg))
     assert main(_decode(tmp_path, placement, "rec.csv", "--compare")) == 0
     captured = capsys.readouterr()
@@ -134,7 +134,7 @@ def test_compare_refuses_a_run_it_cannot_replay(placement, run, tmp_path, capsys
     if edit is not None:
         meta = _meta(placement, "tracking")
         edit(meta)
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, meta)
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, meta)
     assert main(_decode(tmp_path, placement, "rec.csv", "--compare")) == 2
     err = capsys.readouterr().err
     assert words in err and "Traceback" not in err, err
@@ -150,7 +150,7 @@ def test_compare_refuses_a_placement_that_fails_the_design_rule_check_unless_unc
     cam["tag"] = (cam["tag"] + 7) % 1024              # one synapse moved to another sender: DRC110
     broken = tmp_path / "broken.json"
     broken.write_text(json.dumps(document))
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
     assert main(_decode(tmp_path, placement, "rec.csv", "--compare", placement_path=broken)) == 1
     err = capsys.readouterr().err
     assert "fails the design-rule check" in err and "--unchecked" in err, err
@@ -161,7 +161,7 @@ def test_compare_refuses_a_placement_that_fails_the_design_rule_check_unless_unc
 
 def test_compare_emulates_the_chip_the_placement_was_measured_on(placement, run, tmp_path, capsys):
     measured = placement.with_measurement("calibration", 3).write(tmp_path / "measured.json")
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking", mismatch_seed=3))
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking", mismatch_seed=3))
     assert main(_decode(tmp_path, placement, "rec.csv", "--compare", placement_path=measured)) == 0
     assert "emulated chip: mismatch seed 3 (the chip this placement's calibration" in capsys.readouterr().out
 
@@ -170,7 +170,7 @@ def test_compare_emulates_the_chip_the_placement_was_measured_on(placement, run,
 
 def test_duration_counts_only_the_events_before_it(placement, run, tmp_path, capsys):
     """--duration 0.001 of 12 s of events printed a mean rate of 194150 Hz per neuron."""
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events)
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events)
     assert main(_decode(tmp_path, placement, "rec.csv", "--duration", "0.5")) == 0
     ring = _decoded_json(tmp_path)["rings"]["dynapse1_ring40"]
     before = run.events[run.events["t_us"] < 500_000]
@@ -180,7 +180,7 @@ def test_duration_counts_only_the_events_before_it(placement, run, tmp_path, cap
     assert np.mean(ring["rate_per_population_hz"]) == pytest.approx(len(before) / ring_neurons / 0.5, rel=1e-9)
     assert main(_decode(tmp_path, placement, "rec.csv", "--duration", "0.001")) == 2
     assert "--duration: expected seconds from 0.05 (one PVA window)" in capsys.readouterr().err
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
     assert main(_decode(tmp_path, placement, "rec.csv", "--duration", "10")) == 2
     assert "--duration 10: the recording holds 3 s" in capsys.readouterr().err
 
@@ -192,7 +192,7 @@ def test_timestamps_in_ms_or_s_decode_as_in_us_and_another_unit_is_refused(place
         rows = "".join(f"{a},{b},{c},{form.format(t / scale)}\n" for (a, b, c), t in zip(ids.tolist(),
                                                                                           run.events["t_us"].tolist()))
         (tmp_path / f"rec_{unit}.csv").write_text(f"chip_id,core_id,neuron_id,timestamp [{unit}]\n" + rows)
-        assert np.array_equal(board_decode.read_events(tmp_path / f"rec_{unit}.csv"), run.events), unit
+        assert np.array_equal(recording_file.read_events(tmp_path / f"rec_{unit}.csv"), run.events), unit
     (tmp_path / "rec_min.csv").write_text("chip_id,core_id,neuron_id,timestamp [min]\n0,0,1,5\n")
     assert main(_decode(tmp_path, placement, "rec_min.csv")) == 2
     assert "rec_min.csv:1: timestamp [min]: expected the unit us, ms or s" in capsys.readouterr().err
@@ -201,7 +201,7 @@ def test_timestamps_in_ms_or_s_decode_as_in_us_and_another_unit_is_refused(place
 def test_a_recording_of_another_placement_is_refused(placement, run, tmp_path, capsys):
     """A ring40 recording decoded against the ei_pool placement: their neuron ids overlap."""
     other = compile_placement(load_spec(SPECS / "dynapse1_ei_pool.yaml"), load_board()).placement
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, _meta(placement, "tracking"))
     assert main(_decode(tmp_path, other, "rec.csv")) == 2
     err = capsys.readouterr().err
     assert "rec.csv:1: metadata placement_rings" in err and "dynapse1_ring40" in err and "dynapse1_ei_pool" in err
@@ -212,7 +212,7 @@ def test_without_metadata_a_role_of_the_placement_that_never_fired_is_warned(pla
     """The same recording without its metadata: the ids overlap, but the ei_pool placement's
     inhibitory pool never fired, which is said."""
     other = compile_placement(load_spec(SPECS / "dynapse1_ei_pool.yaml"), load_board()).placement
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events)
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events)
     assert main(_decode(tmp_path, other, "rec.csv")) == 0
     err = capsys.readouterr().err
     assert "has no metadata line" in err and "none of the placement's 4 inhibitory neurons fired" in err, err
@@ -224,7 +224,7 @@ def test_an_event_far_beyond_the_others_is_refused_naming_its_line(placement, ru
     """One event at 1e11 us wrote 23 MB of NaN windows."""
     text = HEADER + "0,0,1,5\n0,0,2,900\n0,0,3,100000000000\n"
     (tmp_path / "far.csv").write_text(text)
-    board_decode.write_events_csv(tmp_path / "late.csv", np.concatenate([run.events, run.events[-1:]]),
+    recording_file.write_events_csv(tmp_path / "late.csv", np.concatenate([run.events, run.events[-1:]]),
                                   _meta(placement, "tracking"))
     lines = (tmp_path / "late.csv").read_text().splitlines()
     lines[-1] = lines[-1].rsplit(",", 1)[0] + ",9000000"
@@ -254,7 +254,7 @@ def test_an_npz_that_inflates_beyond_the_limit_is_refused_before_it_is_loaded(pl
         capsys.readouterr().err
 
 
-MAX_UNCOMPRESSED_MIB = board_decode.MAX_NPZ_UNCOMPRESSED_BYTES // 2**20
+MAX_UNCOMPRESSED_MIB = recording_file.MAX_NPZ_UNCOMPRESSED_BYTES // 2**20
 
 
 def _bad_recordings() -> dict[str, tuple[str, str]]:
@@ -320,7 +320,7 @@ def test_a_ring_name_that_is_a_path_never_writes_outside_the_output_folder(place
     (tmp_path / "deep" / "er").mkdir(parents=True)
     hostile = tmp_path / "deep" / "er" / "p.json"
     hostile.write_text(json.dumps(document))
-    board_decode.write_events_csv(tmp_path / "deep" / "er" / "rec.csv", run.events)
+    recording_file.write_events_csv(tmp_path / "deep" / "er" / "rec.csv", run.events)
     before = set(tmp_path.rglob("*"))
     code = main(["decode", "--placement", str(hostile), "--events", str(tmp_path / "deep" / "er" / "rec.csv"), "-o",
                  str(tmp_path / "deep" / "er" / "out"), "--no-plot"])
@@ -346,7 +346,7 @@ def test_a_tracking_recording_scored_against_a_truth_reports_the_never_moving_ba
     recording's bump, moved by k = 2 from 1.5 s, is no better than it and is warned about."""
     cue_deg = float(placement.ring()["population_angle_deg"][0])
     (tmp_path / "truth.csv").write_text(f"time [s],angle [deg]\n0,{cue_deg}\n{RECORDED_S},{cue_deg}\n")
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, _meta(
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, _meta(
         placement, "tracking", trajectory_start_s=1.0, cue_angle_deg=cue_deg))
     assert main(_decode(tmp_path, placement, "rec.csv", "--truth", str(tmp_path / "truth.csv"))) == 0
     captured = capsys.readouterr()
@@ -361,7 +361,7 @@ def test_a_ring_whose_bump_died_says_when_and_prints_no_nan(placement, run, tmp_
     """A translation recording whose ring falls silent at 1.5 s: the phases after it are "not
     measured (the bump was lost at ...)", never "nan"."""
     early = run.events[run.events["t_us"] < 1_500_000]
-    board_decode.write_events_csv(tmp_path / "rec.csv", early, _meta(placement, "translation", duration_s=12.0,
+    recording_file.write_events_csv(tmp_path / "rec.csv", early, _meta(placement, "translation", duration_s=12.0,
                                                                       k_steps=[(2.0, 8), (9.0, 0)]))
     assert main(_decode(tmp_path, placement, "rec.csv")) == 0
     out = capsys.readouterr().out
@@ -384,7 +384,7 @@ def test_a_ring_whose_bump_died_says_when_and_prints_no_nan(placement, run, tmp_
     ("cue_angle_deg", 1e9, "cue_angle_deg: expected degrees")])
 def test_metadata_fields_decode_would_act_on_are_checked(placement, run, tmp_path, capsys, field, value, expected):
     """A list as `ring` was a TypeError (exit 3) in --compare; cue_s 1e300 a ValueError in np.arange."""
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, {**_meta(placement, "tracking"), field: value})
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, {**_meta(placement, "tracking"), field: value})
     assert main(_decode(tmp_path, placement, "rec.csv", "--compare")) == 2
     err = capsys.readouterr().err
     assert f"{tmp_path / 'rec.csv'}:1:" in err and expected in err and "Traceback" not in err, err
@@ -405,7 +405,7 @@ def test_a_board_recording_names_its_rings_and_another_placement_is_refused(plac
 
     meta = samna_loader.recording_metadata("drift", RECORDED_S, 0, str(tmp_path / "placement.json"),
                                            str(tmp_path / "rec.csv"), {"rings": [{"name": "another_ring"}]})
-    board_decode.write_events_csv(tmp_path / "rec.csv", run.events, meta)
+    recording_file.write_events_csv(tmp_path / "rec.csv", run.events, meta)
     assert main(_decode(tmp_path, placement, "rec.csv")) == 2
     err = capsys.readouterr().err
     assert "placement_rings" in err and "another_ring" in err, err

@@ -210,7 +210,7 @@ def test_a_silent_input_ends_and_an_error_says_where_the_stream_stopped(placemen
         time.sleep(0.3)                 # the first two are answered before the bad line arrives
         yield "0.05,0"
 
-    monkeypatch.setattr("ringc.backends.dynapse1.experiments.live.bounded_lines", lambda stream: paced())
+    monkeypatch.setattr("ringc.backends.dynapse1.experiments.live_input.bounded_lines", lambda stream: paced())
     code, out, err = _live(["--placement", str(placement_path)], "", monkeypatch, capsys)
     assert code == 2 and len(_answers(out)) == 2
     assert "<stdin>:3: expected a time after line 2's 0.1 s" in err

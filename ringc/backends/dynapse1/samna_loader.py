@@ -24,7 +24,10 @@ before a board is opened. The API used (field and method names) is samna's DYNAP
 dynapse1utils / netgen and the paper group's scripts use it (sources: ringc's docs/samna.md).
 Known hazards (INI's notes): a new configuration overrides the biases, so they are copied into it
 (and sent again after the apply); with repeat mode off the FPGA plays a preloaded stimulus twice
-(the generator is stopped when the cue ends, the recording cut at the run's end)."""
+(the generator is stopped when the cue ends, the recording cut at the run's end).
+
+Length (over 500 lines): every call a board session makes through samna is in this one file, so
+a change of samna's API (docs/samna.md) is one file to read and one to mend."""
 import argparse
 import json
 import math

@@ -23,7 +23,10 @@ project's measured facts):
 What is simplified: t_ref is the nominal one (its mismatch goes into the fitted tau); a neuron
 firing at every level has its R extrapolated below the lowest level (`range: below`); the
 efficacy is linear in the multiplicity only as far as the synapse is (the full DPI is not at low
-currents), so it is reported per multiplicity as well."""
+currents), so it is reported per multiplicity as well.
+
+Length (over 500 lines): the measurement, its analysis and its file (written and read back)
+stay in one module, so the reader checks exactly what the writer writes."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -118,7 +121,7 @@ def rates_hz(events: np.ndarray, addresses: list[tuple[int, int, int]], settle_s
              count_s: float = COUNT_S) -> np.ndarray:
     """Each address's spikes in [settle_s, settle_s + count_s) per second; events from any other address are
     refused (a board sending what was not configured is not characterised)."""
-    from .board_decode import address_code
+    from .recording_file import address_code
 
     index = np.full(16 * 4 * 256, -1, dtype=np.int64)          # (chip, core, neuron) fields: 4, 2 and 8 bits
     table = np.asarray(addresses, dtype=np.int64).reshape(-1, 3)

@@ -8,7 +8,10 @@ from a placement, with results written as JSON and figures.
 - tracking: a velocity trace v(t) becomes a schedule k(t) (encoding.py:
   sigma-delta dithering on the table, or rounding v / gain), updated every host
   period; the angle is decoded by PVA over populations and compared with the
-  truth (a CSV) or the integrated velocity."""
+  truth (a CSV) or the integrated velocity.
+
+Length (over 500 lines): each protocol's run, its printed lines and its files are kept together,
+so what a command prints and what it writes are read (and kept honest) side by side."""
 from __future__ import annotations
 
 import math
@@ -285,7 +288,7 @@ def write_protocol(name: str, result: dict, session: ChipSession, out_dir: Path,
     make_dir(out_dir)
     paths = [write_json(out_dir / f"{name}.json", {**public(result), "mismatch_seed": session.mismatch_seed})]
     if "_run" in result:            # the board's recording format: `ringc decode` reads it back
-        from .board_decode import recording_metadata, write_events_csv
+        from .recording_file import recording_metadata, write_events_csv
 
         steps = ([(2.0, result["k"]), (9.0, 0)] if name == "translation" else [(p["t_s"][0], p["k"]) for p in result["phases"]])
         cue_population = result.get("cue_population", 0)
@@ -497,7 +500,7 @@ def write_tracking(result: dict, session: ChipSession, out_dir: Path, plot: bool
     and with plot, tracking.png (raster, decoded vs truth)."""
     from ....fileio import write_npz
     from ....spec.csvfile import write_columns
-    from .board_decode import recording_metadata, write_events_csv
+    from .recording_file import recording_metadata, write_events_csv
 
     make_dir(out_dir)
     run, trace = result["_run"], result["_trace"]
