@@ -1,7 +1,7 @@
 """Issue 33, finding 9: README excerpts had gone stale ("sign split", a bias set's name, which
 protocols write NAME.events.csv, the bias files' names) and docs/ring-models.md cited a file
 that is not in the repository. What a reader copies from the README must be what ringc does: each
-fast excerpt is found in README.md (so a fixed README is what gets compared) and compared with
+fast excerpt is found in README.md or the user guide in docs/ (so a fixed text is what gets compared) and compared with
 today's output, line for line; a change of output that the README does not follow fails here."""
 from __future__ import annotations
 
@@ -23,8 +23,14 @@ README = ROOT / "README.md"
 DOCS = sorted((ROOT / "docs").glob("*.md"))
 
 
+GUIDE = [ROOT / "docs" / name for name in ("getting-started.md", "chip-guide.md", "validation.md", "performance.md",
+                                           "study.md")]
+
+
 def readme() -> str:
-    return README.read_text(encoding="utf-8")
+    """README.md and the user guide it continues into (docs/), in reading order: an excerpt may
+    live on either since the README became a front page (issue 32)."""
+    return "\n".join(path.read_text(encoding="utf-8") for path in (README, *GUIDE))
 
 
 def flat(text: str) -> str:
@@ -43,7 +49,7 @@ def fenced_after(marker: str) -> list[str]:
 
 def found(pattern: str) -> re.Match:
     match = re.search(pattern, flat(readme()))
-    assert match, f"README.md no longer has the excerpt {pattern!r}"
+    assert match, f"README.md and docs/ no longer have the excerpt {pattern!r}"
     return match
 
 
@@ -332,6 +338,6 @@ def test_the_path_scan_sees_the_docs_citations():
     """The scan itself: it finds the paths the documents are known to cite (a regex gone blind passes
     every file), and the one ring-models.md cited outside the repository is gone."""
     cited = {(doc, path) for doc, _, path in cited_paths()}
-    assert ("README.md", "tests/cli/test_bad_input_corpus.py") in cited
+    assert ("docs/getting-started.md", "tests/cli/test_bad_input_corpus.py") in cited
     assert ("docs/samna.md", "tests/targets/dynapse1/test_samna_bundle.py") in cited
     assert not [path for doc, path in cited if doc == "docs/ring-models.md" and path.startswith("../")]
