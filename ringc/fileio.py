@@ -16,6 +16,7 @@ import io
 import json
 import os
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -331,22 +332,44 @@ def write_bytes(path: str | Path, data: bytes, what: str | None = None) -> Path:
         raise OutputError(f"{path}: expected a regular file to write (it is {kind}: ringc never replaces one; "
                           "give another path)")
     make_dir(path.parent)
-    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    tmp = Path(name)
+    tmp, handed_over = None, False
     try:
+        with _signals_held():       # a Ctrl-C between mkstemp and `tmp = ...` would leave the file behind
+            fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+            tmp = Path(name)
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
         os.chmod(tmp, 0o666 & ~_UMASK)
+        if _active is not None:
+            _active.stage(tmp, path, what)      # from here the transaction's rollback removes it
+        else:
+            os.replace(tmp, path)
+        handed_over = True
     except BaseException:
-        tmp.unlink(missing_ok=True)
+        if tmp is not None and not handed_over:
+            tmp.unlink(missing_ok=True)
         raise
-    if _active is not None:
-        _active.stage(tmp, path, what)
-    else:
-        os.replace(tmp, path)
     return path
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM held back (in this thread) inside the block and delivered at its end, so
+    a file created inside is named before an interruption can be raised (signals arrive in the
+    main thread, where the guard's handlers raise)."""
+    import signal
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held = {signal.SIGINT, signal.SIGTERM}
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def remove_output(path: str | Path) -> None:

@@ -344,3 +344,24 @@ def test_a_sigterm_inside_a_librarys_except_exception_still_ends_the_command():
 
     start = time.monotonic()
     assert guarded(command, None) == 143 and time.monotonic() - start < 2
+
+
+def test_a_signal_the_moment_a_temporary_file_is_created_leaves_no_file(tmp_path, monkeypatch):
+    """CI caught `.placement.json.XXXX.tmp` left by a SIGINT that landed just after mkstemp made the
+    file and before write_bytes had its name: the signal is now held until the name is kept."""
+    import tempfile
+
+    from ringc import fileio
+
+    made = tempfile.mkstemp
+
+    def mkstemp_then_signal(*args, **kwargs):
+        created = made(*args, **kwargs)
+        os.kill(os.getpid(), signal.SIGINT)     # Python's handler raises KeyboardInterrupt at the next chance
+        return created
+
+    monkeypatch.setattr(fileio.tempfile, "mkstemp", mkstemp_then_signal)
+    with pytest.raises(KeyboardInterrupt):
+        with fileio.transaction():
+            fileio.write_bytes(tmp_path / "out" / "placement.json", b"{}")
+    assert not list(tmp_path.rglob("*")), list(tmp_path.rglob("*"))
