@@ -96,17 +96,17 @@ def time_calibrate() -> tuple[float, float, float]:
     from ringc.spec import load_spec
 
     spec = load_spec(ROOT / "specs" / "icub_neck_yaw.yaml")
-    batched_runs = calibration._runs
+    batched_runs = calibration.constant_velocity_runs
     start = time.perf_counter()
     batched, _ = calibration.calibrate_spec(spec, transfer=True, boundary=False)   # the kernel fits only
     batched_s = time.perf_counter() - start
-    calibration._runs = lambda runs, duration_s: [x for r in runs for x in batched_runs([r], duration_s)]
+    calibration.constant_velocity_runs = lambda runs, duration_s: [x for r in runs for x in batched_runs([r], duration_s)]
     try:
         start = time.perf_counter()
         single, _ = calibration.calibrate_spec(spec, transfer=True, boundary=False)
         single_s = time.perf_counter() - start
     finally:
-        calibration._runs = batched_runs
+        calibration.constant_velocity_runs = batched_runs
     return batched_s, single_s, abs(batched.kernel.g_sin - single.kernel.g_sin)
 
 

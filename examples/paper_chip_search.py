@@ -26,8 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from paper_chip import CUE_S, cued_run, paper_chip_placement  # noqa: E402
 
 from ringc.backends.dynapse1 import load_board  # noqa: E402
-from ringc.backends.dynapse1.hardware.board_unknowns import with_values  # noqa: E402
-from ringc.backends.dynapse1.hardware.unknowns import BY_NAME  # noqa: E402
+from ringc.backends.dynapse1.hardware.unknowns import BY_NAME, with_values  # noqa: E402
 
 SEARCHED = ("excitatory_weight_factor", "inhibitory_weight_factor", "synapse_tau_factor", "pulse_factor",
             "gain_factor", "leak_factor", "refractory_factor")

@@ -20,9 +20,19 @@ import traceback
 
 from . import signals
 from .errors import BackendError, InputError, Interrupted, RingcError
-from .signals import TerminateRequest, signal_received
+from .signals import TerminateRequest, raise_if_signalled, signal_received, worker_init  # noqa: F401  (their home before 0.2.0: old imports keep working)
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_BUG = 0, 1, 2, 3
+
+
+def __getattr__(name: str):
+    """guard.end_pool moved to ringc.parallel.pool in 0.2.0; the old name keeps working (imported
+    only when asked for: the pool's imports would slow every command's start)."""
+    if name == "end_pool":
+        from .parallel.pool import end_pool
+
+        return end_pool
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def report_url() -> str:

@@ -106,7 +106,8 @@ def _option(action: argparse.Action) -> tuple[str, str, str, str]:
         value = ""
     else:
         value = f"`{action.metavar or action.dest.upper()}`"
-    shown = action.default not in (None, False, argparse.SUPPRESS) and not action.option_strings == []
+    shown = (action.default is not None and action.default is not False and action.default is not argparse.SUPPRESS
+             and action.option_strings != [])
     default = f"`{action.default}`" if shown else ""
     text = action.help or ""
     if "%(" in text:

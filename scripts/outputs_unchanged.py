@@ -1,7 +1,7 @@
 """Do two versions of ringc write the same bytes?  Runs `ringc demo`, a Brian2 compile, a DYNAP-SE1
-chip compile, an emulated chip run and a short study with this tree and with another git revision (checked out in a
-temporary worktree), then compares every file they wrote and everything they printed, byte for
-byte, after replacing each tree's own path and version banner (see `normalised`).
+chip compile, an emulated chip run (alone and beside its Brian2 twin) and a short study with this
+tree and with another git revision (checked out in a temporary worktree), then compares every file
+they wrote and everything they printed (stdout and stderr), byte for byte, after replacing each tree's own path and version banner (see `normalised`).
 
 Why: a change that only moves code (issue 32's layout work) must not change any output. Run it
 before a refactor lands:
@@ -29,6 +29,8 @@ RUNS: tuple[tuple[str, list[str]], ...] = (
     ("brian2", ["compile", "paper_ring120", "--target", "brian2"]),
     ("chip", ["compile", "dynapse1_ring40", "--target", "dynapse1"]),
     ("chip-run", ["run", "dynapse1_ring40", "--target", "dynapse1", "--protocol", "drift", "--duration", "0.5"]),
+    ("chip-twin", ["run", "dynapse1_ring40", "--target", "dynapse1", "--protocol", "drift", "--duration", "0.5",
+                   "--compare"]),
     ("study", ["experiment", "ring360", "--trials", "2", "--duration", "0.3", "--workers", "1"]),
 )
 
@@ -40,6 +42,7 @@ def run_all(tree: Path, out: Path) -> None:
         cmd = [sys.executable, "-c", "import sys; from ringc.cli import main; sys.exit(main())", *argv, "-o", name]
         done = subprocess.run(cmd, cwd=out, env=env, capture_output=True, text=True)
         (out / f"{name}.stdout").write_text(done.stdout)
+        (out / f"{name}.stderr").write_text(done.stderr)
         if done.returncode != 0:
             raise SystemExit(f"{tree}: ringc {' '.join(argv)} exited {done.returncode}:\n{done.stderr[-2000:]}")
 

@@ -91,6 +91,22 @@ def test_the_top_level_folders_import_each_other_in_one_direction_only():
         for c in cycles)
 
 
+LAYERS = (("cli",), ("experiments",), ("backends",), ("analysis", "trajectories", "passes"), ("ir",), ("spec",),
+          ("parallel", "emulator"))
+"""ringc/'s top-level folders from the top down (docs/DESIGN.md, "Layers"): a folder imports only its
+own layer's and the ones below."""
+
+
+def test_every_folder_imports_only_its_layer_and_below():
+    layer = {folder: depth for depth, folders in enumerate(LAYERS) for folder in folders}
+    graph = import_graph()
+    folders = {f for f in map(_folder, MODULES) if f}
+    assert folders == set(layer), f"folders not in LAYERS (or gone): {sorted(folders ^ set(layer))}"
+    upward = sorted({f"{a} -> {b}" for a, b in graph.edges
+                     if _folder(a) and _folder(b) and layer[_folder(a)] > layer[_folder(b)]})
+    assert not upward, f"imports that climb a layer: {upward}"
+
+
 def test_no_circle_of_files_imports_itself():
     graph = import_graph()
     circles = _cycles(graph)
@@ -142,3 +158,32 @@ def test_the_emulators_old_import_path_names_the_new_one():
         importlib.import_module("ringc.emulator")
     with pytest.raises(ImportError, match=r"moved to ringc\.backends\.dynapse1\.emulator"):
         importlib.import_module("ringc.emulator.chip")
+
+
+OLD_NAMES = {   # 0.1.0 module -> names that moved out of it in 0.2.0 (each must still import from there)
+    "ringc.guard": ["raise_if_signalled", "signal_received", "worker_init", "end_pool", "EXIT_OK"],
+    "ringc.experiments.study": ["run_trials", "run_batch", "batches", "resolved_codegen", "study_codegen", "pool_map"],
+    "ringc.backends.dynapse1.experiments.board_decode": ["read_recording", "write_events_csv", "recording_metadata"],
+    "ringc.backends.dynapse1.experiments.live": ["bounded_lines", "udp_lines", "LineParser"],
+    "ringc.backends.dynapse1.hardware.unknowns": ["with_values", "field_value", "unknowns_lines"],
+    "ringc.experiments.tracking": ["Truth", "read_truth", "cue_truth_warning"],
+    "ringc.cli": ["main", "build_parser", "cmd_schema", "cmd_run", "EXIT_BAD_INPUT", "TRIM_RATE_HZ", "_mismatch_seed"],
+}
+
+
+@pytest.mark.parametrize("module", sorted(OLD_NAMES))
+def test_names_that_moved_still_import_from_their_old_module(module):
+    old = importlib.import_module(module)
+    for name in OLD_NAMES[module]:
+        assert getattr(old, name) is not None, f"{module}.{name}"
+
+
+@pytest.mark.parametrize("old, new, name", [("ringc.experiments.distributed", "ringc.parallel.distributed", "scheduler"),
+                                            ("ringc.experiments.results", "ringc.results", "public")])
+def test_modules_that_moved_keep_their_old_path_and_say_the_new_one(old, new, name):
+    import sys
+
+    sys.modules.pop(old, None)
+    with pytest.warns(DeprecationWarning, match=new.replace(".", r"\.")):
+        module = importlib.import_module(old)
+    assert getattr(module, name) is getattr(importlib.import_module(new), name)

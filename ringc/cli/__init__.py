@@ -16,13 +16,30 @@ import argparse
 import sys
 from pathlib import Path
 
-from .board_commands import add_decode, add_import_biases, add_live
-from .calibrate_command import add_calibrate
-from .chip_commands import add_characterize, add_fit_board, add_probe, add_trim, add_tune
-from .options import _limit_options
-from .run_commands import add_compile, add_demo, add_run
-from .spec_commands import add_check, add_init, add_ir, add_schema, add_specs
-from .study_commands import add_experiment, add_report, add_trajectory
+# in cli.py before 0.2.0 (old imports keep working): the exit codes, the shared options, the handlers
+from ..guard import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK  # noqa: F401, E402
+from .board_commands import add_decode, add_import_biases, add_live, cmd_decode, cmd_import_biases, cmd_live  # noqa: F401, E402
+from .calibrate_command import (
+    add_calibrate,
+    cmd_calibrate,  # noqa: F401, E402
+)
+from .chip_commands import (  # noqa: F401, E402
+    add_characterize,
+    add_fit_board,
+    add_probe,
+    add_trim,
+    add_tune,
+    cmd_characterize,
+    cmd_fit_board,
+    cmd_probe,
+    cmd_trim,
+    cmd_tune,
+)
+from .chip_session import _mismatch_seed  # noqa: F401, E402
+from .options import SECONDS, SEED, TRIM_RATE_HZ, _limit_options  # noqa: F401, E402
+from .run_commands import add_compile, add_demo, add_run, cmd_compile, cmd_demo, cmd_run  # noqa: F401, E402
+from .spec_commands import add_check, add_init, add_ir, add_schema, add_specs, cmd_check, cmd_init, cmd_ir, cmd_schema, cmd_specs  # noqa: F401, E402
+from .study_commands import add_experiment, add_report, add_trajectory, cmd_experiment, cmd_report, cmd_trajectory  # noqa: F401, E402
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -34,7 +51,6 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
     _limit_options(parser)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
 
     add_demo(sub)
     add_check(sub)

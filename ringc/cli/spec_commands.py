@@ -32,7 +32,7 @@ def cmd_check(args) -> int:
     if args.format == "text" and target.emulated and args.target:
         from ..backends.dynapse1 import load_board
         from ..backends.dynapse1.hardware.board import is_board_file
-        from ..backends.dynapse1.hardware.board_unknowns import unknowns_lines
+        from ..backends.dynapse1.hardware.unknowns import unknowns_lines
 
         if is_board_file(args.target):          # a user's board file: which of its numbers are known
             print("\n".join(unknowns_lines(load_board(args.target))))

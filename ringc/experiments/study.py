@@ -21,7 +21,24 @@ from ..results import public
 from ..spec import Spec
 from ..spec.models import VelocityMap
 from ..trajectories.neck import PAPER_SPEED_DEG_S, PHASES, neck_trajectory, numpy_neck
-from .trials import Trial, bundled_spec, moving, paper_trajectory, run_trials
+from .trials import (  # noqa: F401  (in study.py before 0.2.0: old imports keep working)
+    CODEGENS,
+    MAX_BATCH_SYNAPSES,
+    STUDY_CODEGEN,
+    Trial,
+    batches,
+    bundled_spec,
+    moving,
+    paper_trajectory,
+    resolved_codegen,
+    run_batch,
+    run_trial,
+    run_trials,
+    study_codegen,
+    trial_result,
+    trial_spec,
+    trial_velocity,
+)
 
 NECK_SPEC = "icub_neck_yaw.yaml"
 PAPER = {  # SUMMARY.md

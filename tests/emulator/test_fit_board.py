@@ -13,8 +13,7 @@ from ringc.backends.dynapse1 import compile_placement, load_board
 from ringc.backends.dynapse1.experiments import characterize as ch
 from ringc.backends.dynapse1.experiments import fit_board as fb
 from ringc.backends.dynapse1.experiments.host import EmulatorHost
-from ringc.backends.dynapse1.hardware.board_unknowns import field_value, with_values
-from ringc.backends.dynapse1.hardware.unknowns import UNKNOWNS
+from ringc.backends.dynapse1.hardware.unknowns import UNKNOWNS, field_value, with_values
 from ringc.cli import main
 from ringc.spec import load_spec
 

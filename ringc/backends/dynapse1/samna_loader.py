@@ -26,8 +26,9 @@ Known hazards (INI's notes): a new configuration overrides the biases, so they a
 (and sent again after the apply); with repeat mode off the FPGA plays a preloaded stimulus twice
 (the generator is stopped when the cue ends, the recording cut at the run's end).
 
-Length (over 500 lines): every call a board session makes through samna is in this one file, so
-a change of samna's API (docs/samna.md) is one file to read and one to mend."""
+Length (over 500 lines): this file must stand alone, since it is copied beside a placement as
+load_on_board.py with samna and placement.json its only inputs; every call a board session makes
+through samna is here."""
 import argparse
 import json
 import math

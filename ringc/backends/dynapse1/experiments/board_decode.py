@@ -25,7 +25,19 @@ import numpy as np
 from ....analysis.populations import angular_speed, events_trace
 from ....errors import InputError
 from .protocols import SWEEP_FIT_S, WINDOW_S, ChipSession
-from .recording_file import MAX_RECORDING_S, PROTOCOLS, Recording, address_code
+from .recording_file import (  # noqa: F401  (in board_decode.py before 0.2.0: old imports keep working)
+    MAX_RECORDING_S,
+    PROTOCOLS,
+    Recording,
+    address_code,
+    check_recording,
+    placement_warnings,
+    read_events,
+    read_recording,
+    recorded_protocol,
+    recording_metadata,
+    write_events_csv,
+)
 
 TRANSLATION_PHASES_S = {"baseline": (1.0, 2.0), "translation": (2.5, 9.0), "recovery": (9.5, 12.0)}
 TRANSLATION_K_STEPS = ((2.0, "K"), (9.0, 0))      # as load_on_board.py's translation(): k = +K from 2 s to 9 s

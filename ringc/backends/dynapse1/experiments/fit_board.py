@@ -43,9 +43,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..hardware.board import Board
-from ..hardware.board_unknowns import value, with_values
 from ..hardware.placement import Placement
-from ..hardware.unknowns import BY_NAME, UNKNOWNS
+from ..hardware.unknowns import BY_NAME, UNKNOWNS, value, with_values
 from . import characterize as ch
 from .host import EmulatorHost
 

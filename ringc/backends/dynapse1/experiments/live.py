@@ -35,7 +35,21 @@ import numpy as np
 from ....errors import InputError, OutputError
 from ....signals import raise_if_signalled
 from .encoding import HOST_PERIOD_S, DitherEncoder
-from .live_input import END, IDLE_GRACE_S, MAX_GAP_S, LineParser, Sample, located, open_stream, read_stream, udp_address
+from .live_input import (  # noqa: F401  (in live.py before 0.2.0)
+    END,
+    IDLE_GRACE_S,
+    MAX_GAP_S,
+    LineParser,
+    Sample,
+    bounded_lines,
+    located,
+    open_stream,
+    parse_line,
+    read_stream,
+    udp_address,
+    udp_lines,
+    udp_socket,
+)
 from .protocols import WINDOW_S
 
 CHUNK_S = 0.005

@@ -14,7 +14,10 @@ Status of an unknown on a board: `fitted` when the board file's `fitted:` sectio
 status below: `sourced` (a published value for this chip) or `assumed` (a guess, or the smallest
 assumption that makes a qualitative statement of a source hold: targets/dynapse1.yaml says which).
 None is `sourced` today: the one published factor (Rockpool's IF_TAU1_N 1e-4) is called "neither
-experimental nor theoretical" by Rockpool itself."""
+experimental nor theoretical" by Rockpool itself.
+
+The functions below take `board`, a hardware.board.Board, without importing it: board.py
+imports this module (its `fitted:` names are these), and they read only its fields."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -70,3 +73,56 @@ UNKNOWNS: tuple[Unknown, ...] = (
       for family in MISMATCH_FAMILIES),
 )
 BY_NAME = {u.name: u for u in UNKNOWNS}
+
+
+def field_value(board, path: str) -> float:
+    """The board's value at a path: 'layout.x' and 'mismatch.x' read the field; 'bias_factors.B'
+    reads B's factor (1 where the board lists none)."""
+    section, key = path.split(".", 1)
+    if section == "bias_factors":
+        return float(board.bias_factors.get(key, 1.0))
+    return float(getattr(getattr(board, section), key))
+
+
+def value(board, unknown: Unknown) -> float:
+    """The unknown's value on this board: its first field's (the others move with it)."""
+    return field_value(board, unknown.fields[0])
+
+
+def with_values(board, values: dict[str, float], name: str | None = None):
+    """A copy of `board` with each named unknown set (every one of its fields, scaled together
+    so that fields that differed keep their ratio to the first)."""
+    data = board.model_dump(mode="python")
+    for unknown_name, new in values.items():
+        unknown = BY_NAME[unknown_name]
+        old = value(board, unknown)
+        for path in unknown.fields:
+            section, key = path.split(".", 1)
+            current = field_value(board, path)
+            scaled = new if old == 0 or path == unknown.fields[0] else current * new / old
+            if section == "bias_factors":
+                data["bias_factors"][key] = float(scaled)
+            else:
+                data[section][key] = float(scaled)
+    if name is not None:
+        data["name"] = name
+    return type(board).model_validate(data)
+
+
+def status(board, unknown: Unknown) -> str:
+    return "fitted" if unknown.name in board.fitted else unknown.status
+
+
+def unknowns_lines(board) -> list[str]:
+    """`ringc check --target BOARD`: every unknown with its value, range and status (and a fitted
+    one's uncertainty and source)."""
+    lines = [f"board {board.name}: {len(UNKNOWNS)} numbers no source measures on silicon "
+             f"({sum(status(board, u) == 'fitted' for u in UNKNOWNS)} fitted, "
+             f"{sum(status(board, u) == 'assumed' for u in UNKNOWNS)} assumed, "
+             f"{sum(status(board, u) == 'sourced' for u in UNKNOWNS)} sourced)"]
+    for u in UNKNOWNS:
+        fit = board.fitted.get(u.name)
+        how = (f"fitted +- {fit.uncertainty:.2g} from {fit.source}" if fit is not None
+               else f"{u.status}: {u.reason}")
+        lines.append(f"  {u.name} = {value(board, u):.3g} (range {u.low:.3g}..{u.high:.3g}); {how}")
+    return lines
