@@ -16,12 +16,11 @@ import io
 import json
 import os
 import tempfile
-import threading
 from pathlib import Path
 
 import numpy as np
 
-from .signals import raise_if_signalled
+from .signals import held, raise_if_signalled
 
 
 class _Transaction:
@@ -334,7 +333,7 @@ def write_bytes(path: str | Path, data: bytes, what: str | None = None) -> Path:
     make_dir(path.parent)
     tmp, handed_over = None, False
     try:
-        with _signals_held():       # a Ctrl-C between mkstemp and `tmp = ...` would leave the file behind
+        with held():                # a Ctrl-C between mkstemp and `tmp = ...` would leave the file behind
             fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
             tmp = Path(name)
         with os.fdopen(fd, "wb") as handle:
@@ -352,24 +351,6 @@ def write_bytes(path: str | Path, data: bytes, what: str | None = None) -> Path:
             tmp.unlink(missing_ok=True)
         raise
     return path
-
-
-@contextlib.contextmanager
-def _signals_held():
-    """SIGINT and SIGTERM held back (in this thread) inside the block and delivered at its end, so
-    a file created inside is named before an interruption can be raised (signals arrive in the
-    main thread, where the guard's handlers raise)."""
-    import signal
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    held = {signal.SIGINT, signal.SIGTERM}
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def remove_output(path: str | Path) -> None:

@@ -7,6 +7,7 @@ runs, so `raise_if_signalled()` at the checkpoints raises a remembered one again
 the handlers and resets the record at a command's start and end."""
 from __future__ import annotations
 
+import contextlib
 import signal
 import threading
 
@@ -20,26 +21,50 @@ class TerminateRequest(BaseException):
 
 
 _signalled: str | None = None     # "SIGINT" / "SIGTERM" once one arrived during this command
+_holding = 0                      # inside held(): a signal's exception waits for the block's end
+_pending: type[BaseException] | None = None
 
 
 def reset() -> None:
     """Forget any signal: a command starts (or has ended) and nothing is pending."""
-    global _signalled
-    _signalled = None
+    global _signalled, _pending
+    _signalled = _pending = None
+
+
+def _arrived(name: str, exception: type[BaseException]) -> None:
+    global _signalled, _pending
+    _signalled = name
+    if _holding:
+        _pending = exception          # raised when held() ends
+        return
+    raise exception()
 
 
 def raise_terminated(signum, frame):
-    """SIGTERM handler: remember it and raise TerminateRequest in the main thread."""
-    global _signalled
-    _signalled = "SIGTERM"
-    raise TerminateRequest()
+    """SIGTERM handler: remember it and raise TerminateRequest in the main thread (at the end of a held() block)."""
+    _arrived("SIGTERM", TerminateRequest)
 
 
 def raise_interrupt(signum, frame):
-    """SIGINT handler: remember it and raise KeyboardInterrupt in the main thread."""
-    global _signalled
-    _signalled = "SIGINT"
-    raise KeyboardInterrupt()
+    """SIGINT handler: remember it and raise KeyboardInterrupt in the main thread (at the end of a held() block)."""
+    _arrived("SIGINT", KeyboardInterrupt)
+
+
+@contextlib.contextmanager
+def held():
+    """A signal that arrives inside the block (under these handlers, which the guard installs) raises
+    its exception at the block's end, not inside it: a step that must not be cut in two (a file
+    created and its name kept, so it can be removed again) runs whole. Signals are handled in the
+    main thread whichever thread the block runs in, so a hold is a flag, not a signal mask."""
+    global _holding, _pending
+    _holding += 1
+    try:
+        yield
+    finally:
+        _holding -= 1
+        if not _holding and _pending is not None:
+            exception, _pending = _pending, None
+            raise exception()
 
 
 def raise_if_signalled() -> None:

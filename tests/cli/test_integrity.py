@@ -360,8 +360,15 @@ def test_a_signal_the_moment_a_temporary_file_is_created_leaves_no_file(tmp_path
         os.kill(os.getpid(), signal.SIGINT)     # Python's handler raises KeyboardInterrupt at the next chance
         return created
 
+    from ringc import signals
+
     monkeypatch.setattr(fileio.tempfile, "mkstemp", mkstemp_then_signal)
-    with pytest.raises(KeyboardInterrupt):
-        with fileio.transaction():
-            fileio.write_bytes(tmp_path / "out" / "placement.json", b"{}")
+    previous = signal.signal(signal.SIGINT, signals.raise_interrupt)       # the guard's handler, as in a command
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with fileio.transaction():
+                fileio.write_bytes(tmp_path / "out" / "placement.json", b"{}")
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        signals.reset()
     assert not list(tmp_path.rglob("*")), list(tmp_path.rglob("*"))
