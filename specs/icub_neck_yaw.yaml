@@ -22,6 +22,9 @@ kernel:
   g_sin: 0.13             # paper
   normalisation: 1/N      # Noorman et al. 2024
   charge_per_spike: 20 ms # ring-models 4.1
+  charge_scaling:          # kappa x (N / 120)^-0.25 at other sizes: N = 60 keeps up with N = 120
+    reference_neurons: 120  # (fitted on tuning trajectories: examples/charge_scaling_fit.py, docs/study.md)
+    exponent: -0.25
 
 joint_limits:
   lower: -50 deg          # iCub 2.x URDFs (icub-models), neck_yaw [-50, +50] deg (ring-models 5.1)

@@ -28,6 +28,9 @@ kernel:
   g_sin: 0.1105
   normalisation: 1/N
   charge_per_spike: 20 ms
+  charge_scaling:
+    reference_neurons: 120
+    exponent: -0.25
   velocity_map: null
 joint_limits:
   lower: -50 deg

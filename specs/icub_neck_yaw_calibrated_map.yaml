@@ -30,6 +30,9 @@ kernel:
   g_sin: 0.1105
   normalisation: 1/N
   charge_per_spike: 20 ms
+  charge_scaling:
+    reference_neurons: 120
+    exponent: -0.25
   velocity_map:
     joint_rad_s:
     - -2.3506408436533164

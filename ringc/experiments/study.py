@@ -200,6 +200,24 @@ def _calibration_for(spec: Spec) -> dict:
     return {**report["g_sin"]["best"], "velocity_map": vmap.model_dump() if vmap else None, "margin_rad": margin}
 
 
+def sized_specs(base: Spec, sizes, calibrate_each: bool, workers: int | None = None) -> tuple[dict, dict]:
+    """({N: the spec at N}, {N: its calibration}): with calibrate_each, each N's g_sin, velocity
+    map and out-of-range margin fitted (_calibration_for, in parallel), else the spec's own."""
+    specs = {n: base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": n})}) for n in sizes}
+    if not calibrate_each:
+        return specs, {}
+    from .boundary_fit import with_margin
+
+    calibration = dict(zip(sizes, pool_map(_calibration_for, [specs[n] for n in sizes], workers)))
+    specs = {n: s.model_copy(update={"kernel": s.kernel.model_copy(update={
+        "g_sin": calibration[n]["g_sin"],
+        "velocity_map": VelocityMap(**calibration[n]["velocity_map"]) if calibration[n]["velocity_map"] else None})})
+        for n, s in specs.items()}
+    specs = {n: s if calibration[n]["margin_rad"] is None else with_margin(s, calibration[n]["margin_rad"])
+             for n, s in specs.items()}
+    return specs, calibration
+
+
 def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, duration_s: float = 12.0,
          regime: str = "wide", spec: Spec | None = None, source: str = "auto", workers: int | None = None,
          calibrate_each: bool = False, protocol: str = "study") -> dict:
@@ -212,18 +230,7 @@ def size(sizes=(20, 40, 60, 90, 120, 180, 240), trials: int = 5, seed: int = 0, 
         duration_s = trajs[0].duration_s
     else:
         trajs = moving([neck_trajectory(regime, duration_s, seed + t, source) for t in range(trials)], duration_s)
-    specs = {n: base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": n})}) for n in sizes}
-    calibration = {}
-    if calibrate_each:
-        calibration = dict(zip(sizes, pool_map(_calibration_for, [specs[n] for n in sizes], workers)))
-        specs = {n: s.model_copy(update={"kernel": s.kernel.model_copy(update={
-            "g_sin": calibration[n]["g_sin"],
-            "velocity_map": VelocityMap(**calibration[n]["velocity_map"]) if calibration[n]["velocity_map"] else None})})
-            for n, s in specs.items()}
-        from .boundary_fit import with_margin
-
-        specs = {n: s if calibration[n]["margin_rad"] is None else with_margin(s, calibration[n]["margin_rad"])
-                 for n, s in specs.items()}
+    specs, calibration = sized_specs(base, sizes, calibrate_each, workers)
     jobs = [Trial(specs[n], tr, paper_samples=protocol == "paper") for n in sizes for tr in trajs]
     results = run_trials(jobs, workers, "size")
     per = {n: results[i * trials:(i + 1) * trials] for i, n in enumerate(sizes)}

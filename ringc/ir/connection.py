@@ -18,7 +18,8 @@ class Recurrent:
         W[post, pre] = g_inh + g_cos cos(dtheta) + v(t) g_sin sin(dtheta),  dtheta = theta_post - theta_pre
 
     (paper: -16.46, 15.86, 0.13). A spike adds spike_scale W[post, pre] to I_syn of post;
-    spike_scale = charge_per_spike / tau_syn, times 1/N if normalisation is "1/N".
+    spike_scale = kappa / tau_syn, times 1/N if normalisation is "1/N"; kappa is charge_per_spike,
+    times (N / reference_neurons)^exponent with a kernel.charge_scaling.
     `modulator` names the velocity input that v(t) comes from."""
 
     g_inh: float

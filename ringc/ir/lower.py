@@ -30,6 +30,15 @@ def cue_current(angles_rad: np.ndarray, cue_angle_rad: float, amplitude: float, 
     return amplitude * np.exp(-0.5 * (distance / width_rad) ** 2)
 
 
+def charge_per_spike_s(kernel, n: int) -> float:
+    """kappa of a ring of n neurons: the spec's, scaled by (n / reference_neurons)^exponent when the
+    kernel has a charge_scaling (ChargeScaling's docstring says why)."""
+    scaling = kernel.charge_scaling
+    if scaling is None:
+        return kernel.charge_per_spike
+    return kernel.charge_per_spike * (n / scaling.reference_neurons) ** scaling.exponent
+
+
 def lower(spec: Spec) -> IR:
     """The spec's ring (named after the spec), or one ring per joint of a multi-joint spec
     (named after the joints), as one IR; weights are left to the passes."""
@@ -55,7 +64,7 @@ def lower_ring(spec: Spec) -> Ring:
         joint_centre_rad=0.0 if limits is None else (limits.lower + limits.upper) / 2)
     cue = spec.cue
     vmap = spec.kernel.velocity_map
-    scale = spec.kernel.charge_per_spike / neuron.tau_syn * (1.0 / n if spec.kernel.normalisation == "1/N" else 1.0)
+    scale = charge_per_spike_s(spec.kernel, n) / neuron.tau_syn * (1.0 / n if spec.kernel.normalisation == "1/N" else 1.0)
     boundary = None if limits is None else Boundary(
         ramp_width_rad=limits.attenuation.ramp_width, zero_inside_rad=limits.attenuation.zero_inside,
         out_of_range_drive_offset=limits.out_of_range.drive_offset,

@@ -98,6 +98,19 @@ class VelocityMap(Strict):
         return self
 
 
+class ChargeScaling(Strict):
+    """The per-spike charge as a function of the ring's size: kappa (N / reference_neurons)^exponent,
+    so a spec tuned at one N keeps its bump at another.
+
+    Why: with weights x 1/N a smaller ring's spikes each carry more charge and its bump spans fewer
+    neurons, and it pins to the lattice: at N = 60 with the N = 120 kappa a 0.5 rad/s input moved the
+    bump at 0.006 rad/s (a dead zone); half the kappa moved it at 0.576 rad/s. The exponent is fitted
+    on trajectories the study's evaluation does not use (docs/study.md)."""
+
+    reference_neurons: int = Field(120, gt=2, le=100_000, description="the N at which charge_per_spike holds as given")
+    exponent: float = Field(0.5, ge=-2.0, le=2.0, description="kappa scales as (N / reference_neurons)^exponent")
+
+
 class Kernel(Strict):
     """W_sym = g_inh + g_cos cos(dtheta), W_asym = g_sin sin(dtheta), dtheta = theta_post - theta_pre."""
 
@@ -107,6 +120,8 @@ class Kernel(Strict):
     normalisation: Literal["1/N", "none"] = Field("1/N", description="weights divided by N as in Noorman et al. 2024")
     charge_per_spike: Time = Field(
         0.020, gt=0.0, le=1.0, description="kappa: each spike adds (kappa / tau_syn) * W / N to I_syn (ring-models 4.1)")
+    charge_scaling: ChargeScaling | None = Field(
+        None, description="kappa per ring size: kappa (N / reference_neurons)^exponent (none: kappa at every N)")
     velocity_map: VelocityMap | None = Field(None, description="velocity precompensation (ringc calibrate)")
 
 

@@ -12,10 +12,12 @@ from helpers import SPECS
 
 from ringc import build_ir
 from ringc.backends import product_types
-from ringc.errors import IRError
+from ringc.errors import InputError, IRError
 from ringc.ir import Drive, Kernel, Limits, from_json, lower, to_json, verify
 from ringc.passes import Pass, run_passes
 from ringc.passes.boundary import attenuation_minus, attenuation_plus, boundary
+from ringc.spec import load_spec
+from ringc.spec.models import ChargeScaling
 
 
 def test_lowering_builds_one_ring_with_inputs_and_readout(paper_spec):
@@ -181,3 +183,26 @@ def test_the_ir_reads_its_json_without_asking_any_target(paper_spec):
             "assert 'ringc.backends' not in sys.modules, 'the IR imported the backends'; print(len(ir.rings))")
     done = subprocess.run([sys.executable, "-c", code], input=text, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0 and done.stdout.strip() == "1", done.stderr
+
+
+@pytest.mark.parametrize("neurons", [60, 120, 240])
+def test_charge_scaling_sets_the_per_spike_charge_of_each_ring_size(neurons):
+    """kernel.charge_scaling: kappa (N / reference)^exponent, so the spike scale is
+    kappa (N / 120)^0.5 / tau_syn / N; without it kappa is the same at every N."""
+    base = load_spec(SPECS / "icub_neck_yaw.yaml")
+    sized = base.model_copy(update={"ring": base.ring.model_copy(update={"neurons": neurons}),
+                                    "kernel": base.kernel.model_copy(update={"charge_scaling": None})})
+    scaled = sized.model_copy(update={"kernel": sized.kernel.model_copy(update={
+        "charge_scaling": ChargeScaling(reference_neurons=120, exponent=0.5)})})
+    kappa, tau = 0.020, sized.ring.neuron.tau_syn
+    assert build_ir(sized).rings[0].recurrent.spike_scale == pytest.approx(kappa / tau / neurons)
+    assert build_ir(scaled).rings[0].recurrent.spike_scale == pytest.approx(kappa * (neurons / 120) ** 0.5 / tau / neurons)
+
+
+def test_charge_scaling_is_checked_when_the_spec_is_read(tmp_path):
+    text = (SPECS / "icub_neck_yaw.yaml").read_text().replace(
+        "  charge_per_spike: 20 ms # ring-models 4.1\n",
+        "  charge_per_spike: 20 ms # ring-models 4.1\n  charge_scaling: {reference_neurons: 120, exponent: 5}\n")
+    (tmp_path / "bad.yaml").write_text(text)
+    with pytest.raises(InputError, match=r"kernel\.charge_scaling\.exponent"):
+        load_spec(tmp_path / "bad.yaml")
