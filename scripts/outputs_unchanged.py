@@ -1,7 +1,8 @@
-"""Do two versions of ringc write the same bytes?  Runs `ringc demo`, a Brian2 compile, a DYNAP-SE1
-chip compile, an emulated chip run (alone and beside its Brian2 twin) and a short study with this
-tree and with another git revision (checked out in a temporary worktree), then compares every file
-they wrote and everything they printed (stdout and stderr), byte for byte, after replacing each tree's own path and version banner (see `normalised`).
+"""Do two versions of ringc write the same bytes? Runs `ringc demo`, a Brian2 compile, a DYNAP-SE1 chip
+compile, an emulated chip run (alone and beside its Brian2 twin) and a short study with this tree
+and with another git revision (checked out in a temporary worktree), then compares every file they
+wrote and everything they printed (stdout and stderr), byte for byte, after replacing each tree's
+own path and version banner (see `normalised`).
 
 Why: a change that only moves code (issue 32's layout work) must not change any output. Run it
 before a refactor lands:

@@ -102,10 +102,11 @@ class ChargeScaling(Strict):
     """The per-spike charge as a function of the ring's size: kappa (N / reference_neurons)^exponent,
     so a spec tuned at one N keeps its bump at another.
 
-    Why: with weights x 1/N a smaller ring's spikes each carry more charge and its bump spans fewer
-    neurons, and it pins to the lattice: at N = 60 with the N = 120 kappa a 0.5 rad/s input moved the
-    bump at 0.006 rad/s (a dead zone); half the kappa moved it at 0.576 rad/s. The exponent is fitted
-    on trajectories the study's evaluation does not use (docs/study.md)."""
+    Why: a smaller ring's bump spans fewer neurons and pins to the lattice (at N = 60 with the
+    N = 120 kappa a 0.5 rad/s input moved the bump at 0.006 rad/s), and the charge per spike changes
+    how it moves. Which way helps tracking was measured, not derived: the exponent is fitted
+    (examples/charge_scaling_fit.py) on trajectories the study's evaluation does not use, where -0.25
+    (N = 60's spikes 1.19x stronger) made N = 60 track nearly as well as N = 120 (docs/study.md)."""
 
     reference_neurons: int = Field(120, gt=2, le=100_000, description="the N at which charge_per_spike holds as given")
     exponent: float = Field(0.5, ge=-2.0, le=2.0, description="kappa scales as (N / reference_neurons)^exponent")
