@@ -55,8 +55,12 @@ def held():
     """A signal that arrives inside the block (under these handlers, which the guard installs) raises
     its exception at the block's end, not inside it: a step that must not be cut in two (a file
     created and its name kept, so it can be removed again) runs whole. Signals are handled in the
-    main thread whichever thread the block runs in, so a hold is a flag, not a signal mask."""
+    main thread whichever thread the block runs in, so a hold is a flag, not a signal mask; a block
+    in another thread holds nothing (no signal's exception is raised there)."""
     global _holding, _pending
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     _holding += 1
     try:
         yield
