@@ -16,30 +16,22 @@ import argparse
 import sys
 from pathlib import Path
 
-# in cli.py before 0.2.0 (old imports keep working): the exit codes, the shared options, the handlers
-from ..guard import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK  # noqa: F401, E402
-from .board_commands import add_decode, add_import_biases, add_live, cmd_decode, cmd_import_biases, cmd_live  # noqa: F401, E402
-from .calibrate_command import (
-    add_calibrate,
-    cmd_calibrate,  # noqa: F401, E402
-)
-from .chip_commands import (  # noqa: F401, E402
-    add_characterize,
-    add_fit_board,
-    add_probe,
-    add_trim,
-    add_tune,
-    cmd_characterize,
-    cmd_fit_board,
-    cmd_probe,
-    cmd_trim,
-    cmd_tune,
-)
-from .chip_session import _mismatch_seed  # noqa: F401, E402
-from .options import SECONDS, SEED, TRIM_RATE_HZ, _limit_options  # noqa: F401, E402
-from .run_commands import add_compile, add_demo, add_run, cmd_compile, cmd_demo, cmd_run  # noqa: F401, E402
-from .spec_commands import add_check, add_init, add_ir, add_schema, add_specs, cmd_check, cmd_init, cmd_ir, cmd_schema, cmd_specs  # noqa: F401, E402
-from .study_commands import add_experiment, add_report, add_trajectory, cmd_experiment, cmd_report, cmd_trajectory  # noqa: F401, E402
+# Each group's parsers (add_NAME). The handlers (cmd_NAME), exit codes and shared options were in
+# cli.py before 0.2.0 and are re-exported here, so old imports keep working (F401).
+# isort: off
+from ..guard import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK  # noqa: F401
+from .board_commands import add_decode, add_import_biases, add_live, cmd_decode, cmd_import_biases, cmd_live  # noqa: F401
+from .calibrate_command import add_calibrate, cmd_calibrate  # noqa: F401
+from .chip_commands import add_characterize, add_fit_board, add_probe, add_trim, add_tune
+from .chip_commands import cmd_characterize, cmd_fit_board, cmd_probe, cmd_trim, cmd_tune  # noqa: F401
+from .chip_session import _mismatch_seed  # noqa: F401
+from .options import SECONDS, SEED, TRIM_RATE_HZ, _limit_options  # noqa: F401
+from .run_commands import add_compile, add_demo, add_run, cmd_compile, cmd_demo, cmd_run  # noqa: F401
+from .spec_commands import add_check, add_init, add_ir, add_schema, add_specs
+from .spec_commands import cmd_check, cmd_init, cmd_ir, cmd_schema, cmd_specs  # noqa: F401
+from .study_commands import add_experiment, add_report, add_trajectory
+from .study_commands import cmd_experiment, cmd_report, cmd_trajectory  # noqa: F401
+# isort: on
 
 
 def build_parser() -> argparse.ArgumentParser:
