@@ -123,7 +123,7 @@ def cli_reference() -> str:
     lines = [GENERATED, "", "# Command line reference", "",
              "`ringc [--version] [--debug] [--max-memory-gb GB] [--max-hours H] COMMAND ...`. Exit codes: 0 done,",
              "1 a design that does not fit or a run that failed, 2 bad input (every problem, located), 3 a bug",
-             "in ringc, 130 / 143 interrupted. `ringc COMMAND --help` prints the same as this page.", "",
+             "in ringc, 130 / 143 interrupted. `ringc COMMAND --help` prints the same options as text.", "",
              "| global option | value | default | what it does |", "| --- | --- | --- | --- |"]
     subparsers = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     for action in parser._actions:
