@@ -19,7 +19,7 @@ import argparse
 import time
 
 from ringc.experiments.study import NECK_SPEC, sample_mean_sd, sized_specs
-from ringc.experiments.trials import Trial, bundled_spec, paper_trajectory, run_trials
+from ringc.experiments.trials import Trial, paper_trajectory, run_trials
 from ringc.spec import load_spec
 from ringc.spec.bundled import resolve_spec_path
 from ringc.spec.models import ChargeScaling
@@ -58,7 +58,7 @@ def main() -> None:
     parser.add_argument("--exponents", type=float, nargs="+", default=[0.0, 0.25, 0.5, 0.75])
     parser.add_argument("--spec", default=NECK_SPEC.removesuffix(".yaml"))
     args = parser.parse_args()
-    base = bundled_spec(NECK_SPEC) if args.spec + ".yaml" == NECK_SPEC else load_spec(resolve_spec_path(args.spec))
+    base = load_spec(resolve_spec_path(args.spec))        # a bundled spec's name or a path
     print(f"tuning trajectories: ringc protocol seeds {TUNING_SEEDS.start}-{TUNING_SEEDS.stop - 1} (wide, "
           f"{DURATION_S:g} s), paper-form wide sweeps at {' and '.join(f'{v:g}' for v in TUNING_SPEEDS_DEG_S)} "
           f"deg/s; N = {SIZES}")

@@ -84,7 +84,7 @@ def test_the_fast_readme_commands_run_as_printed(tmp_path, monkeypatch):
     for argv, stdin in readme_commands():
         if argv[0] == "ringc" and argv[1] not in SLOW:
             if stdin is not None:
-                monkeypatch.setattr(sys, "stdin", open(stdin, encoding="utf-8"))   # noqa: SIM115 (closed with the test)
+                monkeypatch.setattr(sys, "stdin", io.StringIO(Path(stdin).read_text(encoding="utf-8")))
             code, printed = _ringc(argv[1:])
             assert code == 0, f"README: `{shlex.join(argv)}` exited {code}:\n{printed[-2000:]}"
             ran.append(argv[1])
